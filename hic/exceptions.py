@@ -1,0 +1,128 @@
+"""The exception hierarchy of hic.
+
+Every error the library raises on purpose derives from :class:`HicError`, so
+that ``except hic.HicError`` catches all of them and nothing else. Each
+subclass is named after the condition, carries structured fields and builds
+its own message, naming the argument and what was expected.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+class HicError(Exception):
+    """Root of every exception raised by hic."""
+
+
+class InvalidInput(HicError, ValueError):
+    """An argument has the wrong shape, type or value.
+
+    Attributes:
+        argument: Name of the offending argument.
+        expected: What was expected, in words.
+        got: What was received, in words.
+    """
+
+    def __init__(self, argument: str, expected: str, got: str) -> None:
+        self.argument = argument
+        self.expected = expected
+        self.got = got
+        super().__init__(f"{argument}: expected {expected}, got {got}")
+
+
+class InvalidShape(InvalidInput):
+    """An array argument does not have the expected shape."""
+
+
+class NonFiniteInput(InvalidInput):
+    """An array argument holds NaN or infinity."""
+
+    def __init__(self, argument: str, indices: Sequence[int]) -> None:
+        self.indices = tuple(int(i) for i in indices)
+        super().__init__(argument, "finite values", f"NaN or Inf at indices {list(self.indices)}")
+
+
+class InvalidGains(InvalidInput):
+    """An impedance, observer or environment parameter is out of range."""
+
+
+class FrameNotFound(HicError, KeyError):
+    """A frame name is not in the robot model.
+
+    Attributes:
+        frame: The name that was asked for.
+        available: The frame names the model has.
+    """
+
+    def __init__(self, frame: str, available: Sequence[str]) -> None:
+        self.frame = frame
+        self.available = tuple(available)
+        super().__init__(frame)
+
+    def __str__(self) -> str:
+        return (
+            f"frame {self.frame!r} is not in the model; "
+            f"available frames: {', '.join(self.available)}"
+        )
+
+
+class RobotNotFound(HicError, LookupError):
+    """A robot name is neither shipped with hic nor in example-robot-data.
+
+    Attributes:
+        name: The name that was asked for.
+        available: The robot names that can be loaded.
+    """
+
+    def __init__(self, name: str, available: Sequence[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(
+            f"robot {name!r} is unknown; available robots: {', '.join(self.available)}"
+        )
+
+
+class RobotDescriptionError(HicError):
+    """A URDF file is missing or cannot be parsed.
+
+    Attributes:
+        path: The file that failed.
+        reason: Why it failed.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"URDF {path!r}: {reason}")
+
+
+class DegenerateSurface(HicError, ValueError):
+    """The surface gradient vanishes, so the normal of Eq. (2) is undefined.
+
+    Attributes:
+        point: The point where the gradient was evaluated, world frame [m].
+        gradient_norm: The norm of the gradient there.
+    """
+
+    def __init__(self, point: Sequence[float], gradient_norm: float) -> None:
+        self.point = tuple(float(p) for p in point)
+        self.gradient_norm = float(gradient_norm)
+        super().__init__(
+            f"surface gradient is zero at point {list(self.point)} "
+            f"(|grad phi| = {self.gradient_norm:.3g}): the normal of Eq. (2) is undefined"
+        )
+
+
+class NotSetUp(HicError, RuntimeError):
+    """An object was used before the call that configures it.
+
+    Attributes:
+        what: The object.
+        call: The call that must come first.
+    """
+
+    def __init__(self, what: str, call: str) -> None:
+        self.what = what
+        self.call = call
+        super().__init__(f"{what} is not set up: call {call} first")

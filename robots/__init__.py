@@ -1,0 +1,1 @@
+"""Robot description files shipped with hic (installed as ``hic.robot_files``)."""
