@@ -1,0 +1,1 @@
+"""hic: hybrid impedance control for free and contact motion, on Pinocchio."""

@@ -1,0 +1,186 @@
+"""The constraint frame Σ^c from the surface normal and the desired velocity.
+
+Implements Eqs. (3)-(5) of the paper: with n̂ the unit surface normal of
+Eq. (2) and ẋ_d the desired velocity, both in the world frame Σ^0,
+
+    t̂2 = n̂ × ẋ_d / ‖n̂ × ẋ_d‖          (3)
+    t̂1 = t̂2 × n̂                        (4)
+    R  = [t̂1 t̂2 n̂]ᵀ                    (5)
+
+so that a world vector v is ``R @ v`` in Σ^c (Eqs. (6), (7), (13)). For a
+planar task (m = 2) the reduction is ``R = [t̂ n̂]ᵀ`` with t̂ along the
+tangential part of ẋ_d, which is t̂1 of the spatial construction. For a pose
+task (m = 6) the 6×6 rotation is ``blockdiag(R, R)``: forces and moments,
+linear and angular velocities are all expressed in Σ^c.
+
+Degenerate cases: when ẋ_d is zero or parallel to n̂, the cross product of
+Eq. (3) vanishes. :class:`ConstraintFrame` then keeps the last valid
+tangent, re-orthogonalised against the current normal, so R stays
+continuous; with no history it uses a deterministic fallback (below). R is
+never NaN.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hic.exceptions import DegenerateSurface
+from hic.robot import TaskAxes
+
+DEFAULT_MIN_TANGENTIAL_SPEED = 1e-6
+"""Below this ‖n̂ × ẋ_d‖ [m/s], Eq. (3) is treated as degenerate."""
+
+
+def fallback_tangent(normal: np.ndarray) -> np.ndarray:
+    """Deterministic tangent for a degenerate Eq. (3).
+
+    For a 3-D normal: ``t̂2 = n̂ × e / ‖n̂ × e‖`` with ``e`` the world axis least
+    aligned with n̂ (the first one on ties). For a 2-D normal: ``t̂ = (n_y, −n_x)``,
+    which gives ``det R = +1``.
+
+    Args:
+        normal: Unit normal, shape (2,) or (3,).
+
+    Returns:
+        Unit tangent, same shape: t̂2 in 3-D, t̂ in 2-D.
+    """
+    if normal.shape == (2,):
+        return np.array([normal[1], -normal[0]])
+    axis = np.zeros(3)
+    axis[int(np.argmin(np.abs(normal)))] = 1.0
+    tangent = np.cross(normal, axis)
+    return tangent / np.linalg.norm(tangent)
+
+
+def compute_constraint_rotation(
+    normal: np.ndarray,
+    velocity_desired: np.ndarray,
+    previous_tangent: np.ndarray | None = None,
+    min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation from the world frame to the constraint frame, Eqs. (3)-(5).
+
+    Args:
+        normal: Unit surface normal n̂ in the world frame, shape (k,) with
+            k = 2 (planar) or 3.
+        velocity_desired: Desired translational velocity ẋ_d, world frame,
+            shape (k,) [m/s].
+        previous_tangent: Tangent returned by the previous call (t̂2 in 3-D,
+            t̂ in 2-D), used when Eq. (3) is degenerate; None for no history.
+        min_tangential_speed: Threshold on ‖n̂ × ẋ_d‖ [m/s] below which Eq. (3)
+            is degenerate.
+
+    Returns:
+        ``(R, tangent)``: R of shape (k, k) with rows (t̂1, t̂2, n̂) or (t̂, n̂),
+        and the tangent to pass back as ``previous_tangent``.
+    """
+    if normal.shape == (2,):
+        tangential = velocity_desired - (velocity_desired @ normal) * normal
+        speed = float(np.hypot(tangential[0], tangential[1]))
+        if speed > min_tangential_speed:
+            tangent = tangential / speed
+        else:
+            tangent = _held_tangent(normal, previous_tangent)
+        return np.array([tangent, normal]), tangent
+    cross = np.cross(normal, velocity_desired)
+    speed = float(np.linalg.norm(cross))
+    if speed > min_tangential_speed:
+        t2 = cross / speed  # Eq. (3)
+    else:
+        t2 = _held_tangent(normal, previous_tangent)
+    t1 = np.cross(t2, normal)  # Eq. (4)
+    return np.array([t1, t2, normal]), t2  # Eq. (5)
+
+
+def _held_tangent(normal: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
+    """Previous tangent projected onto the plane normal to ``normal``."""
+    if previous is not None:
+        projected = previous - (previous @ normal) * normal
+        norm = float(np.linalg.norm(projected))
+        if norm > 1e-6:
+            return projected / norm
+    return fallback_tangent(normal)
+
+
+def task_normal(normal_world: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
+    """The unit normal restricted to the task's translational axes.
+
+    Args:
+        normal_world: Unit normal, shape (3,).
+        task_axes: Task axes of the controller.
+
+    Returns:
+        Shape (2,) for planar tasks (x-y part renormalised), else (3,).
+
+    Raises:
+        DegenerateSurface: If a planar task's normal has no x-y component.
+    """
+    if task_axes is not TaskAxes.XY:
+        return normal_world
+    planar = normal_world[:2]
+    norm = float(np.hypot(planar[0], planar[1]))
+    if norm < 1e-9:
+        raise DegenerateSurface(normal_world.tolist(), norm)
+    return planar / norm
+
+
+def expand_to_task(rotation: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
+    """The m×m rotation acting on task vectors: ``blockdiag(R, R)`` for poses."""
+    if task_axes is not TaskAxes.POSE:
+        return rotation
+    full = np.zeros((6, 6))
+    full[:3, :3] = rotation
+    full[3:, 3:] = rotation
+    return full
+
+
+class ConstraintFrame:
+    """Stateful constraint frame that stays defined through degenerate cases.
+
+    Holds the last valid tangent so that R is continuous when ẋ_d stops or
+    becomes parallel to n̂ (see the module docstring).
+
+    Args:
+        task_axes: Task axes of the controller.
+        min_tangential_speed: Degeneracy threshold on ‖n̂ × ẋ_d‖ [m/s].
+    """
+
+    def __init__(
+        self,
+        task_axes: TaskAxes | str,
+        min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
+    ) -> None:
+        self.task_axes = TaskAxes(task_axes)
+        self.min_tangential_speed = float(min_tangential_speed)
+        self._tangent: np.ndarray | None = None
+
+    def reset(self) -> None:
+        """Forget the held tangent."""
+        self._tangent = None
+
+    def update(self, normal_world: np.ndarray, velocity_desired: np.ndarray) -> np.ndarray:
+        """Compute R for this step, Eqs. (3)-(5), and remember its tangent.
+
+        Args:
+            normal_world: Unit normal n̂ of Eq. (2), world frame, shape (3,).
+            velocity_desired: Desired translational velocity, world frame,
+                shape (k,) [m/s] with k = 2 (planar) or 3.
+
+        Returns:
+            The m×m rotation from Σ^0 to Σ^c.
+        """
+        normal = task_normal(normal_world, self.task_axes)
+        rotation, self._tangent = compute_constraint_rotation(
+            normal, velocity_desired, self._tangent, self.min_tangential_speed
+        )
+        return expand_to_task(rotation, self.task_axes)
+
+
+__all__ = [
+    "DEFAULT_MIN_TANGENTIAL_SPEED",
+    "ConstraintFrame",
+    "compute_constraint_rotation",
+    "expand_to_task",
+    "fallback_tangent",
+    "task_normal",
+]

@@ -1,0 +1,252 @@
+"""The hybrid impedance controller: the glue of one control step.
+
+Data flows one way (see ``STYLE.md``):
+
+    (q, v, force) -> robot model (Eq. 9) -> constraint frame (Eqs. 2-5)
+      -> selection (Eq. 11) -> impedance bracket (Eqs. 12-13)
+      -> law (Eq. 14 or Eqs. 15-19) -> joint torque τ = J_cᵀ f, saturation
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from hic._validation import as_vector, check_positive
+from hic.constraint_frame import ConstraintFrame
+from hic.exceptions import InvalidGains, InvalidInput, InvalidShape
+from hic.gains import ImpedanceGains
+from hic.impedance import compute_damping, compute_impedance_force, compute_task_error
+from hic.laws import ControlLaw, LawInputs, make_law
+from hic.reference import TaskReference
+from hic.robot import RobotModel, TaskAxes, TaskDynamics
+from hic.selection import Selection, compute_selection, contact_step, desired_force_vector
+from hic.surfaces import Surface
+
+
+@dataclass(frozen=True)
+class ControlOutput:
+    """Result of one control step.
+
+    Attributes:
+        tau: Joint torque to apply, saturated, shape (nv,) [N m].
+        tau_unsaturated: τ = J_cᵀ f_c^c before saturation, shape (nv,) [N m].
+        saturated: True if any joint hit its limit this step.
+        task_force_c: Input force f_c^c in Σ^c, shape (m,) [N].
+        rotation: R from Σ^0 to Σ^c, shape (m, m).
+        in_contact: σ(λ) of Eq. (11).
+        force_normal: Measured λ along n̂ [N].
+        selection: S and S̃.
+        error_world: x_d − x in Σ^0, shape (m,) [m, rad].
+        dynamics: Task dynamics of the controller's model at this step.
+        disturbance_estimate: DOB estimate Q f_dist in Σ^0 [N], or None.
+    """
+
+    tau: np.ndarray
+    tau_unsaturated: np.ndarray
+    saturated: bool
+    task_force_c: np.ndarray
+    rotation: np.ndarray
+    in_contact: bool
+    force_normal: float
+    selection: Selection
+    error_world: np.ndarray
+    dynamics: TaskDynamics
+    disturbance_estimate: np.ndarray | None
+
+
+class HybridImpedanceController:
+    """Hybrid impedance control in the constraint frame, any task dimension m.
+
+    One class serves planar (m = 2), translational (m = 3) and pose (m = 6)
+    tasks and both laws of the paper: the model-based Eq. (14) and the
+    disturbance-observer Eqs. (15)-(19).
+
+    Args:
+        robot: The controller's model of the robot (the *nominal* model; it
+            may differ from the real robot).
+        surface: Contact surface whose normal defines Σ^c, Eq. (2).
+        gains: Target impedance of Eq. (10).
+        law: ``"model_based"`` (Eq. (14)), ``"dob"`` (Eq. (18)) or a
+            :class:`~hic.laws.ControlLaw` instance.
+        control_period: Control sample period [s] (the paper: 1/500 s).
+        effort_limit: Actuator limits [N m], scalar or shape (nv,); None uses
+            the URDF effort limits. ``np.inf`` disables saturation.
+
+    Raises:
+        InvalidGains: On bad gains, period or limits.
+        InvalidInput: On an unknown law.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        surface: Surface,
+        gains: ImpedanceGains | None = None,
+        law: ControlLaw | str = "model_based",
+        *,
+        control_period: float = 1.0 / 500.0,
+        effort_limit: float | npt.ArrayLike | None = None,
+    ) -> None:
+        self.robot = robot
+        self.surface = surface
+        self.gains = gains or ImpedanceGains()
+        self.control_period = check_positive("control_period", control_period)
+        self.law = make_law(law) if isinstance(law, str) else law
+        if not isinstance(self.law, ControlLaw):
+            raise InvalidInput("law", "'model_based', 'dob' or a ControlLaw", repr(law))
+        m = robot.task_dimension
+        self.task_dimension = m
+        self.translation_dimension = robot.task_axes.translation_dimension
+        self.normal_row = self.translation_dimension - 1
+        damping_position, damping_force, stiffness = self.gains.diagonals(m)
+        self._stiffness = stiffness
+        self._selection = {
+            contact: compute_selection(m, self.normal_row, contact) for contact in (False, True)
+        }
+        self._damping = {
+            contact: compute_damping(damping_position, damping_force, self._selection[contact])
+            for contact in (False, True)
+        }
+        self.effort_limit = self._check_effort_limit(effort_limit)
+        self.frame = ConstraintFrame(robot.task_axes)
+        self.law.setup(m, self.control_period)
+
+    def _check_effort_limit(self, effort_limit: float | npt.ArrayLike | None) -> np.ndarray:
+        nv = self.robot.nv
+        limit = self.robot.effort_limit if effort_limit is None else effort_limit
+        array = np.asarray(limit, dtype=float)
+        if array.ndim == 0:
+            array = np.full(nv, float(array))
+        if array.shape != (nv,):
+            raise InvalidGains("effort_limit", f"a scalar or shape ({nv},) [N m]", f"{array.shape}")
+        if np.any(np.isnan(array)) or np.any(array <= 0.0):
+            raise InvalidGains(
+                "effort_limit",
+                "values > 0 [N m] (np.inf for none); the URDF may lack effort limits",
+                f"{array.tolist()}",
+            )
+        return array
+
+    def reset(self) -> None:
+        """Reset the law's state and the held constraint-frame tangent."""
+        self.law.reset()
+        self.frame.reset()
+
+    def _check_reference(self, reference: TaskReference) -> tuple[np.ndarray, ...]:
+        m, k = self.task_dimension, self.translation_dimension
+        position = as_vector("reference.position", reference.position, k)
+        velocity = as_vector("reference.velocity", reference.velocity, m)
+        acceleration = as_vector("reference.acceleration", reference.acceleration, m)
+        force_desired = float(reference.force_normal)
+        if not np.isfinite(force_desired):
+            raise InvalidInput("reference.force_normal", "a finite force [N]", repr(force_desired))
+        rotation = None
+        if self.robot.task_axes is TaskAxes.POSE:
+            if reference.rotation is None:
+                raise InvalidInput("reference.rotation", "a (3, 3) rotation for a pose task", "None")
+            rotation = np.asarray(reference.rotation, dtype=float)
+            if rotation.shape != (3, 3) or not np.all(np.isfinite(rotation)):
+                raise InvalidShape("reference.rotation", "a finite (3, 3) matrix", f"{rotation}")
+        return position, velocity, acceleration, np.array(force_desired), rotation  # type: ignore[return-value]
+
+    def compute(
+        self,
+        q: npt.ArrayLike,
+        v: npt.ArrayLike,
+        force: npt.ArrayLike,
+        reference: TaskReference,
+    ) -> ControlOutput:
+        """Run one control step and return the joint torque.
+
+        Args:
+            q: Measured joint configuration, shape (nq,).
+            v: Measured joint velocity, shape (nv,) [rad/s].
+            force: Measured contact force that the end effector exerts on the
+                environment, world frame, shape (k,) [N] with k = 2 for planar
+                tasks and 3 otherwise (point contact: no moment).
+            reference: Desired motion and force.
+
+        Returns:
+            The control output; ``tau`` is saturated at ``effort_limit``.
+
+        Raises:
+            InvalidShape: On a wrong shape.
+            NonFiniteInput: On NaN or Inf in any input.
+            DegenerateSurface: If the surface normal is undefined at x.
+        """
+        q_checked, v_checked = self.robot.validate_state(q, v)
+        k, m = self.translation_dimension, self.task_dimension
+        force_translational = as_vector("force", force, k)
+        position_d, velocity_d, acceleration_d, force_d, rotation_d = self._check_reference(
+            reference
+        )
+
+        # Robot model, Eq. (9).
+        dynamics = self.robot.compute_task_dynamics(q_checked, v_checked)
+        # Constraint frame at x, Eqs. (2)-(5).
+        rotation = self.frame.update(self.surface.normal(dynamics.position), velocity_d[:k])
+        # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
+        if m == k:
+            force_world = force_translational
+        else:
+            force_world = np.zeros(m)
+            force_world[:k] = force_translational
+        force_c = rotation @ force_world
+        force_normal = float(force_c[self.normal_row])
+        in_contact = contact_step(force_normal, self.gains.contact_threshold)
+        selection = self._selection[in_contact]
+        # Impedance bracket of Eq. (12) with the error of Eq. (13).
+        error_world = compute_task_error(
+            self.robot.task_axes, dynamics.position, dynamics.rotation, position_d, rotation_d
+        )
+        impedance_force_c = compute_impedance_force(
+            self._damping[in_contact],
+            self._stiffness,
+            self.gains.alpha,
+            selection,
+            rotation @ velocity_d,
+            rotation @ dynamics.velocity,
+            rotation @ error_world,
+            desired_force_vector(m, self.normal_row, float(force_d)),
+            force_c,
+        )
+        inputs = LawInputs(
+            dynamics=dynamics,
+            rotation=rotation,
+            selection=selection,
+            acceleration_desired_c=rotation @ acceleration_d,
+            impedance_force_c=impedance_force_c,
+            force_c=force_c,
+            force_world=force_world,
+        )
+        task_force_c = self.law.compute_task_force(inputs)
+        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f, then actuator saturation.
+        task_force_world = rotation.T @ task_force_c
+        tau_unsaturated = dynamics.jacobian.T @ task_force_world
+        limit = self.effort_limit
+        saturated = bool(np.any(np.abs(tau_unsaturated) > limit))
+        if saturated:
+            tau = np.clip(tau_unsaturated, -limit, limit)
+            self.law.record_applied(dynamics.task_force(tau))
+        else:
+            tau = tau_unsaturated
+            self.law.record_applied(task_force_world)
+        return ControlOutput(
+            tau=tau,
+            tau_unsaturated=tau_unsaturated,
+            saturated=saturated,
+            task_force_c=task_force_c,
+            rotation=rotation,
+            in_contact=in_contact,
+            force_normal=force_normal,
+            selection=selection,
+            error_world=error_world,
+            dynamics=dynamics,
+            disturbance_estimate=self.law.disturbance_estimate,
+        )
+
+
+__all__ = ["ControlOutput", "HybridImpedanceController"]

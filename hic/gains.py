@@ -1,0 +1,107 @@
+"""Target-impedance parameters of Eq. (10) and the observer's of Eq. (19).
+
+Defaults are the values of the paper's Section 4 study.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from hic._validation import as_positive_diagonal, check_positive
+from hic.exceptions import InvalidGains
+
+Gain = float | tuple[float, ...]
+"""A gain: one value for every task axis, or one per axis of Σ^c."""
+
+
+def _normalise_gain(name: str, value: object) -> Gain:
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return check_positive(name, float(array))
+    if array.ndim != 1 or array.size == 0:
+        raise InvalidGains(name, "a scalar or a 1-D sequence", f"shape {array.shape}")
+    as_positive_diagonal(name, array, array.size)
+    return tuple(float(x) for x in array)
+
+
+@dataclass(frozen=True)
+class ImpedanceGains:
+    """Target impedance of Eq. (10), expressed in the constraint frame Σ^c.
+
+    The desired inertia is ``M_d = W_c(q) / α`` in effect: the laws use
+    ``M_d = W_c`` and scale the force feedback by α, Eq. (10). Gains are
+    diagonal in Σ^c; give a scalar for the same value on every axis, or m
+    values ordered as the rows of R (t̂1, t̂2, n̂[, rotational rows]).
+
+    Attributes:
+        alpha: Force-feedback scale α of Eq. (10), > 0. Below 1 it raises the
+            effective inertia in the force-controlled subspace, which the
+            paper recommends for stable contact.
+        damping_position: B_pd [N s/m], damping on the position-controlled
+            axes (S = 1).
+        damping_force: B_fd [N s/m], damping on the force-controlled axis
+            (S̃ = 1) once in contact.
+        stiffness: K_d [N/m] (and [N m/rad] on rotational rows).
+        contact_threshold: σ(λ) of Eq. (11) is 1 when λ exceeds this [N], ≥ 0.
+    """
+
+    alpha: float = 0.8
+    damping_position: Gain = 40.0
+    damping_force: Gain = 100.0
+    stiffness: Gain = 400.0
+    contact_threshold: float = 0.0
+
+    def __post_init__(self) -> None:
+        alpha = float(self.alpha)
+        if not math.isfinite(alpha) or alpha <= 0.0:
+            raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha))
+        object.__setattr__(self, "alpha", alpha)
+        for name in ("damping_position", "damping_force", "stiffness"):
+            object.__setattr__(self, name, _normalise_gain(name, getattr(self, name)))
+        threshold = float(self.contact_threshold)
+        if not math.isfinite(threshold) or threshold < 0.0:
+            raise InvalidGains("contact_threshold", "a finite number >= 0 [N]", repr(threshold))
+        object.__setattr__(self, "contact_threshold", threshold)
+
+    def diagonals(self, task_dimension: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The diagonals of B_pd, B_fd and K_d for an m-dimensional task.
+
+        Args:
+            task_dimension: m.
+
+        Returns:
+            ``(damping_position, damping_force, stiffness)``, each shape (m,).
+
+        Raises:
+            InvalidGains: If a per-axis gain does not have m entries.
+        """
+        return (
+            as_positive_diagonal("damping_position", self.damping_position, task_dimension),
+            as_positive_diagonal("damping_force", self.damping_force, task_dimension),
+            as_positive_diagonal("stiffness", self.stiffness, task_dimension),
+        )
+
+
+@dataclass(frozen=True)
+class ObserverParams:
+    """Disturbance-observer parameters, Eqs. (15)-(19).
+
+    Attributes:
+        cutoff_hz: −3 dB frequency of the Q-filter ``Q = a²/(s+a)²`` of
+            Eq. (19) [Hz]; the paper uses about 60 Hz. The pole is
+            ``a = 2π f_c / √(√2 − 1)``.
+        prewarp: Pre-warp the bilinear transform so that the discrete filter's
+            −3 dB frequency is exactly ``cutoff_hz``.
+    """
+
+    cutoff_hz: float = 60.0
+    prewarp: bool = True
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "cutoff_hz", check_positive("cutoff_hz", self.cutoff_hz))
+
+
+__all__ = ["Gain", "ImpedanceGains", "ObserverParams"]

@@ -1,0 +1,81 @@
+"""Inverse kinematics for initial configurations (not used in the control step)."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from hic._validation import as_vector
+from hic.exceptions import HicError
+from hic.robot import RobotModel
+
+
+class InverseKinematicsFailed(HicError):
+    """No configuration reaches the target within tolerance.
+
+    Attributes:
+        target: The target position [m].
+        residual: Remaining position error [m].
+    """
+
+    def __init__(self, target: np.ndarray, residual: float) -> None:
+        self.target = target
+        self.residual = residual
+        super().__init__(
+            f"inverse kinematics: target {np.round(target, 4).tolist()} not reached "
+            f"(residual {residual:.3g} m); it may be outside the workspace"
+        )
+
+
+def solve_position_ik(
+    robot: RobotModel,
+    position: npt.ArrayLike,
+    q_initial: npt.ArrayLike | None = None,
+    *,
+    tolerance: float = 1e-9,
+    max_iterations: int = 200,
+    damping: float = 1e-6,
+) -> np.ndarray:
+    """Configuration placing the end effector at ``position`` (damped least squares).
+
+    Uses the task axes' translational rows only (orientation is free).
+
+    Args:
+        robot: Robot model.
+        position: Target, world frame, shape (k,) [m], k = 2 or 3.
+        q_initial: Start of the iteration (selects the IK branch).
+        tolerance: Position tolerance [m].
+        max_iterations: Iteration cap.
+        damping: Levenberg-Marquardt damping.
+
+    Returns:
+        Joint configuration, shape (nq,).
+
+    Raises:
+        InverseKinematicsFailed: If the target is not reached.
+    """
+    k = robot.task_axes.translation_dimension
+    target = as_vector("position", position, k)
+    model = robot.model
+    data = model.createData()
+    q = robot.neutral_configuration() if q_initial is None else as_vector(
+        "q_initial", q_initial, robot.nq
+    ).copy()
+    residual = np.inf
+    for _ in range(max_iterations):
+        pin.forwardKinematics(model, data, q)
+        current = pin.updateFramePlacement(model, data, robot.frame_id).translation[:k]
+        error = target - current
+        residual = float(np.linalg.norm(error))
+        if residual < tolerance:
+            return q
+        jacobian = pin.computeFrameJacobian(
+            model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[:k]
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(k), error)
+        q = pin.integrate(model, q, step)
+    raise InverseKinematicsFailed(target, residual)
+
+
+__all__ = ["InverseKinematicsFailed", "solve_position_ik"]

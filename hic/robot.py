@@ -1,0 +1,380 @@
+"""Robot model: task-space kinematics and dynamics from Pinocchio, Eq. (9).
+
+A :class:`RobotModel` wraps a Pinocchio model, an end-effector frame and a
+choice of task axes. One call of :meth:`RobotModel.compute_task_dynamics` per
+control step runs a single Pinocchio pass (``computeAllTerms``) plus the
+inverse inertia, and returns every task-space quantity the laws need as a
+:class:`TaskDynamics`. Nothing is derived by hand: positions, Jacobians,
+``J̇ q̇``, the joint-space inertia and the nonlinear effects all come from
+Pinocchio.
+
+Frames: everything is expressed in the world (reference) frame Σ^0 of the
+paper; Jacobians use Pinocchio's ``LOCAL_WORLD_ALIGNED`` convention (velocity
+of the frame origin and angular velocity, both in world coordinates).
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import pinocchio as pin
+
+from hic._validation import as_vector, check_positive
+from hic.exceptions import FrameNotFound, InvalidInput, RobotDescriptionError
+
+
+class TaskAxes(str, enum.Enum):
+    """Which end-effector coordinates form the task space.
+
+    Attributes:
+        XY: Planar position (x, y), m = 2.
+        XYZ: Spatial position (x, y, z), m = 3.
+        POSE: Position and orientation, m = 6; rows (x, y, z, ωx, ωy, ωz).
+    """
+
+    XY = "xy"
+    XYZ = "xyz"
+    POSE = "pose"
+
+    @property
+    def dimension(self) -> int:
+        """Task-space dimension m."""
+        return {TaskAxes.XY: 2, TaskAxes.XYZ: 3, TaskAxes.POSE: 6}[self]
+
+    @property
+    def translation_dimension(self) -> int:
+        """Number of translational task coordinates (2 or 3)."""
+        return 2 if self is TaskAxes.XY else 3
+
+
+_ROWS = {TaskAxes.XY: [0, 1], TaskAxes.XYZ: [0, 1, 2], TaskAxes.POSE: [0, 1, 2, 3, 4, 5]}
+
+
+@dataclass(frozen=True)
+class TaskDynamics:
+    """Task-space state and dynamics at one configuration, world frame Σ^0.
+
+    Attributes:
+        q: Joint configuration, shape (nq,).
+        v: Joint velocity, shape (nv,) [rad/s or m/s].
+        position: End-effector frame origin, shape (3,) [m].
+        rotation: End-effector orientation, shape (3, 3).
+        velocity: Task velocity ``ẋ = J q̇``, shape (m,) [m/s, rad/s].
+        jacobian: Task Jacobian J, shape (m, nv).
+        jacobian_dot_v: Drift ``J̇ q̇``, shape (m,) [m/s², rad/s²].
+        mass_matrix: Joint-space inertia M, shape (nv, nv).
+        nonlinear_effects: Coriolis, centrifugal and gravity torques, shape (nv,) [N m].
+        inertia: Operational-space inertia ``W = (J M⁻¹ Jᵀ)⁻¹`` of Eq. (9), shape (m, m).
+        bias_force: Operational-space nonlinear force η of Eq. (9), shape (m,) [N].
+        mass_matrix_inv_jacobian_t: ``M⁻¹ Jᵀ``, shape (nv, m).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    velocity: np.ndarray
+    jacobian: np.ndarray
+    jacobian_dot_v: np.ndarray
+    mass_matrix: np.ndarray
+    nonlinear_effects: np.ndarray
+    inertia: np.ndarray
+    bias_force: np.ndarray
+    mass_matrix_inv_jacobian_t: np.ndarray
+
+    def task_force(self, tau: np.ndarray) -> np.ndarray:
+        """Task force that the joint torque ``tau`` produces, ``W J M⁻¹ τ``.
+
+        This is the dynamically consistent map from joint torque to task force;
+        for a square, invertible J it equals ``J⁻ᵀ τ``.
+
+        Args:
+            tau: Joint torque, shape (nv,) [N m].
+
+        Returns:
+            Task force, shape (m,) [N, N m].
+        """
+        return self.inertia @ (self.mass_matrix_inv_jacobian_t.T @ tau)
+
+
+class RobotModel:
+    """A Pinocchio model with an end-effector frame and task axes.
+
+    The wrapped ``pinocchio.Model`` is never modified; the model keeps its own
+    ``pinocchio.Data``. Use one :class:`RobotModel` per thread.
+
+    Args:
+        model: Pinocchio model. Copied when ``gravity`` is given.
+        end_effector_frame: Name of the end-effector frame.
+        task_axes: Task coordinates, a :class:`TaskAxes` or ``"xy"``, ``"xyz"``,
+            ``"pose"``.
+        gravity: Gravity vector in the world frame, shape (3,) [m/s²]; None keeps
+            the model's.
+        urdf_path: The URDF the model was built from, if any (for
+            visualisation and cross-checks).
+        name: Human-readable robot name.
+
+    Raises:
+        FrameNotFound: If ``end_effector_frame`` is not in the model.
+        InvalidInput: If ``task_axes`` is unknown.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        end_effector_frame: str,
+        task_axes: TaskAxes | str = TaskAxes.XYZ,
+        *,
+        gravity: npt.ArrayLike | None = None,
+        urdf_path: str | Path | None = None,
+        name: str | None = None,
+    ) -> None:
+        try:
+            self.task_axes = TaskAxes(task_axes)
+        except ValueError as err:
+            raise InvalidInput(
+                "task_axes", f"one of {[axes.value for axes in TaskAxes]}", repr(task_axes)
+            ) from err
+        frame_names = [frame.name for frame in model.frames]
+        if not model.existFrame(end_effector_frame):
+            raise FrameNotFound(end_effector_frame, frame_names)
+        if gravity is not None:
+            model = pin.Model(model)
+            model.gravity.linear = as_vector("gravity", gravity, 3)
+        self._model = model
+        self._data = model.createData()
+        self.end_effector_frame = end_effector_frame
+        self.frame_id = int(model.getFrameId(end_effector_frame))
+        self.urdf_path = None if urdf_path is None else Path(urdf_path)
+        self.name = name or model.name
+        self._rows = _ROWS[self.task_axes]
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def from_urdf(
+        cls,
+        urdf_path: str | Path,
+        end_effector_frame: str,
+        task_axes: TaskAxes | str = TaskAxes.XYZ,
+        *,
+        gravity: npt.ArrayLike | None = None,
+        package_dirs: list[str] | None = None,
+        name: str | None = None,
+    ) -> RobotModel:
+        """Build a robot model from a URDF file.
+
+        The file is first validated with yourdfpy, then parsed by Pinocchio.
+
+        Args:
+            urdf_path: Path to the URDF file.
+            end_effector_frame: Name of the end-effector frame.
+            task_axes: Task coordinates (see :class:`TaskAxes`).
+            gravity: Gravity in the world frame, shape (3,) [m/s²]; None keeps
+                Pinocchio's default (0, 0, -9.81).
+            package_dirs: Directories searched for ``package://`` meshes.
+            name: Human-readable name; defaults to the URDF robot name.
+
+        Returns:
+            The robot model.
+
+        Raises:
+            RobotDescriptionError: If the file is missing or invalid.
+            FrameNotFound: If the frame is not in the model.
+        """
+        path = Path(urdf_path)
+        if not path.is_file():
+            raise RobotDescriptionError(str(path), "file not found")
+        validate_urdf(path)
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as err:
+            raise RobotDescriptionError(str(path), f"Pinocchio cannot parse it: {err}") from err
+        return cls(
+            model, end_effector_frame, task_axes, gravity=gravity, urdf_path=path, name=name
+        )
+
+    # --------------------------------------------------------------- properties
+    @property
+    def model(self) -> pin.Model:
+        """The wrapped Pinocchio model (treat as read-only)."""
+        return self._model
+
+    @property
+    def nq(self) -> int:
+        """Size of the configuration vector."""
+        return int(self._model.nq)
+
+    @property
+    def nv(self) -> int:
+        """Number of joint velocities (degrees of freedom)."""
+        return int(self._model.nv)
+
+    @property
+    def task_dimension(self) -> int:
+        """Task-space dimension m."""
+        return self.task_axes.dimension
+
+    @property
+    def effort_limit(self) -> np.ndarray:
+        """Actuator torque limits from the URDF, shape (nv,) [N m]."""
+        return np.array(self._model.effortLimit, dtype=float)
+
+    @property
+    def frame_names(self) -> list[str]:
+        """Names of all frames in the model."""
+        return [frame.name for frame in self._model.frames]
+
+    # ----------------------------------------------------------------- variants
+    def with_mass_scale(self, mass_scale: float) -> RobotModel:
+        """Return a copy whose link masses and inertias are scaled.
+
+        Used to build a controller's nominal model with a known model error:
+        every body's mass and rotational inertia are multiplied by
+        ``mass_scale``; the centres of mass and the kinematics are unchanged.
+
+        Args:
+            mass_scale: Factor on every mass and inertia, > 0.
+
+        Returns:
+            A new :class:`RobotModel` sharing nothing mutable with this one.
+        """
+        scale = check_positive("mass_scale", mass_scale)
+        model = pin.Model(self._model)
+        for index in range(len(model.inertias)):
+            inertia = model.inertias[index]
+            model.inertias[index] = pin.Inertia(
+                inertia.mass * scale, inertia.lever.copy(), inertia.inertia * scale
+            )
+        return RobotModel(
+            model,
+            self.end_effector_frame,
+            self.task_axes,
+            urdf_path=self.urdf_path,
+            name=f"{self.name} (mass x{scale:g})",
+        )
+
+    def with_task_axes(self, task_axes: TaskAxes | str) -> RobotModel:
+        """Return a model of the same robot with other task axes."""
+        return RobotModel(
+            self._model,
+            self.end_effector_frame,
+            task_axes,
+            urdf_path=self.urdf_path,
+            name=self.name,
+        )
+
+    # ------------------------------------------------------------------ compute
+    def validate_state(self, q: npt.ArrayLike, v: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+        """Check and convert a joint state.
+
+        Returns:
+            ``(q, v)`` as float arrays of shape (nq,) and (nv,).
+
+        Raises:
+            InvalidShape: On a wrong shape.
+            NonFiniteInput: On NaN or Inf.
+        """
+        return as_vector("q", q, self.nq), as_vector("v", v, self.nv)
+
+    def compute_task_dynamics(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
+        """Compute every task-space quantity at ``(q, v)`` in one Pinocchio pass.
+
+        Implements the operational-space model of Eq. (9) in the world frame:
+        ``W = (J M⁻¹ Jᵀ)⁻¹`` and ``η = W (J M⁻¹ h − J̇ q̇)`` with ``h`` the
+        nonlinear effects, so that ``Jᵀ f = M q̈ + h`` gives
+        ``f = W ẍ + η``. The constraint-frame quantities of Eq. (9) follow
+        as ``W_c = R W Rᵀ`` and ``η_c = R η``.
+
+        Args:
+            q: Joint configuration, shape (nq,); validated by the caller
+                (see :meth:`validate_state`).
+            v: Joint velocity, shape (nv,).
+
+        Returns:
+            The task dynamics.
+        """
+        model, data, frame_id = self._model, self._data, self.frame_id
+        pin.computeAllTerms(model, data, q, v)
+        pin.updateFramePlacement(model, data, frame_id)
+        rows = self._rows
+        jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
+        drift = pin.getFrameClassicalAcceleration(
+            model, data, frame_id, pin.LOCAL_WORLD_ALIGNED
+        ).vector[rows]
+        mass_matrix = np.triu(data.M) + np.triu(data.M, 1).T
+        mass_inv = pin.computeMinverse(model, data, q)
+        mass_inv = np.triu(mass_inv) + np.triu(mass_inv, 1).T
+        minv_jt = mass_inv @ jacobian.T
+        inertia = np.linalg.inv(jacobian @ minv_jt)
+        inertia = 0.5 * (inertia + inertia.T)
+        nle = data.nle.copy()
+        bias_force = inertia @ (minv_jt.T @ nle - drift)
+        placement = data.oMf[frame_id]
+        return TaskDynamics(
+            q=q,
+            v=v,
+            position=placement.translation.copy(),
+            rotation=placement.rotation.copy(),
+            velocity=jacobian @ v,
+            jacobian=jacobian,
+            jacobian_dot_v=drift,
+            mass_matrix=mass_matrix,
+            nonlinear_effects=nle,
+            inertia=inertia,
+            bias_force=bias_force,
+            mass_matrix_inv_jacobian_t=minv_jt,
+        )
+
+    def frame_position(self, q: npt.ArrayLike) -> np.ndarray:
+        """End-effector frame origin in the world frame, shape (3,) [m]."""
+        q_checked = as_vector("q", q, self.nq)
+        pin.forwardKinematics(self._model, self._data, q_checked)
+        pin.updateFramePlacement(self._model, self._data, self.frame_id)
+        return np.array(self._data.oMf[self.frame_id].translation)
+
+    def frame_placement(self, q: npt.ArrayLike) -> pin.SE3:
+        """End-effector frame placement in the world frame."""
+        q_checked = as_vector("q", q, self.nq)
+        pin.forwardKinematics(self._model, self._data, q_checked)
+        pin.updateFramePlacement(self._model, self._data, self.frame_id)
+        return pin.SE3(self._data.oMf[self.frame_id])
+
+    def neutral_configuration(self) -> np.ndarray:
+        """Pinocchio's neutral configuration, shape (nq,)."""
+        return np.array(pin.neutral(self._model))
+
+    def __repr__(self) -> str:
+        return (
+            f"RobotModel(name={self.name!r}, nv={self.nv}, "
+            f"end_effector_frame={self.end_effector_frame!r}, task_axes={self.task_axes.value!r})"
+        )
+
+
+def validate_urdf(path: str | Path) -> None:
+    """Check a URDF with yourdfpy before Pinocchio parses it.
+
+    Args:
+        path: URDF file.
+
+    Raises:
+        RobotDescriptionError: If yourdfpy cannot load the file or reports it
+            invalid.
+    """
+    import yourdfpy
+
+    try:
+        urdf = yourdfpy.URDF.load(
+            str(path), load_meshes=False, build_scene_graph=False, build_collision_scene_graph=False
+        )
+    except Exception as err:  # yourdfpy raises many unrelated types on bad XML
+        raise RobotDescriptionError(str(path), f"yourdfpy cannot load it: {err}") from err
+    if not urdf.validate():
+        raise RobotDescriptionError(str(path), "yourdfpy reports it invalid")
+
+
+__all__ = ["RobotModel", "TaskAxes", "TaskDynamics", "validate_urdf"]
+

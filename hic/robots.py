@@ -1,0 +1,140 @@
+"""Loading robots by name: the arms shipped in ``robots/`` and example-robot-data.
+
+The shipped descriptions are installed with the package as
+``hic.robot_files``; example-robot-data robots come from the installed
+``example-robot-data`` package. No network access is ever made.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy.typing as npt
+
+from hic.exceptions import RobotNotFound
+from hic.robot import RobotModel, TaskAxes
+
+
+@dataclass(frozen=True)
+class ShippedRobot:
+    """A robot description shipped in ``robots/``.
+
+    Attributes:
+        urdf: Path of the URDF inside the ``robots/`` directory.
+        end_effector_frame: Default end-effector frame.
+        task_axes: Default task axes.
+        gravity: Gravity in the world frame, shape (3,) [m/s²].
+    """
+
+    urdf: str
+    end_effector_frame: str
+    task_axes: TaskAxes
+    gravity: tuple[float, float, float]
+
+
+SHIPPED_ROBOTS: dict[str, ShippedRobot] = {
+    "planar_2link": ShippedRobot(
+        urdf="planar_2link/planar_2link.urdf",
+        end_effector_frame="ee",
+        task_axes=TaskAxes.XY,
+        gravity=(0.0, -9.81, 0.0),
+    ),
+}
+"""Robots whose URDF ships with hic."""
+
+EXAMPLE_ROBOT_DATA_FRAMES: dict[str, str] = {
+    "ur3": "tool0",
+    "ur5": "tool0",
+    "ur10": "tool0",
+    "panda": "panda_hand_tcp",
+}
+"""Default end-effector frames of example-robot-data arms; other robots of
+example-robot-data load too when a frame is given."""
+
+
+def shipped_urdf_path(name: str) -> Path:
+    """Path of a shipped robot's URDF file.
+
+    Raises:
+        RobotNotFound: If ``name`` is not shipped with hic.
+    """
+    if name not in SHIPPED_ROBOTS:
+        raise RobotNotFound(name, sorted(SHIPPED_ROBOTS))
+    root = resources.files("hic.robot_files")
+    return Path(str(root.joinpath(SHIPPED_ROBOTS[name].urdf)))
+
+
+def available_robots() -> list[str]:
+    """Names accepted by :func:`load_robot`: shipped robots, then example-robot-data."""
+    return sorted(SHIPPED_ROBOTS) + sorted(_example_robot_data_names())
+
+
+def load_robot(
+    name: str,
+    task_axes: TaskAxes | str | None = None,
+    *,
+    end_effector_frame: str | None = None,
+    gravity: npt.ArrayLike | None = None,
+) -> RobotModel:
+    """Load a robot by name.
+
+    Args:
+        name: A shipped robot (``"planar_2link"``) or an example-robot-data
+            robot (``"ur5"``, ``"panda"``, ...).
+        task_axes: Task coordinates; the shipped default, or ``"xyz"``.
+        end_effector_frame: Frame name; the default for known arms.
+        gravity: Gravity in the world frame, shape (3,) [m/s²]; the shipped
+            default, or Pinocchio's.
+
+    Returns:
+        The robot model.
+
+    Raises:
+        RobotNotFound: If ``name`` is unknown (the message lists known names).
+        FrameNotFound: If the frame is not in the model.
+    """
+    if name in SHIPPED_ROBOTS:
+        spec = SHIPPED_ROBOTS[name]
+        return RobotModel.from_urdf(
+            shipped_urdf_path(name),
+            end_effector_frame or spec.end_effector_frame,
+            task_axes or spec.task_axes,
+            gravity=spec.gravity if gravity is None else gravity,
+            name=name,
+        )
+    if name not in _example_robot_data_names():
+        raise RobotNotFound(name, available_robots())
+    import example_robot_data
+
+    wrapper = example_robot_data.load(name)
+    frame = end_effector_frame or EXAMPLE_ROBOT_DATA_FRAMES.get(name)
+    if frame is None:
+        frame = wrapper.model.frames[len(wrapper.model.frames) - 1].name
+    return RobotModel(
+        wrapper.model,
+        frame,
+        task_axes or TaskAxes.XYZ,
+        gravity=gravity,
+        urdf_path=getattr(wrapper, "urdf", None),
+        name=name,
+    )
+
+
+def _example_robot_data_names() -> list[str]:
+    try:
+        from example_robot_data.robots_loader import ROBOTS
+    except ImportError:  # pragma: no cover - the dependency is declared
+        return []
+    return list(ROBOTS)
+
+
+__all__ = [
+    "EXAMPLE_ROBOT_DATA_FRAMES",
+    "SHIPPED_ROBOTS",
+    "ShippedRobot",
+    "available_robots",
+    "load_robot",
+    "shipped_urdf_path",
+]

@@ -1,0 +1,235 @@
+"""Contact surfaces φ(x) = 0, their gradients and normals, Eqs. (1)-(2).
+
+Sign convention (the paper's Section 4 example): φ < 0 in free space, where
+the robot is, and φ > 0 inside the environment. The unit normal
+``n̂ = ∇φ / ‖∇φ‖`` of Eq. (2) therefore points *into* the environment, the
+direction in which the robot presses, and the contact force λ along n̂ is
+positive when pushing. :meth:`Surface.signed_distance` follows the same
+sign: it is the penetration depth δ when positive and minus the distance to
+the surface in free space.
+
+All surfaces live in the 3-D world frame [m]; planar tasks use the x-y
+components.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from hic._validation import as_vector, check_positive
+from hic.exceptions import DegenerateSurface, InvalidInput
+
+_GRADIENT_EPS = 1e-12
+
+
+class Surface(abc.ABC):
+    """An implicit contact surface φ(x) = 0 in the world frame, Eq. (1)."""
+
+    @abc.abstractmethod
+    def phi(self, point: np.ndarray) -> float:
+        """Value of φ at ``point``, shape (3,) [m]; Eq. (1)."""
+
+    @abc.abstractmethod
+    def gradient(self, point: np.ndarray) -> np.ndarray:
+        """Gradient ∇φ at ``point``, shape (3,)."""
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """Signed distance to the surface [m]: > 0 inside the environment.
+
+        The base implementation is the first-order estimate φ / ‖∇φ‖, exact
+        for planes; subclasses with a closed form override it.
+        """
+        return float(self.phi(point) / np.linalg.norm(self.gradient(point)))
+
+    def normal(self, point: np.ndarray) -> np.ndarray:
+        """Unit normal ``n̂ = ∇φ / ‖∇φ‖`` of Eq. (2), into the environment.
+
+        Args:
+            point: World position, shape (3,) [m].
+
+        Returns:
+            Unit vector, shape (3,).
+
+        Raises:
+            DegenerateSurface: If ‖∇φ‖ vanishes at ``point``.
+        """
+        gradient = self.gradient(point)
+        norm = float(np.linalg.norm(gradient))
+        if not np.isfinite(norm) or norm < _GRADIENT_EPS:
+            raise DegenerateSurface(point, norm)
+        return gradient / norm
+
+
+class Plane(Surface):
+    """The plane φ(x) = a·x + b, e.g. the paper's φ = 5x + y − 2.
+
+    Args:
+        normal: The coefficient vector a, shape (3,); need not be unit. It
+            points into the environment.
+        offset: The constant b [m times ‖a‖].
+
+    Raises:
+        DegenerateSurface: If ``normal`` is zero.
+    """
+
+    def __init__(self, normal: npt.ArrayLike, offset: float) -> None:
+        coefficients = as_vector("normal", normal, 3)
+        norm = float(np.linalg.norm(coefficients))
+        if norm < _GRADIENT_EPS:
+            raise DegenerateSurface((0.0, 0.0, 0.0), norm)
+        self.coefficients = coefficients
+        self.offset = float(offset)
+        self._unit_normal = coefficients / norm
+        self._norm = norm
+
+    def phi(self, point: np.ndarray) -> float:
+        """φ = a·x + b."""
+        return float(self.coefficients @ point + self.offset)
+
+    def gradient(self, point: np.ndarray) -> np.ndarray:
+        """∇φ = a, constant."""
+        return self.coefficients.copy()
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """Exact signed distance (a·x + b) / ‖a‖ [m]."""
+        return float(self.coefficients @ point + self.offset) / self._norm
+
+    def normal(self, point: np.ndarray) -> np.ndarray:
+        """Constant unit normal a / ‖a‖."""
+        return self._unit_normal.copy()
+
+    def __repr__(self) -> str:
+        return f"Plane(normal={self.coefficients.tolist()}, offset={self.offset})"
+
+
+class Sphere(Surface):
+    """A solid ball the robot touches from outside: φ = ρ − ‖x − c‖.
+
+    Args:
+        center: Centre c, shape (3,) [m].
+        radius: Radius ρ > 0 [m].
+    """
+
+    def __init__(self, center: npt.ArrayLike, radius: float) -> None:
+        self.center = as_vector("center", center, 3)
+        self.radius = check_positive("radius", radius)
+
+    def phi(self, point: np.ndarray) -> float:
+        """φ = ρ − ‖x − c‖ [m]."""
+        return self.radius - float(np.linalg.norm(point - self.center))
+
+    def gradient(self, point: np.ndarray) -> np.ndarray:
+        """∇φ = −(x − c)/‖x − c‖, undefined (zero) at the centre."""
+        offset = point - self.center
+        norm = float(np.linalg.norm(offset))
+        if norm < _GRADIENT_EPS:
+            return np.zeros(3)
+        return -offset / norm
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """Exact: ρ − ‖x − c‖ [m]."""
+        return self.phi(point)
+
+    def __repr__(self) -> str:
+        return f"Sphere(center={self.center.tolist()}, radius={self.radius})"
+
+
+class Cylinder(Surface):
+    """An infinite solid cylinder touched from outside: φ = ρ − dist(x, axis).
+
+    Args:
+        point: A point on the axis, shape (3,) [m].
+        axis: Axis direction, shape (3,); normalised here.
+        radius: Radius ρ > 0 [m].
+
+    Raises:
+        InvalidInput: If ``axis`` is zero.
+    """
+
+    def __init__(self, point: npt.ArrayLike, axis: npt.ArrayLike, radius: float) -> None:
+        self.point = as_vector("point", point, 3)
+        axis_vector = as_vector("axis", axis, 3)
+        norm = float(np.linalg.norm(axis_vector))
+        if norm < _GRADIENT_EPS:
+            raise InvalidInput("axis", "a non-zero direction", str(axis_vector.tolist()))
+        self.axis = axis_vector / norm
+        self.radius = check_positive("radius", radius)
+
+    def _radial(self, point: np.ndarray) -> np.ndarray:
+        offset = point - self.point
+        return offset - (offset @ self.axis) * self.axis
+
+    def phi(self, point: np.ndarray) -> float:
+        """φ = ρ − ‖radial offset‖ [m]."""
+        return self.radius - float(np.linalg.norm(self._radial(point)))
+
+    def gradient(self, point: np.ndarray) -> np.ndarray:
+        """∇φ = −radial / ‖radial‖, zero on the axis."""
+        radial = self._radial(point)
+        norm = float(np.linalg.norm(radial))
+        if norm < _GRADIENT_EPS:
+            return np.zeros(3)
+        return -radial / norm
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """Exact: ρ − distance to the axis [m]."""
+        return self.phi(point)
+
+    def __repr__(self) -> str:
+        return (
+            f"Cylinder(point={self.point.tolist()}, axis={self.axis.tolist()}, "
+            f"radius={self.radius})"
+        )
+
+
+class ImplicitSurface(Surface):
+    """A user-given implicit surface φ(x) = 0.
+
+    Args:
+        phi: Callable mapping a point, shape (3,) [m], to φ (float).
+        gradient: Callable mapping a point to ∇φ, shape (3,); None uses
+            central finite differences with step ``step``.
+        step: Finite-difference step [m].
+
+    Raises:
+        InvalidInput: If ``phi`` or ``gradient`` is not callable.
+    """
+
+    def __init__(
+        self,
+        phi: Callable[[np.ndarray], float],
+        gradient: Callable[[np.ndarray], npt.ArrayLike] | None = None,
+        *,
+        step: float = 1e-6,
+    ) -> None:
+        if not callable(phi):
+            raise InvalidInput("phi", "a callable point -> float", repr(phi))
+        if gradient is not None and not callable(gradient):
+            raise InvalidInput("gradient", "a callable point -> (3,) array or None", repr(gradient))
+        self._phi = phi
+        self._gradient = gradient
+        self.step = check_positive("step", step)
+
+    def phi(self, point: np.ndarray) -> float:
+        """φ(x) from the user's callable."""
+        return float(self._phi(point))
+
+    def gradient(self, point: np.ndarray) -> np.ndarray:
+        """∇φ from the user's callable or by central differences."""
+        if self._gradient is not None:
+            return as_vector("gradient(point)", self._gradient(point), 3)
+        gradient = np.empty(3)
+        for axis in range(3):
+            delta = np.zeros(3)
+            delta[axis] = self.step
+            gradient[axis] = (self._phi(point + delta) - self._phi(point - delta)) / (
+                2.0 * self.step
+            )
+        return gradient
+
+
+__all__ = ["Cylinder", "ImplicitSurface", "Plane", "Sphere", "Surface"]

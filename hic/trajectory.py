@@ -1,0 +1,108 @@
+"""Desired trajectories in task space."""
+
+from __future__ import annotations
+
+import abc
+
+import numpy as np
+import numpy.typing as npt
+
+from hic._validation import as_vector, check_positive
+from hic.exceptions import InvalidInput, InvalidShape
+from hic.reference import TaskReference
+
+
+class Trajectory(abc.ABC):
+    """A desired motion and force as a function of time."""
+
+    @abc.abstractmethod
+    def sample(self, time: float) -> TaskReference:
+        """The reference at ``time`` [s]."""
+
+
+def quintic_time_scaling(phase: float) -> tuple[float, float, float]:
+    """Minimum-jerk scaling ``s = 10τ³ − 15τ⁴ + 6τ⁵`` and its derivatives.
+
+    Args:
+        phase: τ in [0, 1] (clipped outside).
+
+    Returns:
+        ``(s, ds/dτ, d²s/dτ²)``; the derivatives vanish at both ends.
+    """
+    tau = min(max(phase, 0.0), 1.0)
+    tau2 = tau * tau
+    s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
+    ds = 30.0 * tau2 * (1.0 - tau) ** 2
+    dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
+    return s, ds, dds
+
+
+class LineTrajectory(Trajectory):
+    """A straight line from ``start`` to ``end`` with minimum-jerk timing.
+
+    Before ``start_time`` the reference rests at ``start``; after
+    ``start_time + duration`` it rests at ``end``. The desired normal force
+    is constant.
+
+    Args:
+        start: Start point, world frame, shape (k,) [m], k = 2 or 3.
+        end: End point, same shape [m].
+        duration: Travel time [s], > 0.
+        start_time: Time the motion begins [s].
+        force_normal: Desired contact force λ_d [N].
+        rotation: Constant desired orientation (pose tasks), shape (3, 3).
+    """
+
+    def __init__(
+        self,
+        start: npt.ArrayLike,
+        end: npt.ArrayLike,
+        duration: float,
+        *,
+        start_time: float = 0.0,
+        force_normal: float = 0.0,
+        rotation: npt.ArrayLike | None = None,
+    ) -> None:
+        start_array = np.asarray(start, dtype=float)
+        if start_array.shape not in ((2,), (3,)):
+            raise InvalidShape("start", "shape (2,) or (3,) [m]", f"shape {start_array.shape}")
+        size = start_array.shape[0]
+        self.start = as_vector("start", start_array, size)
+        self.end = as_vector("end", end, size)
+        self.duration = check_positive("duration", duration)
+        self.start_time = float(start_time)
+        self.force_normal = float(force_normal)
+        if not np.isfinite(self.force_normal):
+            raise InvalidInput("force_normal", "a finite force [N]", repr(force_normal))
+        self.rotation = None if rotation is None else np.asarray(rotation, dtype=float).copy()
+        if self.rotation is not None and self.rotation.shape != (3, 3):
+            raise InvalidShape("rotation", "shape (3, 3)", f"shape {self.rotation.shape}")
+        self._delta = self.end - self.start
+
+    @property
+    def task_dimension(self) -> int:
+        """m of the references produced: k, or 6 with an orientation."""
+        return 6 if self.rotation is not None else self.start.shape[0]
+
+    def sample(self, time: float) -> TaskReference:
+        """Position, velocity and acceleration on the line at ``time`` [s]."""
+        phase = (time - self.start_time) / self.duration
+        s, ds, dds = quintic_time_scaling(phase)
+        if phase < 0.0 or phase > 1.0:
+            ds = dds = 0.0
+        position = self.start + s * self._delta
+        velocity = (ds / self.duration) * self._delta
+        acceleration = (dds / self.duration**2) * self._delta
+        if self.rotation is not None:
+            velocity = np.concatenate([velocity, np.zeros(3)])
+            acceleration = np.concatenate([acceleration, np.zeros(3)])
+        return TaskReference(
+            position=position,
+            velocity=velocity,
+            acceleration=acceleration,
+            force_normal=self.force_normal,
+            rotation=self.rotation,
+        )
+
+
+__all__ = ["LineTrajectory", "Trajectory", "quintic_time_scaling"]
