@@ -1,1 +1,100 @@
-"""hic: hybrid impedance control for free and contact motion, on Pinocchio."""
+"""hic: hybrid impedance control for free and contact motion, on Pinocchio.
+
+The public API re-exported here covers one control step and the plant to
+close the loop around it::
+
+    robot = hic.load_robot("planar_2link")
+    controller = hic.HybridImpedanceController(robot, hic.Plane((5, 1, 0), -2.0))
+    output = controller.compute(q, v, force, reference)   # output.tau [N m]
+"""
+
+from importlib.metadata import PackageNotFoundError, version
+
+from hic.constraint_frame import ConstraintFrame, compute_constraint_rotation
+from hic.controller import ControlOutput, HybridImpedanceController
+from hic.environment import SpringEnvironment
+from hic.exceptions import (
+    DegenerateSurface,
+    FrameNotFound,
+    HicError,
+    InvalidGains,
+    InvalidInput,
+    InvalidShape,
+    InverseKinematicsFailed,
+    MissingDependency,
+    NonFiniteInput,
+    NotSetUp,
+    RobotDescriptionError,
+    RobotNotFound,
+)
+from hic.gains import ImpedanceGains, ObserverParams
+from hic.kinematics import solve_position_ik
+from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
+from hic.metrics import RunMetrics, compute_metrics
+from hic.plant import Plant, PlantState
+from hic.qfilter import QFilter
+from hic.reference import TaskReference
+from hic.robot import RobotModel, TaskAxes, TaskDynamics
+from hic.robots import available_robots, load_robot
+from hic.selection import Selection, compute_selection
+from hic.sensing import IdealSensor, Measurement, Sensor
+from hic.simulation import SimulationLog, simulate
+from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
+from hic.trajectory import LineTrajectory, Trajectory
+
+try:
+    __version__ = version("hic")
+except PackageNotFoundError:  # pragma: no cover - running from a source tree
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "ConstraintFrame",
+    "ControlLaw",
+    "ControlOutput",
+    "Cylinder",
+    "DegenerateSurface",
+    "DisturbanceObserverLaw",
+    "FrameNotFound",
+    "HicError",
+    "HybridImpedanceController",
+    "IdealSensor",
+    "ImpedanceGains",
+    "ImplicitSurface",
+    "InvalidGains",
+    "InvalidInput",
+    "InvalidShape",
+    "InverseKinematicsFailed",
+    "LineTrajectory",
+    "Measurement",
+    "MissingDependency",
+    "ModelBasedLaw",
+    "NonFiniteInput",
+    "NotSetUp",
+    "ObserverParams",
+    "Plane",
+    "Plant",
+    "PlantState",
+    "QFilter",
+    "RobotDescriptionError",
+    "RobotModel",
+    "RobotNotFound",
+    "RunMetrics",
+    "Selection",
+    "Sensor",
+    "SimulationLog",
+    "Sphere",
+    "SpringEnvironment",
+    "Surface",
+    "TaskAxes",
+    "TaskDynamics",
+    "TaskReference",
+    "Trajectory",
+    "__version__",
+    "available_robots",
+    "compute_constraint_rotation",
+    "compute_metrics",
+    "compute_selection",
+    "load_robot",
+    "simulate",
+    "solve_position_ik",
+]

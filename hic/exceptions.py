@@ -10,6 +10,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+import numpy as np
+
 
 class HicError(Exception):
     """Root of every exception raised by hic."""
@@ -126,3 +128,34 @@ class NotSetUp(HicError, RuntimeError):
         self.what = what
         self.call = call
         super().__init__(f"{what} is not set up: call {call} first")
+
+
+class MissingDependency(HicError, ImportError):
+    """An optional dependency is not installed.
+
+    Attributes:
+        package: The missing package.
+        extra: The hic extra that installs it.
+    """
+
+    def __init__(self, package: str, extra: str) -> None:
+        self.package = package
+        self.extra = extra
+        super().__init__(f"{package} is required for this; install it with: pip install 'hic[{extra}]'")
+
+
+class InverseKinematicsFailed(HicError):
+    """No configuration reaches the target within tolerance.
+
+    Attributes:
+        target: The target position [m].
+        residual: Remaining position error [m].
+    """
+
+    def __init__(self, target: Sequence[float], residual: float) -> None:
+        self.target = np.asarray(target, dtype=float)
+        self.residual = residual
+        super().__init__(
+            f"inverse kinematics: target {np.round(target, 4).tolist()} not reached "
+            f"(residual {residual:.3g} m); it may be outside the workspace"
+        )

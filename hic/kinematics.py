@@ -7,25 +7,8 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from hic._validation import as_vector
-from hic.exceptions import HicError
+from hic.exceptions import InverseKinematicsFailed
 from hic.robot import RobotModel
-
-
-class InverseKinematicsFailed(HicError):
-    """No configuration reaches the target within tolerance.
-
-    Attributes:
-        target: The target position [m].
-        residual: Remaining position error [m].
-    """
-
-    def __init__(self, target: np.ndarray, residual: float) -> None:
-        self.target = target
-        self.residual = residual
-        super().__init__(
-            f"inverse kinematics: target {np.round(target, 4).tolist()} not reached "
-            f"(residual {residual:.3g} m); it may be outside the workspace"
-        )
 
 
 def solve_position_ik(
@@ -78,4 +61,4 @@ def solve_position_ik(
     raise InverseKinematicsFailed(target, residual)
 
 
-__all__ = ["InverseKinematicsFailed", "solve_position_ik"]
+__all__ = ["solve_position_ik"]

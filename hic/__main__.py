@@ -1,0 +1,7 @@
+"""``python -m hic`` runs the ``hic`` command line."""
+
+import sys
+
+from hic.cli import main
+
+sys.exit(main())

@@ -1,0 +1,96 @@
+"""Figures of merit of a closed-loop run, as reported by ``hic paper``."""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from hic.simulation import SimulationLog
+
+STEADY_WINDOW_S = 0.5
+"""Length of the final window for the steady-state force error [s]."""
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """Metrics of one run (all from the control-tick log).
+
+    Attributes:
+        first_contact_time_s: Time of the first tick with λ > threshold [s],
+            or None if contact never happened.
+        peak_force_n: Largest measured λ [N].
+        steady_force_error_n: Largest |λ − λ_d| over the last 0.5 s [N], or
+            None without contact.
+        contact_losses: Number of contact-to-free transitions after first contact.
+        max_tangential_error_contact_m: Largest tracking error tangent to the
+            surface while in contact [m], or None without contact.
+        rms_tracking_error_free_m: RMS of ‖x_d − x‖ before first contact [m].
+        peak_torque_nm: Largest |τ| per joint [N m].
+        saturated: True if any commanded torque exceeded an actuator limit.
+    """
+
+    first_contact_time_s: float | None
+    peak_force_n: float
+    steady_force_error_n: float | None
+    contact_losses: int
+    max_tangential_error_contact_m: float | None
+    rms_tracking_error_free_m: float
+    peak_torque_nm: list[float]
+    saturated: bool
+
+    def to_dict(self) -> dict[str, object]:
+        """Plain-JSON form."""
+        return asdict(self)
+
+
+def tangential_error(log: SimulationLog) -> np.ndarray:
+    """Translational error with its component along n̂ removed, shape (N, k) [m]."""
+    k = log.normal.shape[1]
+    error = log.error_world[:, :k]
+    along = np.sum(error * log.normal, axis=1)
+    return error - along[:, None] * log.normal
+
+
+def compute_metrics(log: SimulationLog, steady_window_s: float = STEADY_WINDOW_S) -> RunMetrics:
+    """Compute :class:`RunMetrics` from a log.
+
+    Args:
+        log: The run.
+        steady_window_s: Length of the final window for the steady force error [s].
+
+    Returns:
+        The metrics.
+    """
+    contact = log.in_contact
+    k = log.normal.shape[1]
+    translational = log.error_world[:, :k]
+    if contact.any():
+        first = int(np.argmax(contact))
+        first_time: float | None = float(log.time[first])
+        after = contact[first:].astype(int)
+        losses = int(np.sum(np.diff(after) == -1))
+        window = log.time >= log.time[-1] - steady_window_s + 0.5 * log.control_period
+        steady: float | None = float(
+            np.max(np.abs(log.force_normal[window] - log.force_desired[window]))
+        )
+        tangential: float | None = float(
+            np.max(np.linalg.norm(tangential_error(log)[contact], axis=1))
+        )
+    else:
+        first, first_time, losses, steady, tangential = len(contact), None, 0, None, None
+    free = translational[:first]
+    rms_free = float(np.sqrt(np.mean(np.sum(free**2, axis=1)))) if len(free) else 0.0
+    return RunMetrics(
+        first_contact_time_s=first_time,
+        peak_force_n=float(np.max(log.force_normal)),
+        steady_force_error_n=steady,
+        contact_losses=losses,
+        max_tangential_error_contact_m=tangential,
+        rms_tracking_error_free_m=rms_free,
+        peak_torque_nm=[float(x) for x in np.max(np.abs(log.tau_unsaturated), axis=0)],
+        saturated=bool(np.any(log.saturated)),
+    )
+
+
+__all__ = ["STEADY_WINDOW_S", "RunMetrics", "compute_metrics", "tangential_error"]

@@ -1,0 +1,247 @@
+"""The paper's Section 4 study: the 2-link arm pressing on φ = 5x + y − 2.
+
+Three cases (the paper's two, plus the one it calls unacceptable):
+
+1. ``ideal-model-based``: perfect model, the model-based law Eq. (14);
+2. ``dob-model-error``: nominal masses scaled by ``mass_scale``, the DOB law
+   Eqs. (15)-(19);
+3. ``model-based-model-error``: the same model error with Eq. (14).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hic._validation import as_vector, check_positive
+from hic.controller import HybridImpedanceController
+from hic.environment import SpringEnvironment
+from hic.exceptions import InvalidInput
+from hic.gains import ImpedanceGains, ObserverParams
+from hic.kinematics import solve_position_ik
+from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
+from hic.metrics import RunMetrics, compute_metrics
+from hic.plant import Plant
+from hic.robots import load_robot
+from hic.simulation import SimulationLog, simulate
+from hic.surfaces import Plane
+from hic.trajectory import LineTrajectory
+
+PAPER_SURFACE = Plane(normal=(5.0, 1.0, 0.0), offset=-2.0)
+"""The environment of the paper's Fig. 4, φ(x) = 5x + y − 2 (x, y in m)."""
+
+LAWS = ("model_based", "dob")
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """Parameters of the paper's study; the defaults are the paper's.
+
+    Attributes:
+        alpha: α of Eq. (10).
+        damping_position: B_pd [N s/m].
+        damping_force: B_fd [N s/m].
+        impedance_stiffness: K_d [N/m].
+        environment_stiffness: k_e [N/m] (100 N/mm = 1e5 N/m).
+        force_desired: λ_d [N].
+        control_rate_hz: Control rate [Hz].
+        substeps: Plant integration steps per control period.
+        q_cutoff_hz: −3 dB frequency of the Q-filter, Eq. (19) [Hz].
+        mass_scale: Nominal-model masses and inertias as a multiple of the
+            true ones, for the model-error cases.
+        start: Start of the straight-line path, shape (2,) [m] (free space).
+        end: End of the path, shape (2,) [m] (past the surface).
+        move_start_s: Time the motion starts [s].
+        move_duration_s: Travel time along the line [s].
+        duration_s: Simulated time [s].
+        elbow_guess: Initial guess for the inverse kinematics of ``start``
+            [rad], which selects the elbow branch.
+    """
+
+    alpha: float = 0.8
+    damping_position: float = 40.0
+    damping_force: float = 100.0
+    impedance_stiffness: float = 400.0
+    environment_stiffness: float = 1.0e5
+    force_desired: float = 20.0
+    control_rate_hz: float = 500.0
+    substeps: int = 100
+    q_cutoff_hz: float = 60.0
+    mass_scale: float = 0.5
+    start: tuple[float, float] = (0.38, -0.03)
+    end: tuple[float, float] = (0.37, 0.23)
+    move_start_s: float = 0.2
+    move_duration_s: float = 2.0
+    duration_s: float = 3.0
+    elbow_guess: tuple[float, float] = field(default=(0.0, 1.5))
+
+    def __post_init__(self) -> None:
+        for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
+            check_positive(name, getattr(self, name))
+        check_positive("duration_s", self.duration_s)
+        if int(self.substeps) != self.substeps or self.substeps < 1:
+            raise InvalidInput("substeps", "an integer >= 1", repr(self.substeps))
+        if self.move_start_s < 0.0 or not np.isfinite(self.move_start_s):
+            raise InvalidInput("move_start_s", "a finite time >= 0 [s]", repr(self.move_start_s))
+        object.__setattr__(self, "start", tuple(as_vector("start", self.start, 2).tolist()))
+        object.__setattr__(self, "end", tuple(as_vector("end", self.end, 2).tolist()))
+        # Gains are validated by the ImpedanceGains they build.
+        self.gains()
+
+    @property
+    def control_period(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.control_rate_hz
+
+    def gains(self) -> ImpedanceGains:
+        """The target impedance of Eq. (10)."""
+        return ImpedanceGains(
+            alpha=self.alpha,
+            damping_position=self.damping_position,
+            damping_force=self.damping_force,
+            stiffness=self.impedance_stiffness,
+        )
+
+
+@dataclass(frozen=True)
+class Case:
+    """One run of the study.
+
+    Attributes:
+        name: Identifier used in tables and JSON.
+        law: ``"model_based"`` or ``"dob"``.
+        mass_scale: Nominal-model mass scale (1 = perfect model).
+        description: One line for the table.
+    """
+
+    name: str
+    law: str
+    mass_scale: float
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.law not in LAWS:
+            raise InvalidInput("law", f"one of {list(LAWS)}", repr(self.law))
+        check_positive("mass_scale", self.mass_scale)
+
+
+@dataclass(frozen=True)
+class CaseResult:
+    """A case, its metrics and its log."""
+
+    case: Case
+    metrics: RunMetrics
+    log: SimulationLog
+
+    def to_dict(self) -> dict[str, object]:
+        """JSON form: ``name``, ``law``, ``mass_scale`` and the metrics."""
+        return {
+            "name": self.case.name,
+            "law": self.case.law,
+            "mass_scale": self.case.mass_scale,
+            "description": self.case.description,
+            **self.metrics.to_dict(),
+        }
+
+
+def paper_cases(mass_scale: float = 0.5) -> list[Case]:
+    """The three cases of the study (see the module docstring)."""
+    return [
+        Case("ideal-model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
+        Case("dob-model-error", "dob", mass_scale, f"mass x{mass_scale:g}, DOB Eq. (18)"),
+        Case(
+            "model-based-model-error",
+            "model_based",
+            mass_scale,
+            f"mass x{mass_scale:g}, Eq. (14)",
+        ),
+    ]
+
+
+def single_case(law: str, mass_scale: float = 1.0) -> Case:
+    """A single case with the given law and nominal mass scale."""
+    label = "Eq. (14)" if law == "model_based" else "DOB Eq. (18)"
+    return Case(f"{law}-mass-{mass_scale:g}", law, mass_scale, f"mass x{mass_scale:g}, {label}")
+
+
+def run_case(config: StudyConfig, case: Case) -> CaseResult:
+    """Simulate one case of the study.
+
+    Raises:
+        InverseKinematicsFailed: If the path's start or end is out of reach.
+    """
+    true_robot = load_robot("planar_2link")
+    nominal = true_robot if case.mass_scale == 1.0 else true_robot.with_mass_scale(case.mass_scale)
+    q0 = solve_position_ik(true_robot, config.start, config.elbow_guess)
+    solve_position_ik(true_robot, config.end, q0)  # the end must be reachable too
+    law: ControlLaw = (
+        DisturbanceObserverLaw(ObserverParams(cutoff_hz=config.q_cutoff_hz))
+        if case.law == "dob"
+        else ModelBasedLaw()
+    )
+    controller = HybridImpedanceController(
+        nominal, PAPER_SURFACE, config.gains(), law, control_period=config.control_period
+    )
+    plant = Plant(
+        true_robot,
+        SpringEnvironment(PAPER_SURFACE, config.environment_stiffness),
+        q0,
+        control_period=config.control_period,
+        substeps=config.substeps,
+    )
+    trajectory = LineTrajectory(
+        config.start,
+        config.end,
+        config.move_duration_s,
+        start_time=config.move_start_s,
+        force_normal=config.force_desired,
+    )
+    log = simulate(controller, plant, trajectory, config.duration_s)
+    return CaseResult(case=case, metrics=compute_metrics(log), log=log)
+
+
+def run_study(config: StudyConfig, cases: list[Case] | None = None) -> list[CaseResult]:
+    """Run the given cases (the paper's three by default)."""
+    return [run_case(config, case) for case in (cases or paper_cases(config.mass_scale))]
+
+
+def format_table(results: list[CaseResult]) -> str:
+    """The metrics as a Markdown table, one row per case."""
+    header = (
+        "| case | law | mass scale | first contact [s] | peak λ [N] | steady |λ−λd| [N] "
+        "| contact losses | max tangential error [mm] | RMS free error [mm] "
+        "| peak |τ| [N m] | saturated |"
+    )
+    rule = "|" + "---|" * 11
+    rows = [header, rule]
+    for result in results:
+        metric = result.metrics
+
+        def fmt(value: float | None, scale: float = 1.0, digits: int = 3) -> str:
+            return "—" if value is None else f"{value * scale:.{digits}f}"
+
+        rows.append(
+            f"| {result.case.name} | {result.case.law} | {result.case.mass_scale:g} "
+            f"| {fmt(metric.first_contact_time_s)} | {fmt(metric.peak_force_n, digits=2)} "
+            f"| {fmt(metric.steady_force_error_n, digits=4)} | {metric.contact_losses} "
+            f"| {fmt(metric.max_tangential_error_contact_m, 1e3, 3)} "
+            f"| {fmt(metric.rms_tracking_error_free_m, 1e3, 3)} "
+            f"| {', '.join(f'{t:.2f}' for t in metric.peak_torque_nm)} "
+            f"| {'yes' if metric.saturated else 'no'} |"
+        )
+    return "\n".join(rows)
+
+
+__all__ = [
+    "LAWS",
+    "PAPER_SURFACE",
+    "Case",
+    "CaseResult",
+    "StudyConfig",
+    "format_table",
+    "paper_cases",
+    "run_case",
+    "run_study",
+    "single_case",
+]
