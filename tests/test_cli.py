@@ -1,0 +1,85 @@
+"""The ``hic`` command line."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from hic.cli import build_parser, main
+
+SHORT = ["--duration", "0.3", "--move-duration", "0.2", "--move-start", "0.0"]
+
+
+def test_single_law_writes_json_with_the_metrics(tmp_path, capsys):
+    output = tmp_path / "out" / "metrics.json"
+    assert main(["paper", "--law", "dob", "--mass-scale", "0.7", *SHORT, "--json", str(output)]) == 0
+    payload = json.loads(output.read_text())
+    assert len(payload["cases"]) == 1
+    case = payload["cases"][0]
+    assert case["law"] == "dob"
+    assert case["mass_scale"] == 0.7
+    for key in (
+        "name",
+        "first_contact_time_s",
+        "peak_force_n",
+        "steady_force_error_n",
+        "contact_losses",
+        "max_tangential_error_contact_m",
+        "rms_tracking_error_free_m",
+        "peak_torque_nm",
+        "saturated",
+    ):
+        assert key in case
+    assert len(case["peak_torque_nm"]) == 2
+    assert "| dob-mass-0.7 | dob |" in capsys.readouterr().out
+
+
+def test_without_law_runs_the_three_cases(tmp_path):
+    output = tmp_path / "metrics.json"
+    assert main(["paper", *SHORT, "--json", str(output)]) == 0
+    cases = json.loads(output.read_text())["cases"]
+    assert [(c["law"], c["mass_scale"]) for c in cases] == [
+        ("model_based", 1.0),
+        ("dob", 0.5),
+        ("model_based", 0.5),
+    ]
+
+
+def test_plot_is_written(tmp_path):
+    pytest.importorskip("matplotlib")
+    output = tmp_path / "fig.png"
+    assert main(["paper", "--law", "model_based", *SHORT, "--plot", str(output)]) == 0
+    assert output.stat().st_size > 10_000
+
+
+def test_every_parameter_is_a_flag():
+    args = build_parser().parse_args(
+        [
+            "paper", "--law", "dob", "--alpha", "0.5", "--mass-scale", "1.5", "--stiffness", "5e4",
+            "--force-desired", "10", "--control-rate", "1000", "--substeps", "20",
+            "--q-cutoff", "40", "--start", "0.3", "0.0", "--end", "0.3", "0.2",
+            "--move-start", "0.1", "--move-duration", "1.0", "--duration", "1.5",
+            "--damping-position", "30", "--damping-force", "80", "--impedance-stiffness", "300",
+        ]
+    )
+    assert (args.alpha, args.mass_scale, args.stiffness, args.q_cutoff) == (0.5, 1.5, 5e4, 40.0)
+    assert args.start == [0.3, 0.0] and args.end == [0.3, 0.2]
+
+
+def test_bad_value_is_a_clear_error(capsys):
+    assert main(["paper", "--alpha", "-1", *SHORT]) == 2
+    assert "alpha" in capsys.readouterr().err
+
+
+def test_console_entry_point_runs():
+    result = subprocess.run(
+        [sys.executable, "-m", "hic", "paper", "--law", "model_based", *SHORT],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "model_based" in result.stdout

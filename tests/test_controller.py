@@ -1,0 +1,202 @@
+"""The controller's single step: shapes, laws, saturation and bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from hic.controller import HybridImpedanceController
+from hic.exceptions import (
+    DegenerateSurface,
+    InvalidGains,
+    InvalidInput,
+    InvalidShape,
+    NonFiniteInput,
+)
+from hic.gains import ImpedanceGains
+from hic.laws import DisturbanceObserverLaw
+from hic.plant import Plant
+from hic.reference import TaskReference
+from hic.robots import load_robot
+from hic.surfaces import Plane, Sphere
+
+ATOL = 1e-9
+PAPER_PLANE = Plane((5.0, 1.0, 0.0), -2.0)
+Q_PLANAR = np.array([-0.6, 1.6])
+
+
+def _hold(position, m=2, force_normal=0.0, rotation=None):
+    return TaskReference(
+        position=np.asarray(position, dtype=float),
+        velocity=np.zeros(m),
+        acceleration=np.zeros(m),
+        force_normal=force_normal,
+        rotation=rotation,
+    )
+
+
+@pytest.fixture
+def planar():
+    return load_robot("planar_2link")
+
+
+@pytest.fixture
+def controller(planar):
+    return HybridImpedanceController(planar, PAPER_PLANE)
+
+
+def test_zero_error_at_rest_gives_gravity_torque(planar, controller):
+    position = planar.frame_position(Q_PLANAR)[:2]
+    output = controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), _hold(position))
+    gravity = pin.computeGeneralizedGravity(planar.model, planar.model.createData(), Q_PLANAR)
+    np.testing.assert_allclose(output.tau, gravity, atol=ATOL)
+    assert not output.in_contact
+    np.testing.assert_allclose(output.selection.position, [1.0, 1.0])
+
+
+def test_contact_switches_normal_row_to_force_control(planar, controller):
+    position = planar.frame_position(Q_PLANAR)[:2]
+    normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
+    force = 20.0 * normal
+    output = controller.compute(Q_PLANAR, np.zeros(2), force, _hold(position, force_normal=20.0))
+    assert output.in_contact
+    assert output.force_normal == pytest.approx(20.0)
+    np.testing.assert_allclose(output.selection.position, [1.0, 0.0])
+    np.testing.assert_allclose(output.selection.force, [0.0, 1.0])
+    # λ = λ_d, no error: Eq. (14) is η_c + f^c, i.e. gravity plus the contact force.
+    dynamics = output.dynamics
+    expected = dynamics.jacobian.T @ (dynamics.bias_force + force)
+    np.testing.assert_allclose(output.tau, expected, atol=ATOL)
+
+
+def test_force_error_pushes_along_the_normal(planar, controller):
+    position = planar.frame_position(Q_PLANAR)[:2]
+    normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
+    force = 10.0 * normal
+    output = controller.compute(Q_PLANAR, np.zeros(2), force, _hold(position, force_normal=20.0))
+    extra = output.task_force_c - output.rotation @ (output.dynamics.bias_force + force)
+    # α (λ_d − λ) = 0.8 × 10 N on the normal row, nothing tangential.
+    np.testing.assert_allclose(extra, [0.0, 8.0], atol=1e-9)
+
+
+def test_saturation_clips_and_reports(planar):
+    controller = HybridImpedanceController(planar, PAPER_PLANE, effort_limit=1.0)
+    position = planar.frame_position(Q_PLANAR)[:2]
+    output = controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), _hold(position))
+    assert output.saturated
+    assert np.all(np.abs(output.tau) <= 1.0)
+    assert np.max(np.abs(output.tau_unsaturated)) > 1.0
+
+
+def test_ur5_translational_task_cancels_task_acceleration():
+    robot = load_robot("ur5", "xyz")
+    q = np.array([0.3, -1.2, 1.5, -1.8, -1.5, 0.2])
+    surface = Plane((0.0, 0.0, -1.0), -0.05)  # a table at z = 0.05 m below the arm
+    controller = HybridImpedanceController(robot, surface)
+    position = robot.frame_position(q)
+    output = controller.compute(q, np.zeros(6), np.zeros(3), _hold(position, m=3))
+    assert output.tau.shape == (6,)
+    data = robot.model.createData()
+    ddq = pin.aba(robot.model, data, q, np.zeros(6), output.tau)
+    np.testing.assert_allclose(output.dynamics.jacobian @ ddq, 0.0, atol=1e-8)
+    assert abs(np.linalg.det(output.rotation) - 1.0) < 1e-12
+
+
+def test_ur5_pose_task_holds_with_gravity_torque():
+    robot = load_robot("ur5", "pose")
+    q = np.array([0.3, -1.2, 1.5, -1.8, -1.5, 0.2])
+    controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
+    placement = robot.frame_placement(q)
+    reference = _hold(placement.translation, m=6, rotation=placement.rotation)
+    output = controller.compute(q, np.zeros(6), np.zeros(3), reference)
+    gravity = pin.computeGeneralizedGravity(robot.model, robot.model.createData(), q)
+    np.testing.assert_allclose(output.tau, gravity, atol=1e-8)
+    assert output.rotation.shape == (6, 6)
+
+
+def test_dob_estimate_converges_to_the_true_disturbance(planar):
+    """At rest, Eq. (17) gives f_dist = η: the estimate converges to the true η."""
+    nominal = planar.with_mass_scale(0.5)
+    controller = HybridImpedanceController(nominal, PAPER_PLANE, law=DisturbanceObserverLaw())
+    plant = Plant(planar, None, Q_PLANAR)
+    position = planar.frame_position(Q_PLANAR)[:2]
+    for _ in range(500):
+        state = plant.state
+        output = controller.compute(state.q, state.v, np.zeros(2), _hold(position))
+        plant.step(output.tau)
+    true_eta = planar.compute_task_dynamics(plant.state.q, plant.state.v).bias_force
+    np.testing.assert_allclose(output.disturbance_estimate, true_eta, atol=1e-4)
+    np.testing.assert_allclose(output.error_world, 0.0, atol=1e-6)
+
+
+def test_reset_clears_dob_state(planar):
+    controller = HybridImpedanceController(planar, PAPER_PLANE, law="dob")
+    position = planar.frame_position(Q_PLANAR)[:2]
+    for scale in (0.0, 1.0):
+        controller.compute(Q_PLANAR, scale * np.ones(2), np.zeros(2), _hold(position))
+    assert np.any(controller.law.disturbance_estimate != 0.0)
+    controller.reset()
+    np.testing.assert_array_equal(controller.law.disturbance_estimate, 0.0)
+
+
+@pytest.mark.parametrize(
+    ("q", "v", "force", "error", "argument"),
+    [
+        (np.zeros(3), np.zeros(2), np.zeros(2), InvalidShape, "q"),
+        (Q_PLANAR, np.zeros((2, 1)), np.zeros(2), InvalidShape, "v"),
+        (Q_PLANAR, np.zeros(2), np.zeros(3), InvalidShape, "force"),
+        (np.array([np.nan, 0.0]), np.zeros(2), np.zeros(2), NonFiniteInput, "q"),
+        (Q_PLANAR, np.array([0.0, np.inf]), np.zeros(2), NonFiniteInput, "v"),
+        (Q_PLANAR, np.zeros(2), np.array([np.nan, 0.0]), NonFiniteInput, "force"),
+        (Q_PLANAR, np.zeros(2), "heavy", InvalidShape, "force"),
+    ],
+)
+def test_bad_measurements_raise_named_errors(controller, q, v, force, error, argument):
+    with pytest.raises(error, match=rf"^{argument}:"):
+        controller.compute(q, v, force, _hold([0.3, 0.1]))
+
+
+@pytest.mark.parametrize(
+    ("reference", "argument"),
+    [
+        (_hold([0.3, 0.1, 0.0]), "reference.position"),
+        (TaskReference(np.zeros(2), np.zeros(3), np.zeros(2)), "reference.velocity"),
+        (TaskReference(np.zeros(2), np.zeros(2), np.full(2, np.nan)), "reference.acceleration"),
+        (_hold([0.3, 0.1], force_normal=float("nan")), "reference.force_normal"),
+    ],
+)
+def test_bad_reference_raises_named_errors(controller, reference, argument):
+    with pytest.raises(InvalidInput, match=argument):
+        controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), reference)
+
+
+def test_pose_task_needs_a_desired_rotation():
+    robot = load_robot("ur5", "pose")
+    controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
+    with pytest.raises(InvalidInput, match="reference.rotation"):
+        controller.compute(np.zeros(6), np.zeros(6), np.zeros(3), _hold(np.zeros(3), m=6))
+
+
+def test_bad_construction_arguments(planar):
+    with pytest.raises(InvalidGains, match="effort_limit"):
+        HybridImpedanceController(planar, PAPER_PLANE, effort_limit=[45.0, 0.0])
+    with pytest.raises(InvalidGains, match="effort_limit"):
+        HybridImpedanceController(planar, PAPER_PLANE, effort_limit=[1.0, 2.0, 3.0])
+    with pytest.raises(InvalidInput, match="law"):
+        HybridImpedanceController(planar, PAPER_PLANE, law="pid")
+    with pytest.raises(InvalidGains, match="control_period"):
+        HybridImpedanceController(planar, PAPER_PLANE, control_period=0.0)
+    with pytest.raises(InvalidGains, match="stiffness"):
+        HybridImpedanceController(planar, PAPER_PLANE, ImpedanceGains(stiffness=(1.0, 2.0, 3.0)))
+    with pytest.raises(InvalidGains, match="cutoff_hz"):
+        HybridImpedanceController(planar, PAPER_PLANE, law="dob", control_period=1e-2)
+
+
+def test_zero_surface_gradient_raises_before_torque(planar):
+    position = planar.frame_position(Q_PLANAR)
+    controller = HybridImpedanceController(planar, Sphere(position, 0.1), law="dob")
+    with pytest.raises(DegenerateSurface, match="gradient"):
+        controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), _hold(position[:2]))
+    # The failed call left the observer untouched.
+    np.testing.assert_array_equal(controller.law.disturbance_estimate, 0.0)

@@ -1,0 +1,44 @@
+"""The closed-loop runner."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hic.controller import HybridImpedanceController
+from hic.environment import SpringEnvironment
+from hic.exceptions import InvalidInput
+from hic.kinematics import solve_position_ik
+from hic.plant import Plant
+from hic.robots import load_robot
+from hic.simulation import simulate
+from hic.surfaces import Plane
+from hic.trajectory import LineTrajectory
+
+PLANE = Plane((5.0, 1.0, 0.0), -2.0)
+
+
+def _setup(control_period=1 / 500):
+    robot = load_robot("planar_2link")
+    q0 = solve_position_ik(robot, [0.38, -0.03], [0.0, 1.5])
+    controller = HybridImpedanceController(robot, PLANE, control_period=control_period)
+    plant = Plant(robot, SpringEnvironment(PLANE), q0, substeps=10)
+    trajectory = LineTrajectory([0.38, -0.03], [0.37, 0.23], 0.5, force_normal=20.0)
+    return controller, plant, trajectory
+
+
+def test_log_shapes_and_time_base():
+    controller, plant, trajectory = _setup()
+    log = simulate(controller, plant, trajectory, 0.1)
+    assert log.time.shape == (50,)
+    np.testing.assert_allclose(np.diff(log.time), 1 / 500)
+    assert log.q.shape == (50, 2) and log.tau.shape == (50, 2)
+    assert log.position_desired.shape == (50, 2) and log.normal.shape == (50, 2)
+    np.testing.assert_allclose(log.position_desired[0], [0.38, -0.03])
+    np.testing.assert_allclose(np.linalg.norm(log.normal, axis=1), 1.0)
+
+
+def test_mismatched_periods_are_rejected():
+    controller, plant, trajectory = _setup(control_period=1 / 1000)
+    with pytest.raises(InvalidInput, match="control_period"):
+        simulate(controller, plant, trajectory, 0.1)
