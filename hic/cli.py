@@ -16,41 +16,110 @@ from hic.study import LAWS, StudyConfig, format_table, paper_cases, run_study, s
 def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
     defaults = StudyConfig()
     add = parser.add_argument
-    add("--law", choices=LAWS, default=None,
-        help="run one case with this law; without it, the paper's three cases")
+    add(
+        "--law",
+        choices=LAWS,
+        default=None,
+        help="run one case with this law; without it, the paper's three cases",
+    )
     add("--alpha", type=float, default=defaults.alpha, help="α of Eq. (10) (default: %(default)s)")
-    add("--damping-position", type=float, default=defaults.damping_position,
-        help="B_pd [N s/m] (default: %(default)s)")
-    add("--damping-force", type=float, default=defaults.damping_force,
-        help="B_fd [N s/m] (default: %(default)s)")
-    add("--impedance-stiffness", type=float, default=defaults.impedance_stiffness,
-        help="K_d [N/m] (default: %(default)s)")
-    add("--mass-scale", type=float, default=None,
+    add(
+        "--damping-position",
+        type=float,
+        default=defaults.damping_position,
+        help="B_pd [N s/m] (default: %(default)s)",
+    )
+    add(
+        "--damping-force",
+        type=float,
+        default=defaults.damping_force,
+        help="B_fd [N s/m] (default: %(default)s)",
+    )
+    add(
+        "--impedance-stiffness",
+        type=float,
+        default=defaults.impedance_stiffness,
+        help="K_d [N/m] (default: %(default)s)",
+    )
+    add(
+        "--mass-scale",
+        type=float,
+        default=None,
         help="nominal-model masses and inertias as a multiple of the true ones "
-        "(default: 0.5 for the model-error cases, 1.0 with --law)")
-    add("--stiffness", type=float, default=defaults.environment_stiffness,
-        help="environment stiffness k_e [N/m] (default: %(default)g = 100 N/mm)")
-    add("--force-desired", type=float, default=defaults.force_desired,
-        help="λ_d [N] (default: %(default)s)")
-    add("--control-rate", type=float, default=defaults.control_rate_hz,
-        help="control rate [Hz] (default: %(default)s)")
-    add("--substeps", type=int, default=defaults.substeps,
-        help="plant integration steps per control period (default: %(default)s)")
-    add("--q-cutoff", type=float, default=defaults.q_cutoff_hz,
-        help="Q-filter −3 dB frequency, Eq. (19) [Hz] (default: %(default)s)")
-    add("--start", type=float, nargs=2, metavar=("X", "Y"), default=defaults.start,
-        help="start of the straight path [m] (default: %(default)s)")
-    add("--end", type=float, nargs=2, metavar=("X", "Y"), default=defaults.end,
-        help="end of the straight path, past the surface [m] (default: %(default)s)")
-    add("--move-start", type=float, default=defaults.move_start_s,
-        help="time the motion starts [s] (default: %(default)s)")
-    add("--move-duration", type=float, default=defaults.move_duration_s,
-        help="travel time along the path [s] (default: %(default)s)")
-    add("--duration", type=float, default=defaults.duration_s,
-        help="simulated time [s] (default: %(default)s)")
+        "(default: 0.5 for the model-error cases, 1.0 with --law)",
+    )
+    add(
+        "--stiffness",
+        type=float,
+        default=defaults.environment_stiffness,
+        help="environment stiffness k_e [N/m] (default: %(default)g = 100 N/mm)",
+    )
+    add(
+        "--force-desired",
+        type=float,
+        default=defaults.force_desired,
+        help="λ_d [N] (default: %(default)s)",
+    )
+    add(
+        "--control-rate",
+        type=float,
+        default=defaults.control_rate_hz,
+        help="control rate [Hz] (default: %(default)s)",
+    )
+    add(
+        "--substeps",
+        type=int,
+        default=defaults.substeps,
+        help="plant integration steps per control period (default: %(default)s)",
+    )
+    add(
+        "--q-cutoff",
+        type=float,
+        default=defaults.q_cutoff_hz,
+        help="Q-filter −3 dB frequency, Eq. (19) [Hz] (default: %(default)s)",
+    )
+    add(
+        "--start",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        default=defaults.start,
+        help="start of the straight path [m] (default: %(default)s)",
+    )
+    add(
+        "--end",
+        type=float,
+        nargs=2,
+        metavar=("X", "Y"),
+        default=defaults.end,
+        help="end of the straight path, past the surface [m] (default: %(default)s)",
+    )
+    add(
+        "--move-start",
+        type=float,
+        default=defaults.move_start_s,
+        help="time the motion starts [s] (default: %(default)s)",
+    )
+    add(
+        "--move-duration",
+        type=float,
+        default=defaults.move_duration_s,
+        help="travel time along the path [s] (default: %(default)s)",
+    )
+    add(
+        "--duration",
+        type=float,
+        default=defaults.duration_s,
+        help="simulated time [s] (default: %(default)s)",
+    )
     add("--json", type=Path, default=None, metavar="FILE", help="write the metrics as JSON")
-    add("--plot", type=Path, default=None, metavar="FILE",
-        help="draw the panels of Figs. 5 and 6 (needs matplotlib: pip install 'hic[plot]')")
+    add(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="draw the panels of Figs. 5 and 6 (needs matplotlib: pip install 'hic[plot]')",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -146,7 +146,9 @@ class HybridImpedanceController:
         rotation = None
         if self.robot.task_axes is TaskAxes.POSE:
             if reference.rotation is None:
-                raise InvalidInput("reference.rotation", "a (3, 3) rotation for a pose task", "None")
+                raise InvalidInput(
+                    "reference.rotation", "a (3, 3) rotation for a pose task", "None"
+                )
             rotation = np.asarray(reference.rotation, dtype=float)
             if rotation.shape != (3, 3) or not np.all(np.isfinite(rotation)):
                 raise InvalidShape("reference.rotation", "a finite (3, 3) matrix", f"{rotation}")

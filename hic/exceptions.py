@@ -141,7 +141,9 @@ class MissingDependency(HicError, ImportError):
     def __init__(self, package: str, extra: str) -> None:
         self.package = package
         self.extra = extra
-        super().__init__(f"{package} is required for this; install it with: pip install 'hic[{extra}]'")
+        super().__init__(
+            f"{package} is required for this; install it with: pip install 'hic[{extra}]'"
+        )
 
 
 class InverseKinematicsFailed(HicError):

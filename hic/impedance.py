@@ -25,9 +25,7 @@ def compute_damping(
     return damping_position * selection.position + damping_force * selection.force
 
 
-def compute_position_error(
-    rotation: np.ndarray, error_world: np.ndarray
-) -> np.ndarray:
+def compute_position_error(rotation: np.ndarray, error_world: np.ndarray) -> np.ndarray:
     """``r_d − r = R (x_d − x)`` of Eq. (13).
 
     Args:

@@ -42,9 +42,11 @@ def solve_position_ik(
     target = as_vector("position", position, k)
     model = robot.model
     data = model.createData()
-    q = robot.neutral_configuration() if q_initial is None else as_vector(
-        "q_initial", q_initial, robot.nq
-    ).copy()
+    q = (
+        robot.neutral_configuration()
+        if q_initial is None
+        else as_vector("q_initial", q_initial, robot.nq).copy()
+    )
     residual = np.inf
     for _ in range(max_iterations):
         pin.forwardKinematics(model, data, q)
@@ -58,7 +60,7 @@ def solve_position_ik(
         )[:k]
         step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(k), error)
         q = pin.integrate(model, q, step)
-    raise InverseKinematicsFailed(target, residual)
+    raise InverseKinematicsFailed(target.tolist(), residual)
 
 
 __all__ = ["solve_position_ik"]

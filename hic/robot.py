@@ -193,9 +193,7 @@ class RobotModel:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as err:
             raise RobotDescriptionError(str(path), f"Pinocchio cannot parse it: {err}") from err
-        return cls(
-            model, end_effector_frame, task_axes, gravity=gravity, urdf_path=path, name=name
-        )
+        return cls(model, end_effector_frame, task_axes, gravity=gravity, urdf_path=path, name=name)
 
     # --------------------------------------------------------------- properties
     @property
@@ -377,4 +375,3 @@ def validate_urdf(path: str | Path) -> None:
 
 
 __all__ = ["RobotModel", "TaskAxes", "TaskDynamics", "validate_urdf"]
-

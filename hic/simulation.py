@@ -84,7 +84,7 @@ def simulate(
         )
     k = controller.translation_dimension
     sensor = sensor or IdealSensor(force_dimension=k)
-    steps = int(round(duration / period))
+    steps = round(duration / period)
     robot = controller.robot
     m, nq, nv = controller.task_dimension, robot.nq, robot.nv
     log = {

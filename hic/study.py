@@ -209,9 +209,9 @@ def run_study(config: StudyConfig, cases: list[Case] | None = None) -> list[Case
 def format_table(results: list[CaseResult]) -> str:
     """The metrics as a Markdown table, one row per case."""
     header = (
-        "| case | law | mass scale | first contact [s] | peak λ [N] | steady |λ−λd| [N] "
+        "| case | law | mass scale | first contact [s] | peak λ [N] | steady force error [N] "
         "| contact losses | max tangential error [mm] | RMS free error [mm] "
-        "| peak |τ| [N m] | saturated |"
+        "| peak torque [N m] | saturated |"
     )
     rule = "|" + "---|" * 11
     rows = [header, rule]

@@ -60,7 +60,7 @@ class Surface(abc.ABC):
         gradient = self.gradient(point)
         norm = float(np.linalg.norm(gradient))
         if not np.isfinite(norm) or norm < _GRADIENT_EPS:
-            raise DegenerateSurface(point, norm)
+            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), norm)
         return gradient / norm
 
 

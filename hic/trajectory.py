@@ -81,7 +81,7 @@ class LineTrajectory(Trajectory):
 
     @property
     def task_dimension(self) -> int:
-        """m of the references produced: k, or 6 with an orientation."""
+        """M of the references produced: k, or 6 with an orientation."""
         return 6 if self.rotation is not None else self.start.shape[0]
 
     def sample(self, time: float) -> TaskReference:

@@ -15,7 +15,9 @@ SHORT = ["--duration", "0.3", "--move-duration", "0.2", "--move-start", "0.0"]
 
 def test_single_law_writes_json_with_the_metrics(tmp_path, capsys):
     output = tmp_path / "out" / "metrics.json"
-    assert main(["paper", "--law", "dob", "--mass-scale", "0.7", *SHORT, "--json", str(output)]) == 0
+    assert (
+        main(["paper", "--law", "dob", "--mass-scale", "0.7", *SHORT, "--json", str(output)]) == 0
+    )
     payload = json.loads(output.read_text())
     assert len(payload["cases"]) == 1
     case = payload["cases"][0]
@@ -58,11 +60,41 @@ def test_plot_is_written(tmp_path):
 def test_every_parameter_is_a_flag():
     args = build_parser().parse_args(
         [
-            "paper", "--law", "dob", "--alpha", "0.5", "--mass-scale", "1.5", "--stiffness", "5e4",
-            "--force-desired", "10", "--control-rate", "1000", "--substeps", "20",
-            "--q-cutoff", "40", "--start", "0.3", "0.0", "--end", "0.3", "0.2",
-            "--move-start", "0.1", "--move-duration", "1.0", "--duration", "1.5",
-            "--damping-position", "30", "--damping-force", "80", "--impedance-stiffness", "300",
+            "paper",
+            "--law",
+            "dob",
+            "--alpha",
+            "0.5",
+            "--mass-scale",
+            "1.5",
+            "--stiffness",
+            "5e4",
+            "--force-desired",
+            "10",
+            "--control-rate",
+            "1000",
+            "--substeps",
+            "20",
+            "--q-cutoff",
+            "40",
+            "--start",
+            "0.3",
+            "0.0",
+            "--end",
+            "0.3",
+            "0.2",
+            "--move-start",
+            "0.1",
+            "--move-duration",
+            "1.0",
+            "--duration",
+            "1.5",
+            "--damping-position",
+            "30",
+            "--damping-force",
+            "80",
+            "--impedance-stiffness",
+            "300",
         ]
     )
     assert (args.alpha, args.mass_scale, args.stiffness, args.q_cutoff) == (0.5, 1.5, 5e4, 40.0)

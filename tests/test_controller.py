@@ -174,7 +174,7 @@ def test_bad_reference_raises_named_errors(controller, reference, argument):
 def test_pose_task_needs_a_desired_rotation():
     robot = load_robot("ur5", "pose")
     controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
-    with pytest.raises(InvalidInput, match="reference.rotation"):
+    with pytest.raises(InvalidInput, match=r"reference\.rotation"):
         controller.compute(np.zeros(6), np.zeros(6), np.zeros(3), _hold(np.zeros(3), m=6))
 
 

@@ -53,7 +53,9 @@ def _run_residuals(steps: int = 1500):
         measurement = sensor.measure(state)
         reference = trajectory.sample(state.time)
         output = controller.compute(measurement.q, measurement.v, measurement.force, reference)
-        acceleration = _true_task_acceleration(robot, state.q, state.v, output.tau, state.contact_force)
+        acceleration = _true_task_acceleration(
+            robot, state.q, state.v, output.tau, state.contact_force
+        )
         rotation = output.rotation
         inertia_c = rotation @ output.dynamics.inertia @ rotation.T
         force_c = rotation @ measurement.force
@@ -73,7 +75,13 @@ def _run_residuals(steps: int = 1500):
             force_c,
         )
         normal_row = (
-            (inertia_c @ (rotation @ acceleration - output.selection.position * (rotation @ reference.acceleration)))[1]
+            (
+                inertia_c
+                @ (
+                    rotation @ acceleration
+                    - output.selection.position * (rotation @ reference.acceleration)
+                )
+            )[1]
             + b_fd[1] * (rotation @ output.dynamics.velocity)[1]
             - gains.alpha * (reference.force_normal - output.force_normal)
         )
@@ -105,12 +113,16 @@ def test_normal_row_of_eq10_in_contact(residual_rows):
     np.testing.assert_allclose(np.array(normal), 0.0, atol=RESIDUAL_ATOL)
 
 
-def _second_order_response(omega: float, zeta: float, error0: float, times: np.ndarray) -> np.ndarray:
+def _second_order_response(
+    omega: float, zeta: float, error0: float, times: np.ndarray
+) -> np.ndarray:
     """e(t) of ë + 2ζω ė + ω² e = 0, e(0) = e0, ė(0) = 0, closed form."""
     if zeta < 1.0:
         omega_d = omega * np.sqrt(1.0 - zeta**2)
-        return error0 * np.exp(-zeta * omega * times) * (
-            np.cos(omega_d * times) + zeta * omega / omega_d * np.sin(omega_d * times)
+        return (
+            error0
+            * np.exp(-zeta * omega * times)
+            * (np.cos(omega_d * times) + zeta * omega / omega_d * np.sin(omega_d * times))
         )
     root = np.sqrt(zeta**2 - 1.0)
     s1, s2 = -omega * (zeta - root), -omega * (zeta + root)

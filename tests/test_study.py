@@ -27,12 +27,17 @@ def results():
 def test_cases_1_and_2_meet_the_bounds(results, key):
     metrics = results[key].metrics
     assert metrics.first_contact_time_s is not None
-    assert CONFIG.move_start_s < metrics.first_contact_time_s < CONFIG.move_start_s + CONFIG.move_duration_s
+    assert (
+        CONFIG.move_start_s
+        < metrics.first_contact_time_s
+        < CONFIG.move_start_s + CONFIG.move_duration_s
+    )
     assert metrics.steady_force_error_n < FORCE_ERROR_MAX_N
     assert metrics.contact_losses == 0
     assert metrics.max_tangential_error_contact_m < TANGENTIAL_ERROR_MAX_M
     assert not metrics.saturated
-    assert all(peak < limit for peak, limit in zip(metrics.peak_torque_nm, (45.0, 15.0)))
+    limits = (45.0, 15.0)
+    assert all(peak < limit for peak, limit in zip(metrics.peak_torque_nm, limits, strict=True))
 
 
 def test_case_3_is_visibly_worse(results):
