@@ -9,7 +9,9 @@ Eq. (2) and ẋ_d the desired velocity, both in the world frame Σ^0,
 
 so that a world vector v is ``R @ v`` in Σ^c (Eqs. (6), (7), (13)). For a
 planar task (m = 2) the reduction is ``R = [t̂ n̂]ᵀ`` with t̂ along the
-tangential part of ẋ_d, which is t̂1 of the spatial construction. For a pose
+tangential part of ẋ_d, which is t̂1 of the spatial construction; its
+determinant is ±1, the sign of t̂ following ẋ_d (with diagonal gains the
+sign does not change the control). For a pose
 task (m = 6) the 6×6 rotation is ``blockdiag(R, R)``: forces and moments,
 linear and angular velocities are all expressed in Σ^c.
 
@@ -22,13 +24,22 @@ never NaN.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
-from hic.exceptions import DegenerateSurface
+from hic.exceptions import DegenerateSurface, InvalidInput, InvalidParameter
 from hic.robot import TaskAxes
 
 DEFAULT_MIN_TANGENTIAL_SPEED = 1e-6
 """Below this ‖n̂ × ẋ_d‖ [m/s], Eq. (3) is treated as degenerate."""
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product of two 3-vectors (``np.cross`` costs ~10 µs of overhead)."""
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def fallback_tangent(normal: np.ndarray) -> np.ndarray:
@@ -48,7 +59,7 @@ def fallback_tangent(normal: np.ndarray) -> np.ndarray:
         return np.array([normal[1], -normal[0]])
     axis = np.zeros(3)
     axis[int(np.argmin(np.abs(normal)))] = 1.0
-    tangent = np.cross(normal, axis)
+    tangent = _cross(normal, axis)
     return tangent / np.linalg.norm(tangent)
 
 
@@ -82,13 +93,13 @@ def compute_constraint_rotation(
         else:
             tangent = _held_tangent(normal, previous_tangent)
         return np.array([tangent, normal]), tangent
-    cross = np.cross(normal, velocity_desired)
-    speed = float(np.linalg.norm(cross))
+    cross = _cross(normal, velocity_desired)
+    speed = math.sqrt(cross @ cross)
     if speed > min_tangential_speed:
         t2 = cross / speed  # Eq. (3)
     else:
         t2 = _held_tangent(normal, previous_tangent)
-    t1 = np.cross(t2, normal)  # Eq. (4)
+    t1 = _cross(t2, normal)  # Eq. (4)
     return np.array([t1, t2, normal]), t2  # Eq. (5)
 
 
@@ -150,8 +161,18 @@ class ConstraintFrame:
         task_axes: TaskAxes | str,
         min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
     ) -> None:
-        self.task_axes = TaskAxes(task_axes)
-        self.min_tangential_speed = float(min_tangential_speed)
+        try:
+            self.task_axes = TaskAxes(task_axes)
+        except ValueError as err:
+            raise InvalidInput(
+                "task_axes", f"one of {[axes.value for axes in TaskAxes]}", repr(task_axes)
+            ) from err
+        speed = float(min_tangential_speed)
+        if not math.isfinite(speed) or speed < 0.0:
+            raise InvalidParameter(
+                "min_tangential_speed", "a finite speed >= 0 [m/s]", repr(min_tangential_speed)
+            )
+        self.min_tangential_speed = speed
         self._tangent: np.ndarray | None = None
 
     def reset(self) -> None:

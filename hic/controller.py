@@ -9,14 +9,15 @@ Data flows one way (see ``STYLE.md``):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_positive
+from hic._validation import as_effort_limit, as_vector, check_positive
 from hic.constraint_frame import ConstraintFrame
-from hic.exceptions import InvalidGains, InvalidInput, InvalidShape
+from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput
 from hic.gains import ImpedanceGains
 from hic.impedance import compute_damping, compute_impedance_force, compute_task_error
 from hic.laws import ControlLaw, LawInputs, make_law
@@ -76,7 +77,8 @@ class HybridImpedanceController:
             the URDF effort limits. ``np.inf`` disables saturation.
 
     Raises:
-        InvalidGains: On bad gains, period or limits.
+        InvalidGains: On bad gains.
+        InvalidParameter: On a bad control period or effort limit.
         InvalidInput: On an unknown law.
     """
 
@@ -110,39 +112,28 @@ class HybridImpedanceController:
             contact: compute_damping(damping_position, damping_force, self._selection[contact])
             for contact in (False, True)
         }
-        self.effort_limit = self._check_effort_limit(effort_limit)
+        self.effort_limit = as_effort_limit(
+            robot.effort_limit if effort_limit is None else effort_limit, robot.nv
+        )
         self.frame = ConstraintFrame(robot.task_axes)
         self.law.setup(m, self.control_period)
-
-    def _check_effort_limit(self, effort_limit: float | npt.ArrayLike | None) -> np.ndarray:
-        nv = self.robot.nv
-        limit = self.robot.effort_limit if effort_limit is None else effort_limit
-        array = np.asarray(limit, dtype=float)
-        if array.ndim == 0:
-            array = np.full(nv, float(array))
-        if array.shape != (nv,):
-            raise InvalidGains("effort_limit", f"a scalar or shape ({nv},) [N m]", f"{array.shape}")
-        if np.any(np.isnan(array)) or np.any(array <= 0.0):
-            raise InvalidGains(
-                "effort_limit",
-                "values > 0 [N m] (np.inf for none); the URDF may lack effort limits",
-                f"{array.tolist()}",
-            )
-        return array
 
     def reset(self) -> None:
         """Reset the law's state and the held constraint-frame tangent."""
         self.law.reset()
         self.frame.reset()
 
-    def _check_reference(self, reference: TaskReference) -> tuple[np.ndarray, ...]:
+    def _check_reference(self, reference: TaskReference) -> TaskReference:
+        """Validate a reference; returns it with float arrays of the task's shapes."""
         m, k = self.task_dimension, self.translation_dimension
-        position = as_vector("reference.position", reference.position, k)
-        velocity = as_vector("reference.velocity", reference.velocity, m)
-        acceleration = as_vector("reference.acceleration", reference.acceleration, m)
-        force_desired = float(reference.force_normal)
-        if not np.isfinite(force_desired):
-            raise InvalidInput("reference.force_normal", "a finite force [N]", repr(force_desired))
+        try:
+            force_normal = float(reference.force_normal)
+        except (TypeError, ValueError):
+            force_normal = math.nan
+        if not math.isfinite(force_normal):
+            raise InvalidInput(
+                "reference.force_normal", "a finite force [N]", repr(reference.force_normal)
+            )
         rotation = None
         if self.robot.task_axes is TaskAxes.POSE:
             if reference.rotation is None:
@@ -150,9 +141,18 @@ class HybridImpedanceController:
                     "reference.rotation", "a (3, 3) rotation for a pose task", "None"
                 )
             rotation = np.asarray(reference.rotation, dtype=float)
-            if rotation.shape != (3, 3) or not np.all(np.isfinite(rotation)):
-                raise InvalidShape("reference.rotation", "a finite (3, 3) matrix", f"{rotation}")
-        return position, velocity, acceleration, np.array(force_desired), rotation  # type: ignore[return-value]
+            if rotation.shape != (3, 3):
+                raise InvalidShape("reference.rotation", "shape (3, 3)", f"shape {rotation.shape}")
+            finite = np.isfinite(rotation).ravel()
+            if not finite.all():
+                raise NonFiniteInput("reference.rotation", np.flatnonzero(~finite).tolist())
+        return TaskReference(
+            position=as_vector("reference.position", reference.position, k),
+            velocity=as_vector("reference.velocity", reference.velocity, m),
+            acceleration=as_vector("reference.acceleration", reference.acceleration, m),
+            force_normal=force_normal,
+            rotation=rotation,
+        )
 
     def compute(
         self,
@@ -182,9 +182,8 @@ class HybridImpedanceController:
         q_checked, v_checked = self.robot.validate_state(q, v)
         k, m = self.translation_dimension, self.task_dimension
         force_translational = as_vector("force", force, k)
-        position_d, velocity_d, acceleration_d, force_d, rotation_d = self._check_reference(
-            reference
-        )
+        checked = self._check_reference(reference)
+        velocity_d = checked.velocity
 
         # Robot model, Eq. (9).
         dynamics = self.robot.compute_task_dynamics(q_checked, v_checked)
@@ -202,7 +201,11 @@ class HybridImpedanceController:
         selection = self._selection[in_contact]
         # Impedance bracket of Eq. (12) with the error of Eq. (13).
         error_world = compute_task_error(
-            self.robot.task_axes, dynamics.position, dynamics.rotation, position_d, rotation_d
+            self.robot.task_axes,
+            dynamics.position,
+            dynamics.rotation,
+            checked.position,
+            checked.rotation,
         )
         impedance_force_c = compute_impedance_force(
             self._damping[in_contact],
@@ -212,14 +215,14 @@ class HybridImpedanceController:
             rotation @ velocity_d,
             rotation @ dynamics.velocity,
             rotation @ error_world,
-            desired_force_vector(m, self.normal_row, float(force_d)),
+            desired_force_vector(m, self.normal_row, checked.force_normal),
             force_c,
         )
         inputs = LawInputs(
             dynamics=dynamics,
             rotation=rotation,
             selection=selection,
-            acceleration_desired_c=rotation @ acceleration_d,
+            acceleration_desired_c=rotation @ checked.acceleration,
             impedance_force_c=impedance_force_c,
             force_c=force_c,
             force_world=force_world,

@@ -45,8 +45,12 @@ class NonFiniteInput(InvalidInput):
         super().__init__(argument, "finite values", f"NaN or Inf at indices {list(self.indices)}")
 
 
-class InvalidGains(InvalidInput):
-    """An impedance, observer or environment parameter is out of range."""
+class InvalidParameter(InvalidInput):
+    """A model, geometry, timing or environment parameter is out of range."""
+
+
+class InvalidGains(InvalidParameter):
+    """An impedance or observer gain (α, B_d, K_d, Q cut-off) is out of range."""
 
 
 class FrameNotFound(HicError, KeyError):

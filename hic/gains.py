@@ -18,9 +18,12 @@ Gain = float | tuple[float, ...]
 
 
 def _normalise_gain(name: str, value: object) -> Gain:
-    array = np.asarray(value, dtype=float)
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as err:
+        raise InvalidGains(name, "a number or a sequence of numbers", repr(value)) from err
     if array.ndim == 0:
-        return check_positive(name, float(array))
+        return check_positive(name, float(array), InvalidGains)
     if array.ndim != 1 or array.size == 0:
         raise InvalidGains(name, "a scalar or a 1-D sequence", f"shape {array.shape}")
     as_positive_diagonal(name, array, array.size)
@@ -55,13 +58,21 @@ class ImpedanceGains:
     contact_threshold: float = 0.0
 
     def __post_init__(self) -> None:
-        alpha = float(self.alpha)
+        try:
+            alpha = float(self.alpha)
+        except (TypeError, ValueError) as err:
+            raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha)) from err
         if not math.isfinite(alpha) or alpha <= 0.0:
             raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha))
         object.__setattr__(self, "alpha", alpha)
         for name in ("damping_position", "damping_force", "stiffness"):
             object.__setattr__(self, name, _normalise_gain(name, getattr(self, name)))
-        threshold = float(self.contact_threshold)
+        try:
+            threshold = float(self.contact_threshold)
+        except (TypeError, ValueError) as err:
+            raise InvalidGains(
+                "contact_threshold", "a finite number >= 0 [N]", repr(self.contact_threshold)
+            ) from err
         if not math.isfinite(threshold) or threshold < 0.0:
             raise InvalidGains("contact_threshold", "a finite number >= 0 [N]", repr(threshold))
         object.__setattr__(self, "contact_threshold", threshold)
@@ -101,7 +112,9 @@ class ObserverParams:
     prewarp: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "cutoff_hz", check_positive("cutoff_hz", self.cutoff_hz))
+        object.__setattr__(
+            self, "cutoff_hz", check_positive("cutoff_hz", self.cutoff_hz, InvalidGains)
+        )
 
 
 __all__ = ["Gain", "ImpedanceGains", "ObserverParams"]

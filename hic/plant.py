@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_vector, check_positive
+from hic._validation import as_effort_limit, as_vector, check_positive
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
 from hic.robot import RobotModel
@@ -83,8 +83,9 @@ class Plant:
             raise InvalidInput("substeps", "an integer >= 1", repr(substeps))
         self.substeps = int(substeps)
         self.dt = self.control_period / self.substeps
-        limit = robot.effort_limit if effort_limit is None else effort_limit
-        self.effort_limit = np.broadcast_to(np.asarray(limit, dtype=float), (robot.nv,)).copy()
+        self.effort_limit = as_effort_limit(
+            robot.effort_limit if effort_limit is None else effort_limit, robot.nv
+        )
         self._q = as_vector("q0", q0, robot.nq).copy()
         self._v = np.zeros(robot.nv) if v0 is None else as_vector("v0", v0, robot.nv).copy()
         self._time = 0.0

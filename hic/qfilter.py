@@ -13,8 +13,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import check_positive
-from hic.exceptions import InvalidGains
+from hic._validation import as_vector, check_positive
+from hic.exceptions import InvalidGains, InvalidInput
 
 _HALF_POWER_RATIO = math.sqrt(math.sqrt(2.0) - 1.0)
 """ω_-3dB / a for a²/(s+a)²: |Q(jω)|² = 1/2 at ω = a √(√2 − 1)."""
@@ -22,7 +22,7 @@ _HALF_POWER_RATIO = math.sqrt(math.sqrt(2.0) - 1.0)
 
 def pole_from_cutoff(cutoff_hz: float) -> float:
     """Pole a [rad/s] of Eq. (19) whose −3 dB frequency is ``cutoff_hz``."""
-    return 2.0 * math.pi * check_positive("cutoff_hz", cutoff_hz) / _HALF_POWER_RATIO
+    return 2.0 * math.pi * check_positive("cutoff_hz", cutoff_hz, InvalidGains) / _HALF_POWER_RATIO
 
 
 def continuous_response(pole: float, frequency_hz: npt.ArrayLike) -> np.ndarray:
@@ -47,7 +47,7 @@ class QFilter:
     def __init__(
         self, cutoff_hz: float, sample_period: float, dimension: int, *, prewarp: bool = True
     ) -> None:
-        cutoff = check_positive("cutoff_hz", cutoff_hz)
+        cutoff = check_positive("cutoff_hz", cutoff_hz, InvalidGains)
         period = check_positive("sample_period", sample_period)
         nyquist = 0.5 / period
         if cutoff >= nyquist:
@@ -61,6 +61,8 @@ class QFilter:
         """Pole a of the continuous prototype [rad/s]."""
         self.cutoff_hz = cutoff
         self.sample_period = period
+        if int(dimension) != dimension or dimension < 1:
+            raise InvalidInput("dimension", "an integer >= 1", repr(dimension))
         self.dimension = int(dimension)
         k = 2.0 / period
         c = k + self.pole
@@ -75,7 +77,9 @@ class QFilter:
 
     def reset(self, value: npt.ArrayLike | None = None) -> None:
         """Reset the state to rest at the constant input ``value`` (zero if None)."""
-        level = np.zeros(self.dimension) if value is None else np.asarray(value, dtype=float)
+        level = (
+            np.zeros(self.dimension) if value is None else as_vector("value", value, self.dimension)
+        )
         _, b1, b2 = self.numerator
         _, a1, a2 = self.denominator
         self._z2 = (b2 - a2) * level
@@ -85,7 +89,7 @@ class QFilter:
         """Filter one sample (transposed direct form II).
 
         Args:
-            signal: Input sample, shape (dimension,).
+            signal: Input sample, shape (dimension,); not validated (hot path).
 
         Returns:
             Output sample, shape (dimension,).

@@ -152,6 +152,7 @@ class RobotModel:
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.name = name or model.name
         self._rows = _ROWS[self.task_axes]
+        self._lower = np.tril_indices(model.nv, -1)
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -303,9 +304,11 @@ class RobotModel:
         drift = pin.getFrameClassicalAcceleration(
             model, data, frame_id, pin.LOCAL_WORLD_ALIGNED
         ).vector[rows]
-        mass_matrix = np.triu(data.M) + np.triu(data.M, 1).T
-        mass_inv = pin.computeMinverse(model, data, q)
-        mass_inv = np.triu(mass_inv) + np.triu(mass_inv, 1).T
+        mass_matrix = data.M.copy()  # Pinocchio fills the upper triangle only
+        mass_matrix[self._lower] = mass_matrix.T[self._lower]
+        # M⁻¹ from the sparse Cholesky factor of the M just computed: no second pass.
+        pin.cholesky.decompose(model, data)
+        mass_inv = pin.cholesky.computeMinv(model, data)
         minv_jt = mass_inv @ jacobian.T
         inertia = np.linalg.inv(jacobian @ minv_jt)
         inertia = 0.5 * (inertia + inertia.T)
@@ -313,8 +316,8 @@ class RobotModel:
         bias_force = inertia @ (minv_jt.T @ nle - drift)
         placement = data.oMf[frame_id]
         return TaskDynamics(
-            q=q,
-            v=v,
+            q=q.copy(),
+            v=v.copy(),
             position=placement.translation.copy(),
             rotation=placement.rotation.copy(),
             velocity=jacobian @ v,

@@ -43,7 +43,10 @@ class Surface(abc.ABC):
         The base implementation is the first-order estimate φ / ‖∇φ‖, exact
         for planes; subclasses with a closed form override it.
         """
-        return float(self.phi(point) / np.linalg.norm(self.gradient(point)))
+        norm = float(np.linalg.norm(self.gradient(point)))
+        if not np.isfinite(norm) or norm < _GRADIENT_EPS:
+            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), norm)
+        return self.phi(point) / norm
 
     def normal(self, point: np.ndarray) -> np.ndarray:
         """Unit normal ``n̂ = ∇φ / ‖∇φ‖`` of Eq. (2), into the environment.

@@ -7,7 +7,7 @@ import abc
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_positive
+from hic._validation import as_vector, check_positive, check_rotation
 from hic.exceptions import InvalidInput, InvalidShape
 from hic.reference import TaskReference
 
@@ -74,9 +74,9 @@ class LineTrajectory(Trajectory):
         self.force_normal = float(force_normal)
         if not np.isfinite(self.force_normal):
             raise InvalidInput("force_normal", "a finite force [N]", repr(force_normal))
-        self.rotation = None if rotation is None else np.asarray(rotation, dtype=float).copy()
-        if self.rotation is not None and self.rotation.shape != (3, 3):
-            raise InvalidShape("rotation", "shape (3, 3)", f"shape {self.rotation.shape}")
+        self.rotation = None if rotation is None else check_rotation("rotation", rotation)
+        if self.rotation is not None and size != 3:
+            raise InvalidInput("rotation", "None for a planar (2-D) line", "a rotation")
         self._delta = self.end - self.start
 
     @property
@@ -101,7 +101,7 @@ class LineTrajectory(Trajectory):
             velocity=velocity,
             acceleration=acceleration,
             force_normal=self.force_normal,
-            rotation=self.rotation,
+            rotation=None if self.rotation is None else self.rotation.copy(),
         )
 
 
