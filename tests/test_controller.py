@@ -11,6 +11,7 @@ from hic.exceptions import (
     DegenerateSurface,
     InvalidGains,
     InvalidInput,
+    InvalidParameter,
     InvalidShape,
     NonFiniteInput,
 )
@@ -179,13 +180,13 @@ def test_pose_task_needs_a_desired_rotation():
 
 
 def test_bad_construction_arguments(planar):
-    with pytest.raises(InvalidGains, match="effort_limit"):
+    with pytest.raises(InvalidParameter, match="effort_limit"):
         HybridImpedanceController(planar, PAPER_PLANE, effort_limit=[45.0, 0.0])
-    with pytest.raises(InvalidGains, match="effort_limit"):
+    with pytest.raises(InvalidParameter, match="effort_limit"):
         HybridImpedanceController(planar, PAPER_PLANE, effort_limit=[1.0, 2.0, 3.0])
     with pytest.raises(InvalidInput, match="law"):
         HybridImpedanceController(planar, PAPER_PLANE, law="pid")
-    with pytest.raises(InvalidGains, match="control_period"):
+    with pytest.raises(InvalidParameter, match="control_period"):
         HybridImpedanceController(planar, PAPER_PLANE, control_period=0.0)
     with pytest.raises(InvalidGains, match="stiffness"):
         HybridImpedanceController(planar, PAPER_PLANE, ImpedanceGains(stiffness=(1.0, 2.0, 3.0)))
@@ -200,3 +201,21 @@ def test_zero_surface_gradient_raises_before_torque(planar):
         controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), _hold(position[:2]))
     # The failed call left the observer untouched.
     np.testing.assert_array_equal(controller.law.disturbance_estimate, 0.0)
+
+
+def test_non_finite_desired_rotation_is_named():
+    robot = load_robot("ur5", "pose")
+    controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
+    rotation = np.eye(3)
+    rotation[1, 1] = np.nan
+    with pytest.raises(NonFiniteInput, match=r"^reference\.rotation"):
+        controller.compute(
+            np.zeros(6), np.zeros(6), np.zeros(3), _hold(np.zeros(3), m=6, rotation=rotation)
+        )
+
+
+def test_step_does_not_keep_references_to_caller_arrays(planar, controller):
+    q = Q_PLANAR.copy()
+    output = controller.compute(q, np.zeros(2), np.zeros(2), _hold([0.3, 0.1]))
+    q[0] = 100.0
+    np.testing.assert_array_equal(output.dynamics.q, Q_PLANAR)

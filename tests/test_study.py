@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from hic.exceptions import InvalidGains, InvalidInput, InverseKinematicsFailed
+from hic.exceptions import InvalidGains, InvalidInput, InvalidParameter, InverseKinematicsFailed
 from hic.study import Case, StudyConfig, format_table, paper_cases, run_case, single_case
 
 FORCE_ERROR_MAX_N = 0.1
@@ -74,7 +74,7 @@ def test_table_lists_every_case(results):
 def test_bad_config_is_rejected():
     with pytest.raises(InvalidGains, match="alpha"):
         StudyConfig(alpha=0.0)
-    with pytest.raises(InvalidGains, match="control_rate_hz"):
+    with pytest.raises(InvalidParameter, match="control_rate_hz"):
         StudyConfig(control_rate_hz=-1.0)
     with pytest.raises(InvalidInput, match="substeps"):
         StudyConfig(substeps=0)
