@@ -28,7 +28,7 @@ import math
 
 import numpy as np
 
-from hic.exceptions import DegenerateSurface, InvalidInput, InvalidParameter
+from hic.exceptions import DegenerateSurface, InvalidParameter
 from hic.robot import TaskAxes
 
 DEFAULT_MIN_TANGENTIAL_SPEED = 1e-6
@@ -161,12 +161,7 @@ class ConstraintFrame:
         task_axes: TaskAxes | str,
         min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
     ) -> None:
-        try:
-            self.task_axes = TaskAxes(task_axes)
-        except ValueError as err:
-            raise InvalidInput(
-                "task_axes", f"one of {[axes.value for axes in TaskAxes]}", repr(task_axes)
-            ) from err
+        self.task_axes = TaskAxes.parse(task_axes)
         speed = float(min_tangential_speed)
         if not math.isfinite(speed) or speed < 0.0:
             raise InvalidParameter(

@@ -40,6 +40,20 @@ class TaskAxes(str, enum.Enum):
     XYZ = "xyz"
     POSE = "pose"
 
+    @classmethod
+    def parse(cls, value: TaskAxes | str) -> TaskAxes:
+        """The task axes named by ``value``.
+
+        Raises:
+            InvalidInput: If ``value`` names no task axes (the message lists them).
+        """
+        try:
+            return cls(value)
+        except ValueError as err:
+            raise InvalidInput(
+                "task_axes", f"one of {[axes.value for axes in cls]}", repr(value)
+            ) from err
+
     @property
     def dimension(self) -> int:
         """Task-space dimension m."""
@@ -133,12 +147,7 @@ class RobotModel:
         urdf_path: str | Path | None = None,
         name: str | None = None,
     ) -> None:
-        try:
-            self.task_axes = TaskAxes(task_axes)
-        except ValueError as err:
-            raise InvalidInput(
-                "task_axes", f"one of {[axes.value for axes in TaskAxes]}", repr(task_axes)
-            ) from err
+        self.task_axes = TaskAxes.parse(task_axes)
         frame_names = [frame.name for frame in model.frames]
         if not model.existFrame(end_effector_frame):
             raise FrameNotFound(end_effector_frame, frame_names)
