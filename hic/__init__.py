@@ -27,6 +27,7 @@ from hic.exceptions import (
     NotSetUp,
     RobotDescriptionError,
     RobotNotFound,
+    SingularConfiguration,
 )
 from hic.gains import ImpedanceGains, ObserverParams
 from hic.kinematics import solve_position_ik
@@ -84,6 +85,7 @@ __all__ = [
     "Selection",
     "Sensor",
     "SimulationLog",
+    "SingularConfiguration",
     "Sphere",
     "SpringEnvironment",
     "Surface",

@@ -17,7 +17,7 @@ import numpy.typing as npt
 
 from hic._validation import as_effort_limit, as_vector, check_positive
 from hic.constraint_frame import ConstraintFrame
-from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput
+from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput, SingularConfiguration
 from hic.gains import ImpedanceGains
 from hic.impedance import compute_damping, compute_impedance_force, compute_task_error
 from hic.laws import ControlLaw, LawInputs, make_law
@@ -178,6 +178,7 @@ class HybridImpedanceController:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf in any input.
             DegenerateSurface: If the surface normal is undefined at x.
+            SingularConfiguration: If W of Eq. (9) does not exist at q.
         """
         q_checked, v_checked = self.robot.validate_state(q, v)
         k, m = self.translation_dimension, self.task_dimension
@@ -231,6 +232,10 @@ class HybridImpedanceController:
         # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f, then actuator saturation.
         task_force_world = rotation.T @ task_force_c
         tau_unsaturated = dynamics.jacobian.T @ task_force_world
+        if not np.isfinite(tau_unsaturated).all():
+            raise SingularConfiguration(
+                q_checked.tolist(), "the joint torque is not finite (task inertia W blew up)"
+            )
         limit = self.effort_limit
         saturated = bool(np.any(np.abs(tau_unsaturated) > limit))
         if saturated:

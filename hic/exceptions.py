@@ -165,3 +165,19 @@ class InverseKinematicsFailed(HicError):
             f"inverse kinematics: target {np.round(target, 4).tolist()} not reached "
             f"(residual {residual:.3g} m); it may be outside the workspace"
         )
+
+
+class SingularConfiguration(HicError, ArithmeticError):
+    """The task Jacobian is singular, so W = (J M⁻¹ Jᵀ)⁻¹ of Eq. (9) does not exist.
+
+    Raised instead of returning a torque that is not finite.
+
+    Attributes:
+        q: The joint configuration.
+        reason: What failed.
+    """
+
+    def __init__(self, q: Sequence[float], reason: str) -> None:
+        self.q = tuple(float(x) for x in q)
+        self.reason = reason
+        super().__init__(f"singular configuration q = {[round(x, 6) for x in self.q]}: {reason}")

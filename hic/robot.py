@@ -24,7 +24,12 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from hic._validation import as_vector, check_positive
-from hic.exceptions import FrameNotFound, InvalidInput, RobotDescriptionError
+from hic.exceptions import (
+    FrameNotFound,
+    InvalidInput,
+    RobotDescriptionError,
+    SingularConfiguration,
+)
 
 
 class TaskAxes(str, enum.Enum):
@@ -304,6 +309,9 @@ class RobotModel:
 
         Returns:
             The task dynamics.
+
+        Raises:
+            SingularConfiguration: If J M⁻¹ Jᵀ is exactly singular.
         """
         model, data, frame_id = self._model, self._data, self.frame_id
         pin.computeAllTerms(model, data, q, v)
@@ -319,7 +327,10 @@ class RobotModel:
         pin.cholesky.decompose(model, data)
         mass_inv = pin.cholesky.computeMinv(model, data)
         minv_jt = mass_inv @ jacobian.T
-        inertia = np.linalg.inv(jacobian @ minv_jt)
+        try:
+            inertia = np.linalg.inv(jacobian @ minv_jt)
+        except np.linalg.LinAlgError as err:
+            raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible") from err
         inertia = 0.5 * (inertia + inertia.T)
         nle = data.nle.copy()
         bias_force = inertia @ (minv_jt.T @ nle - drift)

@@ -14,6 +14,7 @@ from hic.exceptions import (
     InvalidParameter,
     InvalidShape,
     NonFiniteInput,
+    SingularConfiguration,
 )
 from hic.gains import ImpedanceGains
 from hic.laws import DisturbanceObserverLaw
@@ -219,3 +220,9 @@ def test_step_does_not_keep_references_to_caller_arrays(planar, controller):
     output = controller.compute(q, np.zeros(2), np.zeros(2), _hold([0.3, 0.1]))
     q[0] = 100.0
     np.testing.assert_array_equal(output.dynamics.q, Q_PLANAR)
+
+
+def test_exactly_singular_pose_raises_before_torque(planar, controller):
+    """Stretched arm: J is singular, W of Eq. (9) does not exist."""
+    with pytest.raises(SingularConfiguration, match="singular"):
+        controller.compute(np.zeros(2), np.zeros(2), np.zeros(2), _hold([0.5, 0.0]))
