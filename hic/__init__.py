@@ -24,7 +24,9 @@ from hic.exceptions import (
     InverseKinematicsFailed,
     MissingDependency,
     NonFiniteInput,
+    NonFiniteResult,
     NotSetUp,
+    RedundancyWarning,
     RobotDescriptionError,
     RobotNotFound,
     SingularConfiguration,
@@ -36,12 +38,13 @@ from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant, PlantState
 from hic.qfilter import QFilter
 from hic.reference import TaskReference
-from hic.robot import RobotModel, TaskAxes, TaskDynamics
+from hic.robot import RobotModel
 from hic.robots import available_robots, load_robot
 from hic.selection import Selection, compute_selection
 from hic.sensing import IdealSensor, Measurement, Sensor
 from hic.simulation import SimulationLog, simulate
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
+from hic.task_space import TaskAxes, TaskDynamics
 from hic.trajectory import LineTrajectory, Trajectory
 
 try:
@@ -67,17 +70,20 @@ __all__ = [
     "InvalidParameter",
     "InvalidShape",
     "InverseKinematicsFailed",
+    "JointState",
     "LineTrajectory",
     "Measurement",
     "MissingDependency",
     "ModelBasedLaw",
     "NonFiniteInput",
+    "NonFiniteResult",
     "NotSetUp",
     "ObserverParams",
     "Plane",
     "Plant",
     "PlantState",
     "QFilter",
+    "RedundancyWarning",
     "RobotDescriptionError",
     "RobotModel",
     "RobotNotFound",

@@ -36,6 +36,8 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value  # the fast path of the control step: no conversion
     else:
+        if np.iscomplexobj(value):
+            raise InvalidInput(name, f"a real array of shape ({size},)", "complex values")
         try:
             array = np.asarray(value, dtype=float)
         except (TypeError, ValueError) as err:

@@ -10,7 +10,8 @@ from pathlib import Path
 
 from hic import __version__
 from hic.exceptions import HicError
-from hic.study import LAWS, StudyConfig, format_table, paper_cases, run_study, single_case
+from hic.laws import LAW_NAMES
+from hic.study import StudyConfig, format_table, paper_cases, run_study, single_case
 
 
 def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
@@ -18,7 +19,7 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
     add = parser.add_argument
     add(
         "--law",
-        choices=LAWS,
+        choices=LAW_NAMES,
         default=None,
         help="run one case with this law; without it, the paper's three cases",
     )

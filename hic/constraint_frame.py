@@ -29,7 +29,7 @@ import math
 import numpy as np
 
 from hic.exceptions import DegenerateSurface, InvalidParameter
-from hic.robot import TaskAxes
+from hic.task_space import TaskAxes
 
 DEFAULT_MIN_TANGENTIAL_SPEED = 1e-6
 """Below this ‖n̂ × ẋ_d‖ [m/s], Eq. (3) is treated as degenerate."""

@@ -9,7 +9,7 @@ Data flows one way (see ``STYLE.md``):
 
 from __future__ import annotations
 
-import math
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -17,14 +17,20 @@ import numpy.typing as npt
 
 from hic._validation import as_effort_limit, as_vector, check_positive
 from hic.constraint_frame import ConstraintFrame
-from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput, SingularConfiguration
+from hic.exceptions import InvalidInput, NonFiniteResult, RedundancyWarning
 from hic.gains import ImpedanceGains
-from hic.impedance import compute_damping, compute_impedance_force, compute_task_error
+from hic.impedance import (
+    compute_damping,
+    compute_impedance_force,
+    compute_position_error,
+    compute_task_error,
+)
 from hic.laws import ControlLaw, LawInputs, make_law
-from hic.reference import TaskReference
-from hic.robot import RobotModel, TaskAxes, TaskDynamics
+from hic.reference import TaskReference, validate_reference
+from hic.robot import RobotModel
 from hic.selection import Selection, compute_selection, contact_step, desired_force_vector
 from hic.surfaces import Surface
+from hic.task_space import TaskDynamics
 
 
 @dataclass(frozen=True)
@@ -92,6 +98,12 @@ class HybridImpedanceController:
         control_period: float = 1.0 / 500.0,
         effort_limit: float | npt.ArrayLike | None = None,
     ) -> None:
+        if not isinstance(robot, RobotModel):
+            raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
+        if not isinstance(surface, Surface):
+            raise InvalidInput("surface", "a hic.Surface", type(surface).__name__)
+        if gains is not None and not isinstance(gains, ImpedanceGains):
+            raise InvalidInput("gains", "a hic.ImpedanceGains or None", type(gains).__name__)
         self.robot = robot
         self.surface = surface
         self.gains = gains or ImpedanceGains()
@@ -112,47 +124,24 @@ class HybridImpedanceController:
             contact: compute_damping(damping_position, damping_force, self._selection[contact])
             for contact in (False, True)
         }
+        self._normal_unit = desired_force_vector(m, self.normal_row, 1.0)
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
         self.frame = ConstraintFrame(robot.task_axes)
         self.law.setup(m, self.control_period)
+        if m < robot.nv:
+            warnings.warn(
+                f"task dimension m = {m} < nv = {robot.nv}: the controller acts on the task "
+                "space only; null-space motion of the redundant joints is not controlled",
+                RedundancyWarning,
+                stacklevel=2,
+            )
 
     def reset(self) -> None:
         """Reset the law's state and the held constraint-frame tangent."""
         self.law.reset()
         self.frame.reset()
-
-    def _check_reference(self, reference: TaskReference) -> TaskReference:
-        """Validate a reference; returns it with float arrays of the task's shapes."""
-        m, k = self.task_dimension, self.translation_dimension
-        try:
-            force_normal = float(reference.force_normal)
-        except (TypeError, ValueError):
-            force_normal = math.nan
-        if not math.isfinite(force_normal):
-            raise InvalidInput(
-                "reference.force_normal", "a finite force [N]", repr(reference.force_normal)
-            )
-        rotation = None
-        if self.robot.task_axes is TaskAxes.POSE:
-            if reference.rotation is None:
-                raise InvalidInput(
-                    "reference.rotation", "a (3, 3) rotation for a pose task", "None"
-                )
-            rotation = np.asarray(reference.rotation, dtype=float)
-            if rotation.shape != (3, 3):
-                raise InvalidShape("reference.rotation", "shape (3, 3)", f"shape {rotation.shape}")
-            finite = np.isfinite(rotation).ravel()
-            if not finite.all():
-                raise NonFiniteInput("reference.rotation", np.flatnonzero(~finite).tolist())
-        return TaskReference(
-            position=as_vector("reference.position", reference.position, k),
-            velocity=as_vector("reference.velocity", reference.velocity, m),
-            acceleration=as_vector("reference.acceleration", reference.acceleration, m),
-            force_normal=force_normal,
-            rotation=rotation,
-        )
 
     def compute(
         self,
@@ -162,6 +151,13 @@ class HybridImpedanceController:
         reference: TaskReference,
     ) -> ControlOutput:
         """Run one control step and return the joint torque.
+
+        Implements, in order: the task dynamics of Eq. (9); R of Eqs. (2)-(5)
+        at the measured x; ṙ = R ẋ (Eq. 6) and f^c = R f (Eq. 7); S and S̃ of
+        Eq. (11) from σ(λ); the error of Eq. (13) and the bracket of Eq. (12);
+        the law, Eq. (14) or Eqs. (15)-(18); τ = J_cᵀ f_c^c = Jᵀ Rᵀ f_c^c and
+        actuator saturation. Every input is validated before any of this, and
+        the torque is checked finite before the law's state is committed.
 
         Args:
             q: Measured joint configuration, shape (nq,).
@@ -175,21 +171,22 @@ class HybridImpedanceController:
             The control output; ``tau`` is saturated at ``effort_limit``.
 
         Raises:
+            InvalidInput: On a wrong type (``reference``) or a bad rotation.
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf in any input.
             DegenerateSurface: If the surface normal is undefined at x.
             SingularConfiguration: If W of Eq. (9) does not exist at q.
+            NonFiniteResult: If finite inputs still gave a non-finite torque.
         """
-        q_checked, v_checked = self.robot.validate_state(q, v)
+        state = self.robot.validate_state(q, v)
         k, m = self.translation_dimension, self.task_dimension
         force_translational = as_vector("force", force, k)
-        checked = self._check_reference(reference)
-        velocity_d = checked.velocity
+        checked = validate_reference(reference, self.robot.task_axes)
 
         # Robot model, Eq. (9).
-        dynamics = self.robot.compute_task_dynamics(q_checked, v_checked)
+        dynamics = self.robot._compute_task_dynamics(state.q, state.v)
         # Constraint frame at x, Eqs. (2)-(5).
-        rotation = self.frame.update(self.surface.normal(dynamics.position), velocity_d[:k])
+        rotation = self.frame.update(self.surface.normal(dynamics.position), checked.velocity[:k])
         # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
         if m == k:
             force_world = force_translational
@@ -213,10 +210,10 @@ class HybridImpedanceController:
             self._stiffness,
             self.gains.alpha,
             selection,
-            rotation @ velocity_d,
+            rotation @ checked.velocity,
             rotation @ dynamics.velocity,
-            rotation @ error_world,
-            desired_force_vector(m, self.normal_row, checked.force_normal),
+            compute_position_error(rotation, error_world),
+            checked.force_normal * self._normal_unit,
             force_c,
         )
         inputs = LawInputs(
@@ -233,11 +230,9 @@ class HybridImpedanceController:
         task_force_world = rotation.T @ task_force_c
         tau_unsaturated = dynamics.jacobian.T @ task_force_world
         if not np.isfinite(tau_unsaturated).all():
-            raise SingularConfiguration(
-                q_checked.tolist(), "the joint torque is not finite (task inertia W blew up)"
-            )
+            raise NonFiniteResult("the joint torque")
         limit = self.effort_limit
-        saturated = bool(np.any(np.abs(tau_unsaturated) > limit))
+        saturated = bool((np.abs(tau_unsaturated) > limit).any())
         if saturated:
             tau = np.clip(tau_unsaturated, -limit, limit)
             self.law.record_applied(dynamics.task_force(tau))

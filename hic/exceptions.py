@@ -181,3 +181,26 @@ class SingularConfiguration(HicError, ArithmeticError):
         self.q = tuple(float(x) for x in q)
         self.reason = reason
         super().__init__(f"singular configuration q = {[round(x, 6) for x in self.q]}: {reason}")
+
+
+class NonFiniteResult(HicError, ArithmeticError):
+    """A control step produced a non-finite value from finite inputs.
+
+    Raised before any torque is returned and before any internal state is
+    updated; huge inputs (an overflow) or a nearly singular W are the usual
+    causes.
+
+    Attributes:
+        quantity: What was not finite.
+    """
+
+    def __init__(self, quantity: str) -> None:
+        self.quantity = quantity
+        super().__init__(
+            f"{quantity} is not finite although every input was: an overflow from huge "
+            "inputs or a nearly singular task inertia W"
+        )
+
+
+class RedundancyWarning(UserWarning):
+    """The task has fewer coordinates than the robot has joints (m < nv)."""

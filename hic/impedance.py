@@ -14,8 +14,8 @@ import numpy as np
 import pinocchio as pin
 
 from hic.exceptions import InvalidInput
-from hic.robot import TaskAxes
 from hic.selection import Selection
+from hic.task_space import TaskAxes
 
 
 def compute_damping(

@@ -85,8 +85,11 @@ class QFilter:
         self._z2 = (b2 - a2) * level
         self._z1 = (b1 - a1) * level + self._z2
 
-    def step(self, signal: np.ndarray) -> np.ndarray:
-        """Filter one sample (transposed direct form II).
+    def output(self, signal: np.ndarray) -> np.ndarray:
+        """Output for the input ``signal`` without advancing the state.
+
+        Q(z) of Eq. (19) in transposed direct form II: ``y = b0 u + z1``.
+        Pair with :meth:`advance` to commit the sample.
 
         Args:
             signal: Input sample, shape (dimension,); not validated (hot path).
@@ -94,11 +97,26 @@ class QFilter:
         Returns:
             Output sample, shape (dimension,).
         """
-        b0, b1, b2 = self.numerator
+        return self.numerator[0] * signal + self._z1
+
+    def advance(self, signal: np.ndarray, output: np.ndarray) -> None:
+        """Commit one sample: update the state with its input and output."""
+        _, b1, b2 = self.numerator
         _, a1, a2 = self.denominator
-        output = b0 * signal + self._z1
         self._z1 = b1 * signal - a1 * output + self._z2
         self._z2 = b2 * signal - a2 * output
+
+    def step(self, signal: np.ndarray) -> np.ndarray:
+        """Filter one sample of Eq. (19): :meth:`output` then :meth:`advance`.
+
+        Args:
+            signal: Input sample, shape (dimension,); not validated (hot path).
+
+        Returns:
+            Output sample, shape (dimension,).
+        """
+        output = self.output(signal)
+        self.advance(signal, output)
         return output
 
     def frequency_response(self, frequency_hz: npt.ArrayLike) -> np.ndarray:

@@ -2,9 +2,17 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+
+from hic._validation import as_vector
+from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput
+from hic.task_space import TaskAxes
+
+ROTATION_CHECK_ATOL = 1e-6
+"""Tolerance on ‖R Rᵀ − I‖ and det R − 1 for a desired rotation."""
 
 
 @dataclass(frozen=True)
@@ -27,4 +35,68 @@ class TaskReference:
     rotation: np.ndarray | None = None
 
 
-__all__ = ["TaskReference"]
+def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskReference:
+    """Check a reference against a task and return it with float arrays.
+
+    Args:
+        reference: The reference to check.
+        task_axes: The controller's task axes.
+
+    Returns:
+        A reference whose arrays have the task's shapes.
+
+    Raises:
+        InvalidInput: If it is not a :class:`TaskReference`, λ_d is not a
+            finite number, or a pose task's rotation is missing or not a
+            rotation matrix.
+        InvalidShape: On a wrong shape.
+        NonFiniteInput: On NaN or Inf.
+    """
+    if not isinstance(reference, TaskReference):
+        raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
+    m, k = task_axes.dimension, task_axes.translation_dimension
+    try:
+        force_normal = float(reference.force_normal)
+    except (TypeError, ValueError):
+        force_normal = math.nan
+    if not math.isfinite(force_normal):
+        raise InvalidInput(
+            "reference.force_normal", "a finite force [N]", repr(reference.force_normal)
+        )
+    rotation = None
+    if task_axes is TaskAxes.POSE:
+        rotation = _check_desired_rotation(reference.rotation)
+    return TaskReference(
+        position=as_vector("reference.position", reference.position, k),
+        velocity=as_vector("reference.velocity", reference.velocity, m),
+        acceleration=as_vector("reference.acceleration", reference.acceleration, m),
+        force_normal=force_normal,
+        rotation=rotation,
+    )
+
+
+def _check_desired_rotation(value: object) -> np.ndarray:
+    """A cheap rotation-matrix check for the hot path (no determinant routine)."""
+    name = "reference.rotation"
+    if value is None:
+        raise InvalidInput(name, "a (3, 3) rotation for a pose task", "None")
+    rotation = np.asarray(value, dtype=float)
+    if rotation.shape != (3, 3):
+        raise InvalidShape(name, "shape (3, 3)", f"shape {rotation.shape}")
+    finite = np.isfinite(rotation).ravel()
+    if not finite.all():
+        raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
+    # Orthonormal rows and a right-handed triad: row0 × row1 = row2.
+    gram_error = np.abs(rotation @ rotation.T - np.eye(3)).max()
+    r0, r1, r2 = rotation
+    handed_error = max(
+        abs(r0[1] * r1[2] - r0[2] * r1[1] - r2[0]),
+        abs(r0[2] * r1[0] - r0[0] * r1[2] - r2[1]),
+        abs(r0[0] * r1[1] - r0[1] * r1[0] - r2[2]),
+    )
+    if gram_error > ROTATION_CHECK_ATOL or handed_error > ROTATION_CHECK_ATOL:
+        raise InvalidInput(name, "a rotation matrix (R Rᵀ = I, det R = +1)", str(rotation.tolist()))
+    return rotation
+
+
+__all__ = ["TaskReference", "validate_reference"]

@@ -15,9 +15,8 @@ of the frame origin and angular velocity, both in world coordinates).
 
 from __future__ import annotations
 
-import enum
-from dataclasses import dataclass
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -30,94 +29,16 @@ from hic.exceptions import (
     RobotDescriptionError,
     SingularConfiguration,
 )
+from hic.task_space import TASK_ROWS, TaskAxes, TaskDynamics
 
 
-class TaskAxes(str, enum.Enum):
-    """Which end-effector coordinates form the task space.
-
-    Attributes:
-        XY: Planar position (x, y), m = 2.
-        XYZ: Spatial position (x, y, z), m = 3.
-        POSE: Position and orientation, m = 6; rows (x, y, z, ωx, ωy, ωz).
-    """
-
-    XY = "xy"
-    XYZ = "xyz"
-    POSE = "pose"
-
-    @classmethod
-    def parse(cls, value: TaskAxes | str) -> TaskAxes:
-        """The task axes named by ``value``.
-
-        Raises:
-            InvalidInput: If ``value`` names no task axes (the message lists them).
-        """
-        try:
-            return cls(value)
-        except ValueError as err:
-            raise InvalidInput(
-                "task_axes", f"one of {[axes.value for axes in cls]}", repr(value)
-            ) from err
-
-    @property
-    def dimension(self) -> int:
-        """Task-space dimension m."""
-        return {TaskAxes.XY: 2, TaskAxes.XYZ: 3, TaskAxes.POSE: 6}[self]
-
-    @property
-    def translation_dimension(self) -> int:
-        """Number of translational task coordinates (2 or 3)."""
-        return 2 if self is TaskAxes.XY else 3
-
-
-_ROWS = {TaskAxes.XY: [0, 1], TaskAxes.XYZ: [0, 1, 2], TaskAxes.POSE: [0, 1, 2, 3, 4, 5]}
-
-
-@dataclass(frozen=True)
-class TaskDynamics:
-    """Task-space state and dynamics at one configuration, world frame Σ^0.
-
-    Attributes:
-        q: Joint configuration, shape (nq,).
-        v: Joint velocity, shape (nv,) [rad/s or m/s].
-        position: End-effector frame origin, shape (3,) [m].
-        rotation: End-effector orientation, shape (3, 3).
-        velocity: Task velocity ``ẋ = J q̇``, shape (m,) [m/s, rad/s].
-        jacobian: Task Jacobian J, shape (m, nv).
-        jacobian_dot_v: Drift ``J̇ q̇``, shape (m,) [m/s², rad/s²].
-        mass_matrix: Joint-space inertia M, shape (nv, nv).
-        nonlinear_effects: Coriolis, centrifugal and gravity torques, shape (nv,) [N m].
-        inertia: Operational-space inertia ``W = (J M⁻¹ Jᵀ)⁻¹`` of Eq. (9), shape (m, m).
-        bias_force: Operational-space nonlinear force η of Eq. (9), shape (m,) [N].
-        mass_matrix_inv_jacobian_t: ``M⁻¹ Jᵀ``, shape (nv, m).
-    """
+class JointState(NamedTuple):
+    """A validated joint state."""
 
     q: np.ndarray
+    """Joint configuration, shape (nq,)."""
     v: np.ndarray
-    position: np.ndarray
-    rotation: np.ndarray
-    velocity: np.ndarray
-    jacobian: np.ndarray
-    jacobian_dot_v: np.ndarray
-    mass_matrix: np.ndarray
-    nonlinear_effects: np.ndarray
-    inertia: np.ndarray
-    bias_force: np.ndarray
-    mass_matrix_inv_jacobian_t: np.ndarray
-
-    def task_force(self, tau: np.ndarray) -> np.ndarray:
-        """Task force that the joint torque ``tau`` produces, ``W J M⁻¹ τ``.
-
-        This is the dynamically consistent map from joint torque to task force;
-        for a square, invertible J it equals ``J⁻ᵀ τ``.
-
-        Args:
-            tau: Joint torque, shape (nv,) [N m].
-
-        Returns:
-            Task force, shape (m,) [N, N m].
-        """
-        return self.inertia @ (self.mass_matrix_inv_jacobian_t.T @ tau)
+    """Joint velocity, shape (nv,) [rad/s or m/s]."""
 
 
 class RobotModel:
@@ -152,10 +73,12 @@ class RobotModel:
         urdf_path: str | Path | None = None,
         name: str | None = None,
     ) -> None:
+        if not isinstance(model, pin.Model):
+            raise InvalidInput("model", "a pinocchio.Model", type(model).__name__)
         self.task_axes = TaskAxes.parse(task_axes)
         frame_names = [frame.name for frame in model.frames]
-        if not model.existFrame(end_effector_frame):
-            raise FrameNotFound(end_effector_frame, frame_names)
+        if not isinstance(end_effector_frame, str) or not model.existFrame(end_effector_frame):
+            raise FrameNotFound(str(end_effector_frame), frame_names)
         if gravity is not None:
             model = pin.Model(model)
             model.gravity.linear = as_vector("gravity", gravity, 3)
@@ -165,7 +88,7 @@ class RobotModel:
         self.frame_id = int(model.getFrameId(end_effector_frame))
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.name = name or model.name
-        self._rows = _ROWS[self.task_axes]
+        self._rows = TASK_ROWS[self.task_axes]
         self._lower = np.tril_indices(model.nv, -1)
 
     # ------------------------------------------------------------------ loading
@@ -177,7 +100,6 @@ class RobotModel:
         task_axes: TaskAxes | str = TaskAxes.XYZ,
         *,
         gravity: npt.ArrayLike | None = None,
-        package_dirs: list[str] | None = None,
         name: str | None = None,
     ) -> RobotModel:
         """Build a robot model from a URDF file.
@@ -190,7 +112,6 @@ class RobotModel:
             task_axes: Task coordinates (see :class:`TaskAxes`).
             gravity: Gravity in the world frame, shape (3,) [m/s²]; None keeps
                 Pinocchio's default (0, 0, -9.81).
-            package_dirs: Directories searched for ``package://`` meshes.
             name: Human-readable name; defaults to the URDF robot name.
 
         Returns:
@@ -200,6 +121,8 @@ class RobotModel:
             RobotDescriptionError: If the file is missing or invalid.
             FrameNotFound: If the frame is not in the model.
         """
+        if not isinstance(urdf_path, (str, Path)):
+            raise InvalidInput("urdf_path", "a path (str or pathlib.Path)", repr(urdf_path))
         path = Path(urdf_path)
         if not path.is_file():
             raise RobotDescriptionError(str(path), "file not found")
@@ -281,20 +204,41 @@ class RobotModel:
         )
 
     # ------------------------------------------------------------------ compute
-    def validate_state(self, q: npt.ArrayLike, v: npt.ArrayLike) -> tuple[np.ndarray, np.ndarray]:
+    def validate_state(self, q: npt.ArrayLike, v: npt.ArrayLike) -> JointState:
         """Check and convert a joint state.
 
         Returns:
-            ``(q, v)`` as float arrays of shape (nq,) and (nv,).
+            ``q`` and ``v`` as float arrays of shape (nq,) and (nv,).
 
         Raises:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf.
         """
-        return as_vector("q", q, self.nq), as_vector("v", v, self.nv)
+        return JointState(as_vector("q", q, self.nq), as_vector("v", v, self.nv))
 
-    def compute_task_dynamics(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
+    def compute_task_dynamics(self, q: npt.ArrayLike, v: npt.ArrayLike) -> TaskDynamics:
         """Compute every task-space quantity at ``(q, v)`` in one Pinocchio pass.
+
+        See :meth:`_compute_task_dynamics` (Eq. (9)); this public entry point
+        validates its inputs first.
+
+        Args:
+            q: Joint configuration, shape (nq,).
+            v: Joint velocity, shape (nv,).
+
+        Returns:
+            The task dynamics.
+
+        Raises:
+            InvalidShape: On a wrong shape.
+            NonFiniteInput: On NaN or Inf.
+            SingularConfiguration: If J M⁻¹ Jᵀ is exactly singular.
+        """
+        state = self.validate_state(q, v)
+        return self._compute_task_dynamics(state.q, state.v)
+
+    def _compute_task_dynamics(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
+        """Task dynamics at an already validated ``(q, v)``: the control step's path.
 
         Implements the operational-space model of Eq. (9) in the world frame:
         ``W = (J M⁻¹ Jᵀ)⁻¹`` and ``η = W (J M⁻¹ h − J̇ q̇)`` with ``h`` the
@@ -303,9 +247,8 @@ class RobotModel:
         as ``W_c = R W Rᵀ`` and ``η_c = R η``.
 
         Args:
-            q: Joint configuration, shape (nq,); validated by the caller
-                (see :meth:`validate_state`).
-            v: Joint velocity, shape (nv,).
+            q: Joint configuration, shape (nq,), float64, finite.
+            v: Joint velocity, shape (nv,), float64, finite.
 
         Returns:
             The task dynamics.
@@ -397,4 +340,4 @@ def validate_urdf(path: str | Path) -> None:
         raise RobotDescriptionError(str(path), "yourdfpy reports it invalid")
 
 
-__all__ = ["RobotModel", "TaskAxes", "TaskDynamics", "validate_urdf"]
+__all__ = ["JointState", "RobotModel", "validate_urdf"]

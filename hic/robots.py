@@ -14,7 +14,8 @@ from pathlib import Path
 import numpy.typing as npt
 
 from hic.exceptions import RobotNotFound
-from hic.robot import RobotModel, TaskAxes
+from hic.robot import RobotModel, validate_urdf
+from hic.task_space import TaskAxes
 
 
 @dataclass(frozen=True)
@@ -109,6 +110,9 @@ def load_robot(
     import example_robot_data
 
     wrapper = example_robot_data.load(name)
+    urdf_path = getattr(wrapper, "urdf", None)
+    if urdf_path is not None:
+        validate_urdf(urdf_path)
     frame = end_effector_frame or EXAMPLE_ROBOT_DATA_FRAMES.get(name)
     if frame is None:
         frame = wrapper.model.frames[len(wrapper.model.frames) - 1].name
@@ -117,7 +121,7 @@ def load_robot(
         frame,
         task_axes or TaskAxes.XYZ,
         gravity=gravity,
-        urdf_path=getattr(wrapper, "urdf", None),
+        urdf_path=urdf_path,
         name=name,
     )
 

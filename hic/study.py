@@ -20,7 +20,7 @@ from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
 from hic.gains import ImpedanceGains, ObserverParams
 from hic.kinematics import solve_position_ik
-from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
+from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant
 from hic.robots import load_robot
@@ -30,8 +30,6 @@ from hic.trajectory import LineTrajectory
 
 PAPER_SURFACE = Plane(normal=(5.0, 1.0, 0.0), offset=-2.0)
 """The environment of the paper's Fig. 4, φ(x) = 5x + y − 2 (x, y in m)."""
-
-LAWS = ("model_based", "dob")
 
 
 @dataclass(frozen=True)
@@ -121,8 +119,8 @@ class Case:
     description: str = ""
 
     def __post_init__(self) -> None:
-        if self.law not in LAWS:
-            raise InvalidInput("law", f"one of {list(LAWS)}", repr(self.law))
+        if self.law not in LAW_NAMES:
+            raise InvalidInput("law", f"one of {list(LAW_NAMES)}", repr(self.law))
         check_positive("mass_scale", self.mass_scale)
 
 
@@ -175,11 +173,7 @@ def run_case(config: StudyConfig, case: Case) -> CaseResult:
     nominal = true_robot if case.mass_scale == 1.0 else true_robot.with_mass_scale(case.mass_scale)
     q0 = solve_position_ik(true_robot, config.start, config.elbow_guess)
     solve_position_ik(true_robot, config.end, q0)  # the end must be reachable too
-    law: ControlLaw = (
-        DisturbanceObserverLaw(ObserverParams(cutoff_hz=config.q_cutoff_hz))
-        if case.law == "dob"
-        else ModelBasedLaw()
-    )
+    law = make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz))
     controller = HybridImpedanceController(
         nominal, PAPER_SURFACE, config.gains(), law, control_period=config.control_period
     )
@@ -234,7 +228,6 @@ def format_table(results: list[CaseResult]) -> str:
 
 
 __all__ = [
-    "LAWS",
     "PAPER_SURFACE",
     "Case",
     "CaseResult",

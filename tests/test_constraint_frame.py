@@ -18,7 +18,7 @@ from hic.constraint_frame import (
     task_normal,
 )
 from hic.exceptions import DegenerateSurface, InvalidInput
-from hic.robot import TaskAxes
+from hic.task_space import TaskAxes
 
 ATOL = 1e-12
 """Tolerance of exact values and orthonormality."""

@@ -14,6 +14,8 @@ from hic.exceptions import (
     InvalidParameter,
     InvalidShape,
     NonFiniteInput,
+    NonFiniteResult,
+    RedundancyWarning,
     SingularConfiguration,
 )
 from hic.gains import ImpedanceGains
@@ -95,7 +97,8 @@ def test_ur5_translational_task_cancels_task_acceleration():
     robot = load_robot("ur5", "xyz")
     q = np.array([0.3, -1.2, 1.5, -1.8, -1.5, 0.2])
     surface = Plane((0.0, 0.0, -1.0), -0.05)  # a table at z = 0.05 m below the arm
-    controller = HybridImpedanceController(robot, surface)
+    with pytest.warns(RedundancyWarning, match="null-space"):
+        controller = HybridImpedanceController(robot, surface)
     position = robot.frame_position(q)
     output = controller.compute(q, np.zeros(6), np.zeros(3), _hold(position, m=3))
     assert output.tau.shape == (6,)
@@ -226,3 +229,53 @@ def test_exactly_singular_pose_raises_before_torque(planar, controller):
     """Stretched arm: J is singular, W of Eq. (9) does not exist."""
     with pytest.raises(SingularConfiguration, match="singular"):
         controller.compute(np.zeros(2), np.zeros(2), np.zeros(2), _hold([0.5, 0.0]))
+
+
+def test_non_rotation_desired_orientation_is_rejected():
+    robot = load_robot("ur5", "pose")
+    controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
+    for matrix in (np.zeros((3, 3)), -np.eye(3), 2.0 * np.eye(3)):
+        reference = _hold(np.zeros(3), m=6, rotation=matrix)
+        with pytest.raises(InvalidInput, match=r"^reference\.rotation"):
+            controller.compute(np.zeros(6), np.zeros(6), np.zeros(3), reference)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_overflow_raises_and_leaves_the_law_state_untouched(planar, law):
+    controller = HybridImpedanceController(planar, PAPER_PLANE, law=law)
+    position = planar.frame_position(Q_PLANAR)[:2]
+    for _ in range(3):
+        controller.compute(Q_PLANAR, np.full(2, 0.1), np.zeros(2), _hold(position))
+    before = controller.law.disturbance_estimate
+    with pytest.raises(NonFiniteResult, match="not finite"):
+        controller.compute(Q_PLANAR, np.full(2, 1e306), np.zeros(2), _hold(position))
+    after = controller.law.disturbance_estimate
+    if before is None:
+        assert after is None
+    else:
+        np.testing.assert_array_equal(after, before)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "argument"),
+    [
+        ({"robot": None}, "robot"),
+        ({"surface": "plane"}, "surface"),
+        ({"gains": {"alpha": 0.8}}, "gains"),
+    ],
+)
+def test_wrong_argument_types_are_named(planar, kwargs, argument):
+    arguments = {"robot": planar, "surface": PAPER_PLANE, **kwargs}
+    with pytest.raises(InvalidInput, match=rf"^{argument}:"):
+        HybridImpedanceController(**arguments)
+
+
+def test_reference_of_the_wrong_type_is_named(controller):
+    with pytest.raises(InvalidInput, match=r"^reference:"):
+        controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), {"position": [0.3, 0.1]})
+
+
+def test_complex_joint_state_is_rejected(controller):
+    with pytest.raises(InvalidInput, match=r"^q:.*real"):
+        controller.compute(Q_PLANAR + 1j, np.zeros(2), np.zeros(2), _hold([0.3, 0.1]))

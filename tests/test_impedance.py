@@ -23,8 +23,8 @@ from hic.impedance import (
 )
 from hic.laws.disturbance_observer import compute_disturbance, compute_dob_reference_force
 from hic.laws.model_based import compute_model_based_force
-from hic.robot import TaskAxes
 from hic.selection import compute_selection
+from hic.task_space import TaskAxes
 
 ATOL = 1e-12
 """Tolerance of hand-computed values."""

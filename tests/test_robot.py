@@ -16,8 +16,9 @@ from hic.exceptions import (
     RobotDescriptionError,
     RobotNotFound,
 )
-from hic.robot import RobotModel, TaskAxes
+from hic.robot import RobotModel
 from hic.robots import available_robots, load_robot, shipped_urdf_path
+from hic.task_space import TaskAxes
 
 FD_STEP = 1e-6
 """Central finite-difference step [rad]."""

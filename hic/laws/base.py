@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hic.robot import TaskDynamics
 from hic.selection import Selection
+from hic.task_space import TaskDynamics
 
 
 @dataclass(frozen=True)
@@ -53,7 +53,11 @@ class ControlLaw(abc.ABC):
         """Task input force ``f_c^c`` in Σ^c, shape (m,) [N]."""
 
     def record_applied(self, task_force_world: np.ndarray) -> None:  # noqa: B027
-        """Receive the task force actually applied this step (after saturation), Σ^0 [N]."""
+        """Commit the step: the task force actually applied (after saturation), Σ^0 [N].
+
+        The controller calls this only once the torque is valid, so a law
+        keeps its state unchanged until then.
+        """
 
     @property
     def disturbance_estimate(self) -> np.ndarray | None:

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hic.exceptions import NotSetUp
+from hic.exceptions import NonFiniteResult, NotSetUp
 from hic.gains import ObserverParams
 from hic.laws.base import ControlLaw, LawInputs
 from hic.qfilter import QFilter
@@ -68,6 +68,9 @@ class DisturbanceObserverLaw(ControlLaw):
     """Eqs. (15)-(19): f_ref of Eq. (18) plus the Q-filtered disturbance.
 
     Uses only the nominal inertia Ŵ of the controller's model, never η.
+    A step is transactional: :meth:`compute_task_force` does not change the
+    observer's state; :meth:`record_applied`, called by the controller once
+    the torque is known to be valid, commits it.
 
     Args:
         params: Observer parameters (Q-filter cut-off, pre-warp).
@@ -82,6 +85,7 @@ class DisturbanceObserverLaw(ControlLaw):
         self._previous_velocity: np.ndarray | None = None
         self._applied: np.ndarray | None = None
         self._estimate: np.ndarray | None = None
+        self._pending: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
 
     def setup(self, task_dimension: int, control_period: float) -> None:
         """Discretise Eq. (19) at the control rate (bilinear transform)."""
@@ -101,6 +105,7 @@ class DisturbanceObserverLaw(ControlLaw):
             self._estimate = np.zeros(self._filter.dimension)
         self._previous_velocity = None
         self._applied = None
+        self._pending = None
 
     @property
     def qfilter(self) -> QFilter | None:
@@ -109,22 +114,32 @@ class DisturbanceObserverLaw(ControlLaw):
 
     @property
     def disturbance_estimate(self) -> np.ndarray | None:
-        """Q f_dist in Σ^0 [N] as used at the last step."""
-        return self._estimate
+        """Q f_dist in Σ^0 [N] as used at the last committed step (a copy)."""
+        return None if self._estimate is None else self._estimate.copy()
 
     def compute_task_force(self, inputs: LawInputs) -> np.ndarray:
-        """Eq. (18) plus ``R Q f_dist``, with f_dist of Eq. (16)."""
+        """Eq. (18) plus ``R Q f_dist``, with f_dist of Eq. (16).
+
+        Raises:
+            NotSetUp: If :meth:`setup` has not run.
+            NonFiniteResult: If the disturbance overflowed.
+        """
         if self._filter is None or self._estimate is None:
             raise NotSetUp("DisturbanceObserverLaw", "setup(task_dimension, control_period)")
         dynamics = inputs.dynamics
         velocity = dynamics.velocity
+        disturbance = None
+        estimate = self._estimate
         if self._previous_velocity is not None and self._applied is not None:
+            # r̈ by a backward difference of the measured task velocity.
             acceleration = (velocity - self._previous_velocity) / self._period
             disturbance = compute_disturbance(
                 self._applied, dynamics.inertia, acceleration, inputs.force_world
             )
-            self._estimate = self._filter.step(disturbance)
-        self._previous_velocity = velocity
+            if not np.isfinite(disturbance).all():
+                raise NonFiniteResult("the disturbance f_dist of Eq. (16)")
+            estimate = self._filter.output(disturbance)
+        self._pending = (velocity, disturbance, estimate)
         rotation = inputs.rotation
         inertia_nominal_c = rotation @ dynamics.inertia @ rotation.T
         reference = compute_dob_reference_force(
@@ -134,8 +149,16 @@ class DisturbanceObserverLaw(ControlLaw):
             inputs.impedance_force_c,
             inputs.force_c,
         )
-        return reference + rotation @ self._estimate
+        return reference + rotation @ estimate
 
     def record_applied(self, task_force_world: np.ndarray) -> None:
-        """Store f_in of this step for the next disturbance of Eq. (16)."""
-        self._applied = task_force_world
+        """Commit the step: advance Q and store f_in for the next Eq. (16)."""
+        if self._pending is None or self._filter is None:
+            return
+        velocity, disturbance, estimate = self._pending
+        if disturbance is not None and estimate is not None:
+            self._filter.advance(disturbance, estimate)
+            self._estimate = estimate
+        self._previous_velocity = velocity
+        self._applied = task_force_world.copy()
+        self._pending = None

@@ -1,0 +1,111 @@
+"""Task spaces: which end-effector coordinates are controlled, and their dynamics.
+
+:class:`TaskAxes` names the task coordinates (planar, translational, pose);
+:class:`TaskDynamics` holds the task-space state and the operational-space
+model of Eq. (9) at one configuration, as computed by
+:meth:`hic.robot.RobotModel.compute_task_dynamics`.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from hic.exceptions import InvalidInput
+
+
+class TaskAxes(str, enum.Enum):
+    """Which end-effector coordinates form the task space.
+
+    Attributes:
+        XY: Planar position (x, y), m = 2.
+        XYZ: Spatial position (x, y, z), m = 3.
+        POSE: Position and orientation, m = 6; rows (x, y, z, ωx, ωy, ωz).
+    """
+
+    XY = "xy"
+    XYZ = "xyz"
+    POSE = "pose"
+
+    @classmethod
+    def parse(cls, value: TaskAxes | str) -> TaskAxes:
+        """The task axes named by ``value``.
+
+        Raises:
+            InvalidInput: If ``value`` names no task axes (the message lists them).
+        """
+        try:
+            return cls(value)
+        except ValueError as err:
+            raise InvalidInput(
+                "task_axes", f"one of {[axes.value for axes in cls]}", repr(value)
+            ) from err
+
+    @property
+    def dimension(self) -> int:
+        """Task-space dimension m."""
+        return {TaskAxes.XY: 2, TaskAxes.XYZ: 3, TaskAxes.POSE: 6}[self]
+
+    @property
+    def translation_dimension(self) -> int:
+        """Number of translational task coordinates (2 or 3)."""
+        return 2 if self is TaskAxes.XY else 3
+
+
+TASK_ROWS: dict[TaskAxes, list[int]] = {
+    TaskAxes.XY: [0, 1],
+    TaskAxes.XYZ: [0, 1, 2],
+    TaskAxes.POSE: [0, 1, 2, 3, 4, 5],
+}
+
+
+@dataclass(frozen=True)
+class TaskDynamics:
+    """Task-space state and dynamics at one configuration, world frame Σ^0.
+
+    Attributes:
+        q: Joint configuration, shape (nq,).
+        v: Joint velocity, shape (nv,) [rad/s or m/s].
+        position: End-effector frame origin, shape (3,) [m].
+        rotation: End-effector orientation, shape (3, 3).
+        velocity: Task velocity ``ẋ = J q̇``, shape (m,) [m/s, rad/s].
+        jacobian: Task Jacobian J, shape (m, nv).
+        jacobian_dot_v: Drift ``J̇ q̇``, shape (m,) [m/s², rad/s²].
+        mass_matrix: Joint-space inertia M, shape (nv, nv).
+        nonlinear_effects: Coriolis, centrifugal and gravity torques, shape (nv,) [N m].
+        inertia: Operational-space inertia ``W = (J M⁻¹ Jᵀ)⁻¹`` of Eq. (9), shape (m, m).
+        bias_force: Operational-space nonlinear force η of Eq. (9), shape (m,) [N].
+        mass_matrix_inv_jacobian_t: ``M⁻¹ Jᵀ``, shape (nv, m).
+    """
+
+    q: np.ndarray
+    v: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    velocity: np.ndarray
+    jacobian: np.ndarray
+    jacobian_dot_v: np.ndarray
+    mass_matrix: np.ndarray
+    nonlinear_effects: np.ndarray
+    inertia: np.ndarray
+    bias_force: np.ndarray
+    mass_matrix_inv_jacobian_t: np.ndarray
+
+    def task_force(self, tau: np.ndarray) -> np.ndarray:
+        """Task force that the joint torque ``tau`` produces, ``W J M⁻¹ τ``.
+
+        This is the dynamically consistent map from joint torque to task force;
+        for a square, invertible J it equals ``J⁻ᵀ τ``.
+
+        Args:
+            tau: Joint torque, shape (nv,) [N m].
+
+        Returns:
+            Task force, shape (m,) [N, N m].
+        """
+        return self.inertia @ (self.mass_matrix_inv_jacobian_t.T @ tau)
+
+
+__all__ = ["TASK_ROWS", "TaskAxes", "TaskDynamics"]
