@@ -6,6 +6,8 @@ and finiteness, and raises the library's own error naming the argument.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 
@@ -93,6 +95,34 @@ def check_positive(
         raise error(name, "a number > 0", repr(value)) from err
     if not np.isfinite(number) or number <= 0.0:
         raise error(name, "a finite number > 0", repr(value))
+    return number
+
+
+def check_count(name: str, value: object, minimum: int = 1) -> int:
+    """Return ``value`` as an int after checking it is a whole number >= ``minimum``.
+
+    Raises:
+        InvalidInput: If ``value`` is not an integer (bools excluded) >= ``minimum``.
+    """
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer, float)):
+        raise InvalidInput(name, f"an integer >= {minimum}", repr(value))
+    if value != value or int(value) != value or value < minimum:  # NaN, fractions, range
+        raise InvalidInput(name, f"an integer >= {minimum}", repr(value))
+    return int(value)
+
+
+def check_finite(name: str, value: object) -> float:
+    """Return ``value`` as a finite float.
+
+    Raises:
+        InvalidInput: If ``value`` is not a finite real number.
+    """
+    try:
+        number = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError) as err:
+        raise InvalidInput(name, "a finite number", repr(value)) from err
+    if not math.isfinite(number):
+        raise InvalidInput(name, "a finite number", repr(value))
     return number
 
 

@@ -189,6 +189,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except HicError as err:
         print(f"hic: error: {err}", file=sys.stderr)
         return 2
+    except OSError as err:  # --json or --plot could not be written
+        print(f"hic: error: {err}", file=sys.stderr)
+        return 2
     parser.error(f"unknown command {args.command!r}")
     return 2
 

@@ -162,7 +162,10 @@ class ConstraintFrame:
         min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
     ) -> None:
         self.task_axes = TaskAxes.parse(task_axes)
-        speed = float(min_tangential_speed)
+        try:
+            speed = float(min_tangential_speed)
+        except (TypeError, ValueError):
+            speed = math.nan
         if not math.isfinite(speed) or speed < 0.0:
             raise InvalidParameter(
                 "min_tangential_speed", "a finite speed >= 0 [m/s]", repr(min_tangential_speed)

@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
 from hic._validation import check_positive
+from hic.exceptions import InvalidInput
 from hic.surfaces import Surface
+
+
+class ContactForce(NamedTuple):
+    """Contact force of the spring environment."""
+
+    normal: float
+    """λ = k_e δ ≥ 0 [N]."""
+    vector: np.ndarray
+    """λ n̂, the force on the environment, world frame, shape (3,) [N]."""
 
 
 @dataclass(frozen=True)
@@ -28,9 +39,11 @@ class SpringEnvironment:
     stiffness: float = 1.0e5
 
     def __post_init__(self) -> None:
+        if not isinstance(self.surface, Surface):
+            raise InvalidInput("surface", "a hic.Surface", type(self.surface).__name__)
         object.__setattr__(self, "stiffness", check_positive("stiffness", self.stiffness))
 
-    def contact_force(self, position: np.ndarray) -> tuple[float, np.ndarray]:
+    def contact_force(self, position: np.ndarray) -> ContactForce:
         """Normal force and force vector that the robot exerts on the environment.
 
         Args:
@@ -42,9 +55,9 @@ class SpringEnvironment:
         """
         depth = self.surface.signed_distance(position)
         if depth <= 0.0:
-            return 0.0, np.zeros(3)
+            return ContactForce(0.0, np.zeros(3))
         force_normal = self.stiffness * depth
-        return force_normal, force_normal * self.surface.normal(position)
+        return ContactForce(force_normal, force_normal * self.surface.normal(position))
 
 
-__all__ = ["SpringEnvironment"]
+__all__ = ["ContactForce", "SpringEnvironment"]

@@ -68,7 +68,7 @@ class FrameNotFound(HicError, KeyError):
 
     def __str__(self) -> str:
         return (
-            f"frame {self.frame!r} is not in the model; "
+            f"end_effector_frame: frame {self.frame!r} is not in the model; "
             f"available frames: {', '.join(self.available)}"
         )
 

@@ -115,6 +115,8 @@ class ObserverParams:
         object.__setattr__(
             self, "cutoff_hz", check_positive("cutoff_hz", self.cutoff_hz, InvalidGains)
         )
+        if not isinstance(self.prewarp, bool):
+            raise InvalidGains("prewarp", "True or False", repr(self.prewarp))
 
 
 __all__ = ["Gain", "ImpedanceGains", "ObserverParams"]

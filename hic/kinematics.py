@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_vector
+from hic._validation import as_vector, check_count, check_positive
 from hic.exceptions import InverseKinematicsFailed
 from hic.robot import RobotModel
 
@@ -40,6 +40,9 @@ def solve_position_ik(
     """
     k = robot.task_axes.translation_dimension
     target = as_vector("position", position, k)
+    iterations = check_count("max_iterations", max_iterations)
+    check_positive("tolerance", tolerance)
+    check_positive("damping", damping)
     model = robot.model
     data = model.createData()
     q = (
@@ -48,7 +51,7 @@ def solve_position_ik(
         else as_vector("q_initial", q_initial, robot.nq).copy()
     )
     residual = np.inf
-    for _ in range(max_iterations):
+    for _ in range(iterations):
         pin.forwardKinematics(model, data, q)
         current = pin.updateFramePlacement(model, data, robot.frame_id).translation[:k]
         error = target - current

@@ -16,7 +16,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_effort_limit, as_vector, check_positive
+from hic._validation import as_effort_limit, as_vector, check_count, check_positive
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
 from hic.robot import RobotModel
@@ -79,9 +79,11 @@ class Plant:
         self._data = self._model.createData()
         self._frame_id = robot.frame_id
         self.control_period = check_positive("control_period", control_period)
-        if int(substeps) != substeps or substeps < 1:
-            raise InvalidInput("substeps", "an integer >= 1", repr(substeps))
-        self.substeps = int(substeps)
+        if environment is not None and not isinstance(environment, SpringEnvironment):
+            raise InvalidInput(
+                "environment", "a hic.SpringEnvironment or None", type(environment).__name__
+            )
+        self.substeps = check_count("substeps", substeps)
         self.dt = self.control_period / self.substeps
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
@@ -115,8 +117,8 @@ class Plant:
             time=self._time,
             q=self._q.copy(),
             v=self._v.copy(),
-            position=position,
-            contact_force=force,
+            position=position.copy(),
+            contact_force=force.copy(),
             force_normal=force_normal,
             penetration=penetration,
             saturated=self._saturated,

@@ -13,8 +13,8 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_positive
-from hic.exceptions import InvalidGains, InvalidInput
+from hic._validation import as_vector, check_count, check_positive
+from hic.exceptions import InvalidGains
 
 _HALF_POWER_RATIO = math.sqrt(math.sqrt(2.0) - 1.0)
 """ω_-3dB / a for a²/(s+a)²: |Q(jω)|² = 1/2 at ω = a √(√2 − 1)."""
@@ -61,9 +61,7 @@ class QFilter:
         """Pole a of the continuous prototype [rad/s]."""
         self.cutoff_hz = cutoff
         self.sample_period = period
-        if int(dimension) != dimension or dimension < 1:
-            raise InvalidInput("dimension", "an integer >= 1", repr(dimension))
-        self.dimension = int(dimension)
+        self.dimension = check_count("dimension", dimension)
         k = 2.0 / period
         c = k + self.pole
         d = self.pole - k

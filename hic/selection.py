@@ -12,6 +12,8 @@ from typing import NamedTuple
 
 import numpy as np
 
+from hic.exceptions import InvalidInput
+
 
 class Selection(NamedTuple):
     """Diagonals of S and S̃ = I − S of Eq. (11), each shape (m,)."""
@@ -37,7 +39,12 @@ def compute_selection(task_dimension: int, normal_row: int, in_contact: bool) ->
 
     Returns:
         The selection diagonals.
+
+    Raises:
+        InvalidInput: If ``normal_row`` is not a row of an m-dimensional task.
     """
+    if not 0 <= normal_row < task_dimension:
+        raise InvalidInput("normal_row", f"a row in [0, {task_dimension})", repr(normal_row))
     position = np.ones(task_dimension)
     if in_contact:
         position[normal_row] = 0.0

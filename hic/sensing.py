@@ -12,6 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hic._validation import check_count
+from hic.exceptions import InvalidInput
 from hic.plant import PlantState
 
 
@@ -39,7 +41,9 @@ class Sensor(abc.ABC):
     """
 
     def __init__(self, force_dimension: int = 3) -> None:
-        self.force_dimension = int(force_dimension)
+        self.force_dimension = check_count("force_dimension", force_dimension, minimum=2)
+        if self.force_dimension > 3:
+            raise InvalidInput("force_dimension", "2 or 3", repr(force_dimension))
 
     @abc.abstractmethod
     def measure(self, state: PlantState) -> Measurement:

@@ -8,7 +8,7 @@ import numpy as np
 
 from hic._validation import check_positive
 from hic.controller import HybridImpedanceController
-from hic.exceptions import InvalidInput
+from hic.exceptions import InvalidInput, InvalidParameter
 from hic.plant import Plant
 from hic.sensing import IdealSensor, Sensor
 from hic.trajectory import Trajectory
@@ -85,6 +85,10 @@ def simulate(
     k = controller.translation_dimension
     sensor = sensor or IdealSensor(force_dimension=k)
     steps = round(duration / period)
+    if steps < 1:
+        raise InvalidParameter(
+            "duration", f"at least one control period ({period} s)", f"{duration}"
+        )
     robot = controller.robot
     m, nq, nv = controller.task_dimension, robot.nq, robot.nv
     log = {

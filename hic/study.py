@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from hic._validation import as_vector, check_positive
+from hic._validation import as_vector, check_count, check_positive
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
@@ -78,8 +78,7 @@ class StudyConfig:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
             check_positive(name, getattr(self, name))
         check_positive("duration_s", self.duration_s)
-        if int(self.substeps) != self.substeps or self.substeps < 1:
-            raise InvalidInput("substeps", "an integer >= 1", repr(self.substeps))
+        object.__setattr__(self, "substeps", check_count("substeps", self.substeps))
         if self.move_start_s < 0.0 or not np.isfinite(self.move_start_s):
             raise InvalidInput("move_start_s", "a finite time >= 0 [s]", repr(self.move_start_s))
         object.__setattr__(self, "start", tuple(as_vector("start", self.start, 2).tolist()))

@@ -20,7 +20,7 @@ from collections.abc import Callable
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_positive
+from hic._validation import as_vector, check_finite, check_positive
 from hic.exceptions import DegenerateSurface, InvalidInput
 
 _GRADIENT_EPS = 1e-12
@@ -76,16 +76,16 @@ class Plane(Surface):
         offset: The constant b [m times ‖a‖].
 
     Raises:
-        DegenerateSurface: If ``normal`` is zero.
+        InvalidInput: If ``normal`` is zero or ``offset`` is not finite.
     """
 
     def __init__(self, normal: npt.ArrayLike, offset: float) -> None:
-        coefficients = as_vector("normal", normal, 3)
+        coefficients = as_vector("normal", normal, 3).copy()
         norm = float(np.linalg.norm(coefficients))
         if norm < _GRADIENT_EPS:
-            raise DegenerateSurface((0.0, 0.0, 0.0), norm)
+            raise InvalidInput("normal", "a non-zero coefficient vector (∇φ of Eq. (2))", "zero")
         self.coefficients = coefficients
-        self.offset = float(offset)
+        self.offset = check_finite("offset", offset)
         self._unit_normal = coefficients / norm
         self._norm = norm
 
@@ -118,7 +118,7 @@ class Sphere(Surface):
     """
 
     def __init__(self, center: npt.ArrayLike, radius: float) -> None:
-        self.center = as_vector("center", center, 3)
+        self.center = as_vector("center", center, 3).copy()
         self.radius = check_positive("radius", radius)
 
     def phi(self, point: np.ndarray) -> float:
@@ -154,7 +154,7 @@ class Cylinder(Surface):
     """
 
     def __init__(self, point: npt.ArrayLike, axis: npt.ArrayLike, radius: float) -> None:
-        self.point = as_vector("point", point, 3)
+        self.point = as_vector("point", point, 3).copy()
         axis_vector = as_vector("axis", axis, 3)
         norm = float(np.linalg.norm(axis_vector))
         if norm < _GRADIENT_EPS:
@@ -218,8 +218,16 @@ class ImplicitSurface(Surface):
         self.step = check_positive("step", step)
 
     def phi(self, point: np.ndarray) -> float:
-        """φ(x) from the user's callable."""
-        return float(self._phi(point))
+        """φ(x) from the user's callable.
+
+        Raises:
+            InvalidInput: If the callable does not return a real number.
+        """
+        value = self._phi(point)
+        try:
+            return float(value)
+        except (TypeError, ValueError) as err:
+            raise InvalidInput("phi(point)", "a real number", repr(value)) from err
 
     def gradient(self, point: np.ndarray) -> np.ndarray:
         """∇φ from the user's callable or by central differences."""

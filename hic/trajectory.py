@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import abc
+import math
 
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_positive, check_rotation
+from hic._validation import as_vector, check_finite, check_positive, check_rotation
 from hic.exceptions import InvalidInput, InvalidShape
 from hic.reference import TaskReference
 
@@ -63,17 +64,14 @@ class LineTrajectory(Trajectory):
         force_normal: float = 0.0,
         rotation: npt.ArrayLike | None = None,
     ) -> None:
-        start_array = np.asarray(start, dtype=float)
-        if start_array.shape not in ((2,), (3,)):
-            raise InvalidShape("start", "shape (2,) or (3,) [m]", f"shape {start_array.shape}")
-        size = start_array.shape[0]
-        self.start = as_vector("start", start_array, size)
-        self.end = as_vector("end", end, size)
+        size = np.shape(start)[0] if np.ndim(start) == 1 else 0
+        if size not in (2, 3):
+            raise InvalidShape("start", "shape (2,) or (3,) [m]", f"shape {np.shape(start)}")
+        self.start = as_vector("start", start, size).copy()
+        self.end = as_vector("end", end, size).copy()
         self.duration = check_positive("duration", duration)
-        self.start_time = float(start_time)
-        self.force_normal = float(force_normal)
-        if not np.isfinite(self.force_normal):
-            raise InvalidInput("force_normal", "a finite force [N]", repr(force_normal))
+        self.start_time = check_finite("start_time", start_time)
+        self.force_normal = check_finite("force_normal", force_normal)
         self.rotation = None if rotation is None else check_rotation("rotation", rotation)
         if self.rotation is not None and size != 3:
             raise InvalidInput("rotation", "None for a planar (2-D) line", "a rotation")
@@ -85,7 +83,13 @@ class LineTrajectory(Trajectory):
         return 6 if self.rotation is not None else self.start.shape[0]
 
     def sample(self, time: float) -> TaskReference:
-        """Position, velocity and acceleration on the line at ``time`` [s]."""
+        """Position, velocity and acceleration on the line at ``time`` [s].
+
+        Raises:
+            InvalidInput: If ``time`` is not finite.
+        """
+        if not math.isfinite(time):
+            raise InvalidInput("time", "a finite time [s]", repr(time))
         phase = (time - self.start_time) / self.duration
         s, ds, dds = quintic_time_scaling(phase)
         if phase < 0.0 or phase > 1.0:

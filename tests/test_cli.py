@@ -115,3 +115,10 @@ def test_console_entry_point_runs():
     )
     assert result.returncode == 0, result.stderr
     assert "model_based" in result.stdout
+
+
+def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
+    target = tmp_path / "file"
+    target.write_text("not a directory")
+    assert main(["paper", "--law", "model_based", *SHORT, "--json", str(target / "x.json")]) == 2
+    assert "hic: error:" in capsys.readouterr().err

@@ -255,3 +255,26 @@ def test_plant_effort_limit_is_validated(planar_robot):
         Plant(planar_robot, None, np.zeros(2), effort_limit=[1.0, -1.0])
     with pytest.raises(InvalidParameter, match=r"^effort_limit"):
         Plant(planar_robot, None, np.zeros(2), effort_limit=[1.0, 2.0, 3.0])
+
+
+@pytest.mark.parametrize("substeps", [None, "a", 0, 2.5, True])
+def test_substeps_must_be_a_whole_number(planar_robot, substeps):
+    with pytest.raises(InvalidInput, match=r"^substeps"):
+        Plant(planar_robot, None, np.zeros(2), substeps=substeps)
+
+
+def test_environment_and_surface_types_are_checked(planar_robot, paper_plane):
+    with pytest.raises(InvalidInput, match=r"^environment"):
+        Plant(planar_robot, paper_plane, np.zeros(2))
+    with pytest.raises(InvalidInput, match=r"^surface"):
+        SpringEnvironment(None)
+
+
+def test_state_does_not_alias_the_plant(planar_robot, paper_plane):
+    q0 = np.array([-0.2, 1.2])  # tip at about (0.49, 0.16): inside the paper plane
+    plant = Plant(planar_robot, SpringEnvironment(paper_plane), q0)
+    state = plant.state
+    assert state.force_normal > 0.0
+    state.contact_force[:] = 0.0
+    state.position[:] = 0.0
+    np.testing.assert_array_equal(plant.state.contact_force != 0.0, [True, True, False])

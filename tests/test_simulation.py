@@ -7,7 +7,7 @@ import pytest
 
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
-from hic.exceptions import InvalidInput
+from hic.exceptions import InvalidInput, InvalidParameter
 from hic.kinematics import solve_position_ik
 from hic.plant import Plant
 from hic.robots import load_robot
@@ -42,3 +42,9 @@ def test_mismatched_periods_are_rejected():
     controller, plant, trajectory = _setup(control_period=1 / 1000)
     with pytest.raises(InvalidInput, match="control_period"):
         simulate(controller, plant, trajectory, 0.1)
+
+
+def test_duration_shorter_than_a_period_is_rejected():
+    controller, plant, trajectory = _setup()
+    with pytest.raises(InvalidParameter, match="duration"):
+        simulate(controller, plant, trajectory, 1e-4)

@@ -181,8 +181,26 @@ def test_zero_gradient_raises_degenerate_surface(surface, point):
 
 
 def test_plane_with_zero_normal_raises():
-    with pytest.raises(DegenerateSurface):
+    with pytest.raises(InvalidInput, match=r"^normal"):
         Plane((0.0, 0.0, 0.0), 1.0)
+    with pytest.raises(InvalidInput, match=r"^offset"):
+        Plane((1.0, 0.0, 0.0), float("nan"))
+
+
+def test_surfaces_copy_their_arrays():
+    normal, center = np.array([0.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.0])
+    plane, sphere = Plane(normal, 0.0), Sphere(center, 1.0)
+    normal[:] = (1.0, 0.0, 0.0)
+    center[:] = 5.0
+    point = np.array([0.0, 0.0, 0.5])
+    assert plane.phi(point) == pytest.approx(0.5)
+    assert sphere.phi(point) == pytest.approx(0.5)
+
+
+def test_implicit_phi_must_return_a_number():
+    surface = ImplicitSurface(lambda point: np.array([1.0, 2.0]))
+    with pytest.raises(InvalidInput, match=r"^phi\(point\)"):
+        surface.phi(np.zeros(3))
 
 
 def test_non_callable_phi_raises():

@@ -169,3 +169,16 @@ def test_rotation_must_be_a_rotation_and_is_returned_as_a_copy():
     sample = line.sample(0.5)
     sample.rotation[0, 0] = 5.0
     np.testing.assert_array_equal(line.sample(0.5).rotation, np.eye(3))
+
+
+def test_line_copies_its_points_and_rejects_bad_times():
+    start = np.array([0.0, 0.0])
+    line = LineTrajectory(start, [1.0, 0.0], 1.0)
+    start[:] = 5.0
+    np.testing.assert_allclose(line.sample(2.0).position, [1.0, 0.0])
+    with pytest.raises(InvalidInput, match=r"^start_time"):
+        LineTrajectory([0.0, 0.0], [1.0, 0.0], 1.0, start_time=None)
+    with pytest.raises(InvalidInput, match=r"^time"):
+        line.sample(float("nan"))
+    with pytest.raises(InvalidShape, match=r"^start"):
+        LineTrajectory("ab", [1.0, 0.0], 1.0)
