@@ -25,10 +25,13 @@ never NaN.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
+import numpy.typing as npt
 
-from hic.exceptions import DegenerateSurface, InvalidParameter
+from hic._validation import as_vector
+from hic.exceptions import DegenerateSurface, InvalidInput, InvalidParameter
 from hic.task_space import TaskAxes
 
 DEFAULT_MIN_TANGENTIAL_SPEED = 1e-6
@@ -63,17 +66,27 @@ def fallback_tangent(normal: np.ndarray) -> np.ndarray:
     return tangent / np.linalg.norm(tangent)
 
 
+class ConstraintRotation(NamedTuple):
+    """Result of :func:`compute_constraint_rotation`."""
+
+    rotation: np.ndarray
+    """R from Σ^0 to Σ^c, shape (k, k), Eq. (5)."""
+    tangent: np.ndarray
+    """t̂2 (3-D) or t̂ (2-D), to pass back as ``previous_tangent``."""
+
+
 def compute_constraint_rotation(
     normal: np.ndarray,
     velocity_desired: np.ndarray,
     previous_tangent: np.ndarray | None = None,
     min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> ConstraintRotation:
     """Rotation from the world frame to the constraint frame, Eqs. (3)-(5).
 
     Args:
-        normal: Unit surface normal n̂ in the world frame, shape (k,) with
-            k = 2 (planar) or 3.
+        normal: Unit surface normal n̂ of Eq. (2) in the world frame, shape (k,)
+            with k = 2 (planar) or 3; a float array of unit norm (not checked:
+            this is the control step's path).
         velocity_desired: Desired translational velocity ẋ_d, world frame,
             shape (k,) [m/s].
         previous_tangent: Tangent returned by the previous call (t̂2 in 3-D,
@@ -82,8 +95,8 @@ def compute_constraint_rotation(
             is degenerate.
 
     Returns:
-        ``(R, tangent)``: R of shape (k, k) with rows (t̂1, t̂2, n̂) or (t̂, n̂),
-        and the tangent to pass back as ``previous_tangent``.
+        R of shape (k, k) with rows (t̂1, t̂2, n̂) or (t̂, n̂), and the tangent
+        to pass back as ``previous_tangent``.
     """
     if normal.shape == (2,):
         tangential = velocity_desired - (velocity_desired @ normal) * normal
@@ -92,7 +105,7 @@ def compute_constraint_rotation(
             tangent = tangential / speed
         else:
             tangent = _held_tangent(normal, previous_tangent)
-        return np.array([tangent, normal]), tangent
+        return ConstraintRotation(np.array([tangent, normal]), tangent)
     cross = _cross(normal, velocity_desired)
     speed = math.sqrt(cross @ cross)
     if speed > min_tangential_speed:
@@ -100,7 +113,7 @@ def compute_constraint_rotation(
     else:
         t2 = _held_tangent(normal, previous_tangent)
     t1 = _cross(t2, normal)  # Eq. (4)
-    return np.array([t1, t2, normal]), t2  # Eq. (5)
+    return ConstraintRotation(np.array([t1, t2, normal]), t2)  # Eq. (5)
 
 
 def _held_tangent(normal: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
@@ -114,7 +127,7 @@ def _held_tangent(normal: np.ndarray, previous: np.ndarray | None) -> np.ndarray
 
 
 def task_normal(normal_world: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
-    """The unit normal restricted to the task's translational axes.
+    """The unit normal n̂ of Eq. (2) restricted to the task's translational axes.
 
     Args:
         normal_world: Unit normal, shape (3,).
@@ -136,7 +149,7 @@ def task_normal(normal_world: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
 
 
 def expand_to_task(rotation: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
-    """The m×m rotation acting on task vectors: ``blockdiag(R, R)`` for poses."""
+    """The m×m rotation acting on task vectors: R of Eq. (5), ``blockdiag(R, R)`` for poses."""
     if task_axes is not TaskAxes.POSE:
         return rotation
     full = np.zeros((6, 6))
@@ -177,6 +190,30 @@ class ConstraintFrame:
         """Forget the held tangent."""
         self._tangent = None
 
+    def seed(self, tangent: npt.ArrayLike) -> None:
+        """Hold ``tangent`` as if it came from a previous valid ẋ_d.
+
+        Without history, a degenerate first step uses
+        :func:`fallback_tangent`, and R re-seats about n̂ once ẋ_d becomes
+        valid. The control is unaffected when the tangential gains are equal;
+        with per-axis tangential gains, seed the frame with the direction the
+        motion will take (t̂2 in 3-D, t̂ in 2-D).
+
+        Args:
+            tangent: Shape (k,) with k the task's translational dimension; it
+                is projected onto the plane normal to n̂ at the next update.
+
+        Raises:
+            InvalidShape: On a wrong shape.
+            InvalidInput: If ``tangent`` is zero.
+        """
+        k = self.task_axes.translation_dimension
+        vector = as_vector("tangent", tangent, k).copy()
+        norm = float(np.linalg.norm(vector))
+        if norm < 1e-12:
+            raise InvalidInput("tangent", "a non-zero direction", str(vector.tolist()))
+        self._tangent = vector / norm
+
     def update(self, normal_world: np.ndarray, velocity_desired: np.ndarray) -> np.ndarray:
         """Compute R for this step, Eqs. (3)-(5), and remember its tangent.
 
@@ -198,6 +235,7 @@ class ConstraintFrame:
 __all__ = [
     "DEFAULT_MIN_TANGENTIAL_SPEED",
     "ConstraintFrame",
+    "ConstraintRotation",
     "compute_constraint_rotation",
     "expand_to_task",
     "fallback_tangent",

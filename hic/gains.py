@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -28,6 +29,17 @@ def _normalise_gain(name: str, value: object) -> Gain:
         raise InvalidGains(name, "a scalar or a 1-D sequence", f"shape {array.shape}")
     as_positive_diagonal(name, array, array.size)
     return tuple(float(x) for x in array)
+
+
+class GainDiagonals(NamedTuple):
+    """Diagonals of the gain matrices of Eq. (10) for an m-dimensional task."""
+
+    damping_position: np.ndarray
+    """B_pd, shape (m,) [N s/m]."""
+    damping_force: np.ndarray
+    """B_fd, shape (m,) [N s/m]."""
+    stiffness: np.ndarray
+    """K_d, shape (m,) [N/m]."""
 
 
 @dataclass(frozen=True)
@@ -77,7 +89,7 @@ class ImpedanceGains:
             raise InvalidGains("contact_threshold", "a finite number >= 0 [N]", repr(threshold))
         object.__setattr__(self, "contact_threshold", threshold)
 
-    def diagonals(self, task_dimension: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def diagonals(self, task_dimension: int) -> GainDiagonals:
         """The diagonals of B_pd, B_fd and K_d for an m-dimensional task.
 
         Args:
@@ -89,7 +101,7 @@ class ImpedanceGains:
         Raises:
             InvalidGains: If a per-axis gain does not have m entries.
         """
-        return (
+        return GainDiagonals(
             as_positive_diagonal("damping_position", self.damping_position, task_dimension),
             as_positive_diagonal("damping_force", self.damping_force, task_dimension),
             as_positive_diagonal("stiffness", self.stiffness, task_dimension),
@@ -119,4 +131,4 @@ class ObserverParams:
             raise InvalidGains("prewarp", "True or False", repr(self.prewarp))
 
 
-__all__ = ["Gain", "ImpedanceGains", "ObserverParams"]
+__all__ = ["Gain", "GainDiagonals", "ImpedanceGains", "ObserverParams"]

@@ -45,7 +45,7 @@ def compute_task_error(
     position_desired: np.ndarray,
     rotation_desired: np.ndarray | None,
 ) -> np.ndarray:
-    """World-frame task error ``x_d − x``, shape (m,).
+    """World-frame task error ``x_d − x`` that Eq. (13) rotates into Σ^c, shape (m,).
 
     Translational rows are ``p_d − p`` [m]; for pose tasks the rotational rows
     are ``log3(R_d Rᵀ)`` [rad], the rotation vector from the current to the

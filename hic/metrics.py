@@ -26,7 +26,7 @@ class RunMetrics:
         max_tangential_error_contact_m: Largest tracking error tangent to the
             surface while in contact [m], or None without contact.
         rms_tracking_error_free_m: RMS of ‖x_d − x‖ before first contact [m].
-        peak_torque_nm: Largest |τ| per joint [N m].
+        peak_torque_nm: Largest commanded |τ| per joint, before saturation [N m].
         saturated: True if any commanded torque exceeded an actuator limit.
     """
 

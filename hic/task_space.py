@@ -96,6 +96,9 @@ class TaskDynamics:
     def task_force(self, tau: np.ndarray) -> np.ndarray:
         """Task force that the joint torque ``tau`` produces, ``W J M⁻¹ τ``.
 
+        The inverse of ``τ = Jᵀ f`` in the sense of Eq. (9); the DOB uses it to
+        learn the force actually applied under saturation.
+
         This is the dynamically consistent map from joint torque to task force;
         for a square, invertible J it equals ``J⁻ᵀ τ``.
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import abc
 import math
+from typing import NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -21,7 +22,18 @@ class Trajectory(abc.ABC):
         """The reference at ``time`` [s]."""
 
 
-def quintic_time_scaling(phase: float) -> tuple[float, float, float]:
+class TimeScaling(NamedTuple):
+    """A time scaling s(τ) and its derivatives with respect to the phase τ."""
+
+    s: float
+    """Path parameter in [0, 1]."""
+    ds: float
+    """ds/dτ."""
+    dds: float
+    """d²s/dτ²."""
+
+
+def quintic_time_scaling(phase: float) -> TimeScaling:
     """Minimum-jerk scaling ``s = 10τ³ − 15τ⁴ + 6τ⁵`` and its derivatives.
 
     Args:
@@ -35,7 +47,7 @@ def quintic_time_scaling(phase: float) -> tuple[float, float, float]:
     s = tau2 * tau * (10.0 - 15.0 * tau + 6.0 * tau2)
     ds = 30.0 * tau2 * (1.0 - tau) ** 2
     dds = 60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau)
-    return s, ds, dds
+    return TimeScaling(s, ds, dds)
 
 
 class LineTrajectory(Trajectory):
@@ -109,4 +121,4 @@ class LineTrajectory(Trajectory):
         )
 
 
-__all__ = ["LineTrajectory", "Trajectory", "quintic_time_scaling"]
+__all__ = ["LineTrajectory", "TimeScaling", "Trajectory", "quintic_time_scaling"]

@@ -318,3 +318,24 @@ def test_zero_threshold_still_handles_zero_velocity():
 def test_unknown_task_axes_raise_invalid_input():
     with pytest.raises(InvalidInput, match=r"^task_axes"):
         ConstraintFrame("rpy")
+
+
+@pytest.mark.parametrize(
+    ("axes", "normal", "motion"),
+    [
+        ("xyz", np.array([0.0, 0.0, -1.0]), np.array([0.3, 0.1, 0.0])),
+        ("xy", np.array([5.0, 1.0, 0.0]) / np.sqrt(26.0), np.array([-0.2, 0.98])),
+    ],
+)
+def test_seeded_frame_does_not_reseat_when_motion_starts(axes, normal, motion):
+    seeded, unseeded = ConstraintFrame(axes), ConstraintFrame(axes)
+    k = motion.shape[0]
+    tangent = np.cross(normal, motion) if k == 3 else motion
+    seeded.seed(tangent)
+    at_rest = seeded.update(normal, np.zeros(k))
+    moving = seeded.update(normal, 1e-3 * motion)
+    np.testing.assert_allclose(moving, at_rest, atol=1e-9)
+    jump = unseeded.update(normal, 1e-3 * motion) - unseeded.update(normal, np.zeros(k))
+    assert np.abs(jump).max() < 1e-9  # held after motion, as documented
+    with pytest.raises(InvalidInput, match=r"^tangent"):
+        seeded.seed(np.zeros(k))
