@@ -214,8 +214,8 @@ class ConstraintFrame:
             raise InvalidInput("tangent", "a non-zero direction", str(vector.tolist()))
         self._tangent = vector / norm
 
-    def update(self, normal_world: np.ndarray, velocity_desired: np.ndarray) -> np.ndarray:
-        """Compute R for this step, Eqs. (3)-(5), and remember its tangent.
+    def propose(self, normal_world: np.ndarray, velocity_desired: np.ndarray) -> ConstraintRotation:
+        """R for this step, Eqs. (3)-(5), without changing the held tangent.
 
         Args:
             normal_world: Unit normal n̂ of Eq. (2), world frame, shape (3,).
@@ -223,13 +223,28 @@ class ConstraintFrame:
                 shape (k,) [m/s] with k = 2 (planar) or 3.
 
         Returns:
-            The m×m rotation from Σ^0 to Σ^c.
+            The m×m rotation from Σ^0 to Σ^c and the tangent to
+            :meth:`commit` once the step has succeeded.
         """
         normal = task_normal(normal_world, self.task_axes)
-        rotation, self._tangent = compute_constraint_rotation(
+        rotation, tangent = compute_constraint_rotation(
             normal, velocity_desired, self._tangent, self.min_tangential_speed
         )
-        return expand_to_task(rotation, self.task_axes)
+        return ConstraintRotation(expand_to_task(rotation, self.task_axes), tangent)
+
+    def commit(self, tangent: np.ndarray) -> None:
+        """Hold the tangent of a successful step (from :meth:`propose`)."""
+        self._tangent = tangent
+
+    def update(self, normal_world: np.ndarray, velocity_desired: np.ndarray) -> np.ndarray:
+        """:meth:`propose` then :meth:`commit`: R for this step, remembered.
+
+        Returns:
+            The m×m rotation from Σ^0 to Σ^c.
+        """
+        rotation, tangent = self.propose(normal_world, velocity_desired)
+        self.commit(tangent)
+        return rotation
 
 
 __all__ = [

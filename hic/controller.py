@@ -186,7 +186,9 @@ class HybridImpedanceController:
         # Robot model, Eq. (9).
         dynamics = self.robot._compute_task_dynamics(state.q, state.v)
         # Constraint frame at x, Eqs. (2)-(5).
-        rotation = self.frame.update(self.surface.normal(dynamics.position), checked.velocity[:k])
+        rotation, tangent = self.frame.propose(
+            self.surface.normal(dynamics.position), checked.velocity[:k]
+        )
         # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
         if m == k:
             force_world = force_translational
@@ -231,6 +233,7 @@ class HybridImpedanceController:
         tau_unsaturated = dynamics.jacobian.T @ task_force_world
         if not np.isfinite(tau_unsaturated).all():
             raise NonFiniteResult("the joint torque")
+        self.frame.commit(tangent)
         limit = self.effort_limit
         saturated = bool((np.abs(tau_unsaturated) > limit).any())
         if saturated:

@@ -247,9 +247,15 @@ def test_overflow_raises_and_leaves_the_law_state_untouched(planar, law):
     position = planar.frame_position(Q_PLANAR)[:2]
     for _ in range(3):
         controller.compute(Q_PLANAR, np.full(2, 0.1), np.zeros(2), _hold(position))
+    normal = PAPER_PLANE.normal(np.zeros(3))
+    held_before = controller.frame.propose(normal, np.zeros(2)).rotation
     before = controller.law.disturbance_estimate
+    moving = TaskReference(position, np.array([-0.1, 0.5]), np.zeros(2))  # would flip t̂
     with pytest.raises(NonFiniteResult, match="not finite"):
-        controller.compute(Q_PLANAR, np.full(2, 1e306), np.zeros(2), _hold(position))
+        controller.compute(Q_PLANAR, np.full(2, 1e306), np.zeros(2), moving)
+    np.testing.assert_array_equal(
+        controller.frame.propose(normal, np.zeros(2)).rotation, held_before
+    )
     after = controller.law.disturbance_estimate
     if before is None:
         assert after is None
