@@ -364,3 +364,22 @@ def test_validate_state_returns_float_arrays(planar_robot):
     assert q.dtype == float and v.dtype == float
     np.testing.assert_allclose(q, [1.0, 2.0], atol=0.0)
     np.testing.assert_allclose(v, [3.0, 4.0], atol=0.0)
+
+
+@pytest.mark.parametrize(("name", "frame"), [("ur5", "tool0"), ("panda", "panda_hand_tcp")])
+def test_spatial_forward_kinematics_matches_yourdfpy(name, frame):
+    robot = load_robot(name, end_effector_frame=frame)
+    urdf = yourdfpy.URDF.load(
+        str(robot.urdf_path), load_meshes=False, build_collision_scene_graph=False
+    )
+    joint_names = [robot.model.names[i] for i in range(1, robot.model.njoints)]
+    rng = np.random.default_rng(11)
+    for _ in range(5):
+        q = rng.uniform(robot.model.lowerPositionLimit, robot.model.upperPositionLimit)
+        # yourdfpy orders its configuration by actuated joints; map by name.
+        by_name = dict(zip(joint_names, q, strict=True))
+        urdf.update_cfg(np.array([by_name[joint] for joint in urdf.actuated_joint_names]))
+        transform = urdf.get_transform(frame_to=frame)
+        placement = robot.frame_placement(q)
+        np.testing.assert_allclose(placement.translation, transform[:3, 3], atol=FK_ATOL)
+        np.testing.assert_allclose(placement.rotation, transform[:3, :3], atol=FK_ATOL)
