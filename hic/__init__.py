@@ -38,7 +38,7 @@ from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant, PlantState
 from hic.qfilter import QFilter
 from hic.reference import TaskReference
-from hic.robot import RobotModel
+from hic.robot import JointState, RobotModel
 from hic.robots import available_robots, load_robot
 from hic.selection import Selection, compute_selection
 from hic.sensing import IdealSensor, Measurement, Sensor

@@ -37,10 +37,12 @@ def _true_task_acceleration(robot, q, v, tau, force_world):
     return acceleration.linear[:2]
 
 
-def _run_residuals(steps: int = 1500):
+def _run_residuals(steps: int = 1500, law: str = "model_based", mass_scale: float = 1.0):
+    """Eq. (10) residual at every tick, with M_d = W_c of the controller's model."""
     robot = load_robot("planar_2link")
     gains = ImpedanceGains()
-    controller = HybridImpedanceController(robot, PAPER_PLANE, gains, "model_based")
+    nominal = robot.with_mass_scale(mass_scale)
+    controller = HybridImpedanceController(nominal, PAPER_PLANE, gains, law)
     start, end = np.array([0.38, -0.03]), np.array([0.37, 0.23])
     q0 = solve_position_ik(robot, start, [0.0, 1.5])
     plant = Plant(robot, SpringEnvironment(PAPER_PLANE, 1e5), q0)
@@ -85,7 +87,7 @@ def _run_residuals(steps: int = 1500):
             + b_fd[1] * (rotation @ output.dynamics.velocity)[1]
             - gains.alpha * (reference.force_normal - output.force_normal)
         )
-        rows.append((output.in_contact, residual, normal_row))
+        rows.append((output.in_contact, residual, normal_row, state.time))
         plant.step(output.tau)
     return rows
 
@@ -96,21 +98,43 @@ def residual_rows():
 
 
 def test_target_impedance_holds_in_free_motion(residual_rows):
-    free = [residual for contact, residual, _ in residual_rows if not contact]
+    free = [residual for contact, residual, _, _ in residual_rows if not contact]
     assert len(free) > 100
     np.testing.assert_allclose(np.array(free), 0.0, atol=RESIDUAL_ATOL)
 
 
 def test_target_impedance_holds_in_contact(residual_rows):
-    contact = [residual for in_contact, residual, _ in residual_rows if in_contact]
+    contact = [residual for in_contact, residual, _, _ in residual_rows if in_contact]
     assert len(contact) > 100
     np.testing.assert_allclose(np.array(contact), 0.0, atol=RESIDUAL_ATOL)
 
 
 def test_normal_row_of_eq10_in_contact(residual_rows):
     """W_c (r̈ − S r̈_d) + B_fd ṙ = α (λ_d − λ) along n̂ once in contact."""
-    normal = [row for in_contact, _, row in residual_rows if in_contact]
+    normal = [row for in_contact, _, row, _ in residual_rows if in_contact]
     np.testing.assert_allclose(np.array(normal), 0.0, atol=RESIDUAL_ATOL)
+
+
+DOB_RESIDUAL_RMS_MAX_N = 0.1  # [N] Eq. (10) with the nominal inertia, under model error
+STARTUP_S = 0.1  # the observer starts from a zero estimate
+IMPACT_S = 0.1  # the first contact transient
+
+
+@pytest.mark.parametrize("mass_scale", [0.5, 1.5])
+def test_dob_achieves_the_target_impedance_of_the_nominal_model(mass_scale):
+    """Eq. (15): with Q ≈ I at low frequency the loop obeys Eq. (10) with M_d = Ŵ_c."""
+    rows = _run_residuals(law="dob", mass_scale=mass_scale)
+    first_contact = next(time for contact, _, _, time in rows if contact)
+    free = np.array([r for contact, r, _, t in rows if not contact and t > STARTUP_S])
+    sliding = np.array([r for contact, r, _, t in rows if contact and t > first_contact + IMPACT_S])
+    assert len(free) > 100 and len(sliding) > 50
+    assert np.sqrt(np.mean(free**2)) < DOB_RESIDUAL_RMS_MAX_N
+    assert np.sqrt(np.mean(sliding**2)) < DOB_RESIDUAL_RMS_MAX_N
+    # Without the observer the same model error leaves newtons of residual.
+    model_based = np.array(
+        [r for _, r, _, t in _run_residuals(mass_scale=mass_scale) if t > STARTUP_S]
+    )
+    assert np.sqrt(np.mean(model_based**2)) > 10 * DOB_RESIDUAL_RMS_MAX_N
 
 
 def _second_order_response(
