@@ -30,6 +30,7 @@ from hic.exceptions import (
     SingularConfiguration,
 )
 from hic.task_space import TASK_ROWS, TaskAxes, TaskDynamics
+from hic.urdf import validate_urdf
 
 
 class JointState(NamedTuple):
@@ -318,26 +319,4 @@ class RobotModel:
         )
 
 
-def validate_urdf(path: str | Path) -> None:
-    """Check a URDF with yourdfpy before Pinocchio parses it.
-
-    Args:
-        path: URDF file.
-
-    Raises:
-        RobotDescriptionError: If yourdfpy cannot load the file or reports it
-            invalid.
-    """
-    import yourdfpy
-
-    try:
-        urdf = yourdfpy.URDF.load(
-            str(path), load_meshes=False, build_scene_graph=False, build_collision_scene_graph=False
-        )
-    except Exception as err:  # yourdfpy raises many unrelated types on bad XML
-        raise RobotDescriptionError(str(path), f"yourdfpy cannot load it: {err}") from err
-    if not urdf.validate():
-        raise RobotDescriptionError(str(path), "yourdfpy reports it invalid")
-
-
-__all__ = ["JointState", "RobotModel", "validate_urdf"]
+__all__ = ["JointState", "RobotModel"]

@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy.typing as npt
 
 from hic.exceptions import RobotNotFound
-from hic.robot import RobotModel, validate_urdf
+from hic.robot import RobotModel
 from hic.task_space import TaskAxes
+from hic.urdf import validate_urdf
 
 
 @dataclass(frozen=True)
