@@ -9,6 +9,7 @@ M⁻¹), for the planar arm and example-robot-data arms.
 
 import argparse
 import timeit
+import warnings
 from collections.abc import Callable
 
 import numpy as np
@@ -36,6 +37,7 @@ def main() -> None:
     parser.add_argument("--repeat", type=int, default=2000, help="calls per measurement")
     args = parser.parse_args()
     rng = np.random.default_rng(0)
+    warnings.simplefilter("ignore", hic.RedundancyWarning)  # the Panda with m = 3 < nv
     print(f"{'robot':<14}{'law':<13}{'bare pin [us]':>14}{'step [us]':>11}{'ratio':>7}")
     for name, axes in (("planar_2link", "xy"), ("ur5", "pose"), ("panda", "xyz")):
         robot = hic.load_robot(name, axes)

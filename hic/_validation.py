@@ -46,9 +46,12 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
             raise InvalidShape(name, f"a float array of shape ({size},)", repr(value)) from err
     if array.shape != (size,):
         raise InvalidShape(name, f"shape ({size},)", f"shape {array.shape}")
-    finite = np.isfinite(array)
-    if not finite.all():
-        raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
+    # One dot product is NaN or Inf whenever an entry is; only then look closer
+    # (it also overflows for entries above ~1e154, which the exact check clears).
+    if not math.isfinite(array @ array):
+        finite = np.isfinite(array)
+        if not finite.all():
+            raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
     return array
 
 

@@ -22,6 +22,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from hic._linalg import inverse_symmetric
 from hic._validation import as_vector, check_positive
 from hic.exceptions import (
     FrameNotFound,
@@ -271,11 +272,9 @@ class RobotModel:
         pin.cholesky.decompose(model, data)
         mass_inv = pin.cholesky.computeMinv(model, data)
         minv_jt = mass_inv @ jacobian.T
-        try:
-            inertia = np.linalg.inv(jacobian @ minv_jt)
-        except np.linalg.LinAlgError as err:
-            raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible") from err
-        inertia = 0.5 * (inertia + inertia.T)
+        inertia = inverse_symmetric(jacobian @ minv_jt)
+        if inertia is None:
+            raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible")
         nle = data.nle.copy()
         bias_force = inertia @ (minv_jt.T @ nle - drift)
         placement = data.oMf[frame_id]

@@ -54,11 +54,12 @@ class TaskAxes(str, enum.Enum):
         return 2 if self is TaskAxes.XY else 3
 
 
-TASK_ROWS: dict[TaskAxes, list[int]] = {
-    TaskAxes.XY: [0, 1],
-    TaskAxes.XYZ: [0, 1, 2],
-    TaskAxes.POSE: [0, 1, 2, 3, 4, 5],
+TASK_ROWS: dict[TaskAxes, slice] = {
+    TaskAxes.XY: slice(0, 2),
+    TaskAxes.XYZ: slice(0, 3),
+    TaskAxes.POSE: slice(0, 6),
 }
+"""Rows of Pinocchio's 6-row frame Jacobian (linear, then angular) in each task."""
 
 
 @dataclass(frozen=True)
