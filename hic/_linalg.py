@@ -6,45 +6,60 @@ import numpy as np
 
 
 def inverse_symmetric(matrix: np.ndarray) -> np.ndarray | None:
-    """Inverse of a small symmetric matrix, or None if it is singular.
+    """Inverse of a small symmetric positive-definite matrix, or None.
 
-    2×2 and 3×3 use the adjugate in Python floats (a few hundred ns instead
-    of the ~10 µs of ``np.linalg.inv``'s dispatch); larger sizes use
-    ``np.linalg.inv``. The result is exactly symmetric. Singular means a zero
-    (or, for a matrix that should be positive definite, a negative)
-    determinant; a finite but huge inverse is returned as is.
+    2×2 and 3×3 use a closed-form LDLᵀ factorisation in Python floats
+    (backward stable for positive-definite input, like Cholesky, and a
+    fraction of ``np.linalg.inv``'s ~10 µs dispatch cost); larger sizes use
+    ``np.linalg.inv``. The symmetric part of ``matrix`` is inverted and the
+    result is exactly symmetric.
 
     Args:
         matrix: Symmetric matrix, shape (m, m).
 
     Returns:
-        The inverse, shape (m, m), or None.
+        The inverse, shape (m, m), or None when a pivot of LDLᵀ is not
+        positive (m ≤ 3: singular or indefinite, independent of scale) or
+        ``np.linalg.inv`` fails (m > 3).
     """
     size = matrix.shape[0]
     if size == 2:
-        a, b, d = float(matrix[0, 0]), 0.5 * float(matrix[0, 1] + matrix[1, 0]), float(matrix[1, 1])
-        determinant = a * d - b * b
-        if not determinant > 0.0:
+        (a, b), (b_lower, d) = matrix.tolist()
+        b = 0.5 * (b + b_lower)
+        if not a > 0.0:
             return None
-        return np.array([[d, -b], [-b, a]]) / determinant
+        l21 = b / a
+        d2 = d - l21 * b
+        if not d2 > 0.0:
+            return None
+        return np.array([[1.0 / a + l21 * l21 / d2, -l21 / d2], [-l21 / d2, 1.0 / d2]])
     if size == 3:
-        (a, b, c), (_, d, e), (_, _, f) = matrix.tolist()
-        b, c, e = 0.5 * (b + matrix[1, 0]), 0.5 * (c + matrix[2, 0]), 0.5 * (e + matrix[2, 1])
-        cofactor_a = d * f - e * e
-        cofactor_b = c * e - b * f
-        cofactor_c = b * e - c * d
-        determinant = a * cofactor_a + b * cofactor_b + c * cofactor_c
-        if not determinant > 0.0:
+        (a, b, c), (b_lower, d, e), (c_lower, e_lower, f) = matrix.tolist()
+        b, c, e = 0.5 * (b + b_lower), 0.5 * (c + c_lower), 0.5 * (e + e_lower)
+        # A = L D Lᵀ with unit lower-triangular L and pivots d1, d2, d3.
+        d1 = a
+        if not d1 > 0.0:
             return None
-        return (
-            np.array(
-                [
-                    [cofactor_a, cofactor_b, cofactor_c],
-                    [cofactor_b, a * f - c * c, b * c - a * e],
-                    [cofactor_c, b * c - a * e, a * d - b * b],
-                ]
-            )
-            / determinant
+        l21, l31 = b / d1, c / d1
+        d2 = d - l21 * b
+        if not d2 > 0.0:
+            return None
+        l32 = (e - l31 * b) / d2
+        d3 = f - l31 * c - l32 * l32 * d2
+        if not d3 > 0.0:
+            return None
+        # A⁻¹ = L⁻ᵀ D⁻¹ L⁻¹; rows of L⁻¹: (1, 0, 0), (m1, 1, 0), (m2, m3, 1).
+        m1, m2, m3 = -l21, l21 * l32 - l31, -l32
+        i1, i2, i3 = 1.0 / d1, 1.0 / d2, 1.0 / d3
+        x01 = m1 * i2 + m2 * m3 * i3
+        x02 = m2 * i3
+        x12 = m3 * i3
+        return np.array(
+            [
+                [i1 + m1 * m1 * i2 + m2 * m2 * i3, x01, x02],
+                [x01, i2 + m3 * m3 * i3, x12],
+                [x02, x12, i3],
+            ]
         )
     try:
         inverse = np.linalg.inv(matrix)

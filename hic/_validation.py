@@ -20,6 +20,22 @@ from hic.exceptions import (
 )
 
 
+def _as_real_array(name: str, value: object, expected: str) -> np.ndarray:
+    """``value`` as a float array; complex, ragged or non-numeric input is an error."""
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError) as err:  # ragged nested sequences
+        raise InvalidShape(name, expected, repr(value)) from err
+    if np.iscomplexobj(raw):
+        raise InvalidInput(name, expected.replace("a ", "a real ", 1), "complex values")
+    if raw.dtype.kind not in "iufO":  # strings, bytes, bools, dates are not numbers
+        raise InvalidShape(name, expected, f"{raw.dtype} values")
+    try:
+        return raw.astype(float, copy=False)
+    except (TypeError, ValueError) as err:
+        raise InvalidShape(name, expected, repr(value)) from err
+
+
 def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
     """Return ``value`` as a finite float vector of length ``size``.
 
@@ -38,20 +54,12 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
     if type(value) is np.ndarray and value.dtype == np.float64:
         array = value  # the fast path of the control step: no conversion
     else:
-        if np.iscomplexobj(value):
-            raise InvalidInput(name, f"a real array of shape ({size},)", "complex values")
-        try:
-            array = np.asarray(value, dtype=float)
-        except (TypeError, ValueError) as err:
-            raise InvalidShape(name, f"a float array of shape ({size},)", repr(value)) from err
+        array = _as_real_array(name, value, f"a float array of shape ({size},)")
     if array.shape != (size,):
         raise InvalidShape(name, f"shape ({size},)", f"shape {array.shape}")
-    # One dot product is NaN or Inf whenever an entry is; only then look closer
-    # (it also overflows for entries above ~1e154, which the exact check clears).
-    if not math.isfinite(array @ array):
-        finite = np.isfinite(array)
-        if not finite.all():
-            raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
+    finite = np.isfinite(array)
+    if np.count_nonzero(finite) != size:  # faster than finite.all(), no warnings
+        raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
     return array
 
 
@@ -94,7 +102,7 @@ def check_positive(
     """
     try:
         number = float(value)
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError, OverflowError) as err:
         raise error(name, "a number > 0", repr(value)) from err
     if not np.isfinite(number) or number <= 0.0:
         raise error(name, "a finite number > 0", repr(value))
@@ -109,7 +117,7 @@ def check_count(name: str, value: object, minimum: int = 1) -> int:
     """
     if isinstance(value, bool) or not isinstance(value, (int, np.integer, float)):
         raise InvalidInput(name, f"an integer >= {minimum}", repr(value))
-    if value != value or int(value) != value or value < minimum:  # NaN, fractions, range
+    if not math.isfinite(value) or int(value) != value or value < minimum:
         raise InvalidInput(name, f"an integer >= {minimum}", repr(value))
     return int(value)
 
@@ -122,7 +130,7 @@ def check_finite(name: str, value: object) -> float:
     """
     try:
         number = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError) as err:
+    except (TypeError, ValueError, OverflowError) as err:
         raise InvalidInput(name, "a finite number", repr(value)) from err
     if not math.isfinite(number):
         raise InvalidInput(name, "a finite number", repr(value))
@@ -165,23 +173,28 @@ ROTATION_ATOL = 1e-6
 
 
 def check_rotation(name: str, value: npt.ArrayLike) -> np.ndarray:
-    """Return ``value`` as a finite 3×3 rotation matrix (a copy).
+    """Return ``value`` as a finite 3×3 rotation matrix.
+
+    Orthonormality is checked through R Rᵀ = I and the handedness through
+    row0 × row1 = row2 (det R = +1), without a determinant routine: this
+    also runs in the control step for pose references.
 
     Raises:
-        InvalidShape: If the shape is not (3, 3).
+        InvalidInput: If ``value`` is complex or not a rotation matrix.
+        InvalidShape: If it is not numeric with shape (3, 3).
         NonFiniteInput: If an entry is NaN or infinite.
-        InvalidInput: If the matrix is not orthonormal with determinant +1.
     """
-    try:
-        matrix = np.array(value, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise InvalidShape(name, "a (3, 3) rotation matrix", repr(value)) from err
+    matrix = _as_real_array(name, value, "a (3, 3) rotation matrix").copy()
     if matrix.shape != (3, 3):
         raise InvalidShape(name, "shape (3, 3)", f"shape {matrix.shape}")
     finite = np.isfinite(matrix).ravel()
-    if not finite.all():
+    if np.count_nonzero(finite) != 9:
         raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
-    orthogonality = float(np.abs(matrix.T @ matrix - np.eye(3)).max())
-    if orthogonality > ROTATION_ATOL or abs(np.linalg.det(matrix) - 1.0) > ROTATION_ATOL:
-        raise InvalidInput(name, "a rotation matrix (RᵀR = I, det R = +1)", f"{matrix.tolist()}")
+    gram_error = float(np.abs(matrix @ matrix.T - np.eye(3)).max())
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = matrix.tolist()
+    handed_error = max(
+        abs(a1 * b2 - a2 * b1 - c0), abs(a2 * b0 - a0 * b2 - c1), abs(a0 * b1 - a1 * b0 - c2)
+    )
+    if gram_error > ROTATION_ATOL or handed_error > ROTATION_ATOL:
+        raise InvalidInput(name, "a rotation matrix (R Rᵀ = I, det R = +1)", str(matrix.tolist()))
     return matrix

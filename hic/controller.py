@@ -157,7 +157,10 @@ class HybridImpedanceController:
         Eq. (11) from σ(λ); the error of Eq. (13) and the bracket of Eq. (12);
         the law, Eq. (14) or Eqs. (15)-(18); τ = J_cᵀ f_c^c = Jᵀ Rᵀ f_c^c and
         actuator saturation. Every input is validated before any of this, and
-        the torque is checked finite before the law's state is committed.
+        the torque is checked finite before the law's state is committed. A
+        step that raises changes nothing; the DOB's next backward difference
+        then spans two periods while dividing by one, a small one-step error
+        (call :meth:`reset` after a long outage).
 
         Args:
             q: Measured joint configuration, shape (nq,).

@@ -72,7 +72,7 @@ class ImpedanceGains:
     def __post_init__(self) -> None:
         try:
             alpha = float(self.alpha)
-        except (TypeError, ValueError) as err:
+        except (TypeError, ValueError, OverflowError) as err:
             raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha)) from err
         if not math.isfinite(alpha) or alpha <= 0.0:
             raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha))
@@ -81,7 +81,7 @@ class ImpedanceGains:
             object.__setattr__(self, name, _normalise_gain(name, getattr(self, name)))
         try:
             threshold = float(self.contact_threshold)
-        except (TypeError, ValueError) as err:
+        except (TypeError, ValueError, OverflowError) as err:
             raise InvalidGains(
                 "contact_threshold", "a finite number >= 0 [N]", repr(self.contact_threshold)
             ) from err
@@ -113,11 +113,11 @@ class ObserverParams:
     """Disturbance-observer parameters, Eqs. (15)-(19).
 
     Attributes:
-        cutoff_hz: −3 dB frequency of the Q-filter ``Q = a²/(s+a)²`` of
-            Eq. (19) [Hz]; the paper uses about 60 Hz. The pole is
-            ``a = 2π f_c / √(√2 − 1)``.
+        cutoff_hz: −3 dB frequency f_c of the Q-filter ``Q = a²/(s+a)²`` of
+            Eq. (19) [Hz]; the paper uses about 60 Hz.
         prewarp: Pre-warp the bilinear transform so that the discrete filter's
-            −3 dB frequency is exactly ``cutoff_hz``.
+            −3 dB frequency is exactly ``cutoff_hz``: the pole is then
+            ``a = (2/T) tan(π f_c T) / √(√2 − 1)``, else ``2π f_c / √(√2 − 1)``.
     """
 
     cutoff_hz: float = 60.0

@@ -73,6 +73,8 @@ class Plant:
         substeps: int = 100,
         effort_limit: npt.ArrayLike | None = None,
     ) -> None:
+        if not isinstance(robot, RobotModel):
+            raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
         self.robot = robot
         self.environment = environment
         self._model = robot.model

@@ -7,12 +7,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hic._validation import as_vector
-from hic.exceptions import InvalidInput, InvalidShape, NonFiniteInput
+from hic._validation import as_vector, check_rotation
+from hic.exceptions import InvalidInput
 from hic.task_space import TaskAxes
-
-ROTATION_CHECK_ATOL = 1e-6
-"""Tolerance on ‖R Rᵀ − I‖ and det R − 1 for a desired rotation."""
 
 
 @dataclass(frozen=True)
@@ -57,7 +54,7 @@ def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskRef
     m, k = task_axes.dimension, task_axes.translation_dimension
     try:
         force_normal = float(reference.force_normal)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         force_normal = math.nan
     if not math.isfinite(force_normal):
         raise InvalidInput(
@@ -65,7 +62,9 @@ def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskRef
         )
     rotation = None
     if task_axes is TaskAxes.POSE:
-        rotation = _check_desired_rotation(reference.rotation)
+        if reference.rotation is None:
+            raise InvalidInput("reference.rotation", "a (3, 3) rotation for a pose task", "None")
+        rotation = check_rotation("reference.rotation", reference.rotation)
     return TaskReference(
         position=as_vector("reference.position", reference.position, k),
         velocity=as_vector("reference.velocity", reference.velocity, m),
@@ -73,30 +72,6 @@ def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskRef
         force_normal=force_normal,
         rotation=rotation,
     )
-
-
-def _check_desired_rotation(value: object) -> np.ndarray:
-    """A cheap rotation-matrix check for the hot path (no determinant routine)."""
-    name = "reference.rotation"
-    if value is None:
-        raise InvalidInput(name, "a (3, 3) rotation for a pose task", "None")
-    rotation = np.asarray(value, dtype=float)
-    if rotation.shape != (3, 3):
-        raise InvalidShape(name, "shape (3, 3)", f"shape {rotation.shape}")
-    finite = np.isfinite(rotation).ravel()
-    if not finite.all():
-        raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
-    # Orthonormal rows and a right-handed triad: row0 × row1 = row2.
-    gram_error = np.abs(rotation @ rotation.T - np.eye(3)).max()
-    r0, r1, r2 = rotation
-    handed_error = max(
-        abs(r0[1] * r1[2] - r0[2] * r1[1] - r2[0]),
-        abs(r0[2] * r1[0] - r0[0] * r1[2] - r2[1]),
-        abs(r0[0] * r1[1] - r0[1] * r1[0] - r2[2]),
-    )
-    if gram_error > ROTATION_CHECK_ATOL or handed_error > ROTATION_CHECK_ATOL:
-        raise InvalidInput(name, "a rotation matrix (R Rᵀ = I, det R = +1)", str(rotation.tolist()))
-    return rotation
 
 
 __all__ = ["TaskReference", "validate_reference"]

@@ -234,7 +234,7 @@ class RobotModel:
         Raises:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf.
-            SingularConfiguration: If J M⁻¹ Jᵀ is exactly singular.
+            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular.
         """
         state = self.validate_state(q, v)
         return self._compute_task_dynamics(state.q, state.v)
@@ -256,7 +256,7 @@ class RobotModel:
             The task dynamics.
 
         Raises:
-            SingularConfiguration: If J M⁻¹ Jᵀ is exactly singular.
+            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular (a pivot ≤ 0).
         """
         model, data, frame_id = self._model, self._data, self.frame_id
         pin.computeAllTerms(model, data, q, v)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import abc
 import math
+import numbers
 from typing import NamedTuple
 
 import numpy as np
@@ -100,7 +101,7 @@ class LineTrajectory(Trajectory):
         Raises:
             InvalidInput: If ``time`` is not finite.
         """
-        if not math.isfinite(time):
+        if not isinstance(time, numbers.Real) or not math.isfinite(time):
             raise InvalidInput("time", "a finite time [s]", repr(time))
         phase = (time - self.start_time) / self.duration
         s, ds, dds = quintic_time_scaling(phase)

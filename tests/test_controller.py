@@ -285,3 +285,21 @@ def test_reference_of_the_wrong_type_is_named(controller):
 def test_complex_joint_state_is_rejected(controller):
     with pytest.raises(InvalidInput, match=r"^q:.*real"):
         controller.compute(Q_PLANAR + 1j, np.zeros(2), np.zeros(2), _hold([0.3, 0.1]))
+
+
+@pytest.mark.parametrize(
+    ("rotation", "error"),
+    [("abc", InvalidShape), ([[1.0, 0.0], [0.0]], InvalidShape), (np.eye(3) + 0j, InvalidInput)],
+)
+def test_unusable_desired_rotations_raise_hic_errors(rotation, error):
+    robot = load_robot("ur5", "pose")
+    controller = HybridImpedanceController(robot, Plane((0.0, 0.0, -1.0), -0.05))
+    reference = TaskReference(np.zeros(3), np.zeros(6), np.zeros(6), rotation=rotation)
+    with pytest.raises(error, match=r"^reference\.rotation"):
+        controller.compute(np.zeros(6), np.zeros(6), np.zeros(3), reference)
+
+
+@pytest.mark.parametrize("q", [["1", "2"], [True, False]])
+def test_strings_and_bools_are_not_joint_angles(controller, q):
+    with pytest.raises(InvalidShape, match=r"^q:"):
+        controller.compute(q, np.zeros(2), np.zeros(2), _hold([0.3, 0.1]))

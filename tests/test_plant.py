@@ -14,6 +14,7 @@ from hic.exceptions import (
     NonFiniteInput,
 )
 from hic.plant import Plant
+from hic.surfaces import Plane
 
 PAPER_CONTROL_PERIOD = 1.0 / 500.0
 """The paper's sampling period, Section 4 [s]."""
@@ -278,3 +279,12 @@ def test_state_does_not_alias_the_plant(planar_robot, paper_plane):
     state.contact_force[:] = 0.0
     state.position[:] = 0.0
     np.testing.assert_array_equal(plant.state.contact_force != 0.0, [True, True, False])
+
+
+def test_overflowing_numbers_are_parameter_errors(planar_robot):
+    with pytest.raises(InvalidInput, match=r"^substeps"):
+        Plant(planar_robot, None, np.zeros(2), substeps=float("inf"))
+    with pytest.raises(InvalidInput, match=r"^robot"):
+        Plant(None, None, np.zeros(2))
+    with pytest.raises(InvalidParameter, match=r"^stiffness"):
+        SpringEnvironment(Plane((1.0, 0.0, 0.0), 0.0), 10**400)
