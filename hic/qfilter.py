@@ -54,10 +54,12 @@ class QFilter:
             raise InvalidGains(
                 "cutoff_hz", f"a frequency below the Nyquist frequency {nyquist:g} Hz", f"{cutoff}"
             )
-        omega = 2.0 * math.pi * cutoff
-        if prewarp:
-            omega = (2.0 / period) * math.tan(omega * period / 2.0)
-        self.pole = omega / _HALF_POWER_RATIO
+        # Pre-warping: the continuous prototype's −3 dB point is where Tustin
+        # maps the desired discrete one, (2/T) tan(ω T / 2).
+        prototype_hz = (
+            math.tan(math.pi * cutoff * period) / (math.pi * period) if prewarp else cutoff
+        )
+        self.pole = pole_from_cutoff(prototype_hz)
         """Pole a of the continuous prototype [rad/s]."""
         self.cutoff_hz = cutoff
         self.sample_period = period

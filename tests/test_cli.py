@@ -122,3 +122,12 @@ def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
     target.write_text("not a directory")
     assert main(["paper", "--law", "model_based", *SHORT, "--json", str(target / "x.json")]) == 2
     assert "hic: error:" in capsys.readouterr().err
+
+
+def test_plot_without_matplotlib_names_the_extra(monkeypatch, tmp_path):
+    import hic.plotting
+    from hic.exceptions import MissingDependency
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now fails
+    with pytest.raises(MissingDependency, match=r"hic\[plot\]"):
+        hic.plotting.plot_study([], tmp_path / "x.png")
