@@ -37,16 +37,24 @@ class Surface(abc.ABC):
     def gradient(self, point: np.ndarray) -> np.ndarray:
         """Gradient ∇φ at ``point``, shape (3,)."""
 
+    def _gradient_and_norm(self, point: np.ndarray) -> tuple[np.ndarray, float]:
+        """∇φ and ‖∇φ‖ at ``point``; raises where the normal of Eq. (2) is undefined."""
+        gradient = self.gradient(point)
+        norm = float(np.linalg.norm(gradient))
+        if not np.isfinite(norm) or norm < _GRADIENT_EPS:
+            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), norm)
+        return gradient, norm
+
     def signed_distance(self, point: np.ndarray) -> float:
         """Signed distance to the surface [m]: > 0 inside the environment.
 
         The base implementation is the first-order estimate φ / ‖∇φ‖, exact
         for planes; subclasses with a closed form override it.
+
+        Raises:
+            DegenerateSurface: If ‖∇φ‖ vanishes at ``point``.
         """
-        norm = float(np.linalg.norm(self.gradient(point)))
-        if not np.isfinite(norm) or norm < _GRADIENT_EPS:
-            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), norm)
-        return self.phi(point) / norm
+        return self.phi(point) / self._gradient_and_norm(point)[1]
 
     def normal(self, point: np.ndarray) -> np.ndarray:
         """Unit normal ``n̂ = ∇φ / ‖∇φ‖`` of Eq. (2), into the environment.
@@ -60,10 +68,7 @@ class Surface(abc.ABC):
         Raises:
             DegenerateSurface: If ‖∇φ‖ vanishes at ``point``.
         """
-        gradient = self.gradient(point)
-        norm = float(np.linalg.norm(gradient))
-        if not np.isfinite(norm) or norm < _GRADIENT_EPS:
-            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), norm)
+        gradient, norm = self._gradient_and_norm(point)
         return gradient / norm
 
 
