@@ -42,7 +42,7 @@ from hic.robot import JointState, RobotModel
 from hic.robots import available_robots, load_robot
 from hic.selection import Selection, compute_selection
 from hic.sensing import IdealSensor, Measurement, Sensor
-from hic.simulation import SimulationLog, simulate
+from hic.simulation import SimulationLog, Tick, simulate
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
 from hic.trajectory import LineTrajectory, Trajectory
@@ -91,6 +91,7 @@ __all__ = [
     "Selection",
     "Sensor",
     "SimulationLog",
+    "Tick",
     "SingularConfiguration",
     "Sphere",
     "SpringEnvironment",

@@ -59,6 +59,8 @@ class RobotModel:
         urdf_path: The URDF the model was built from, if any (for
             visualisation and cross-checks).
         name: Human-readable robot name.
+        visual_model: Visual geometry of the robot (meshes and primitives),
+            used only by :mod:`hic.visualization`; None if unknown.
 
     Raises:
         FrameNotFound: If ``end_effector_frame`` is not in the model.
@@ -74,6 +76,7 @@ class RobotModel:
         gravity: npt.ArrayLike | None = None,
         urdf_path: str | Path | None = None,
         name: str | None = None,
+        visual_model: pin.GeometryModel | None = None,
     ) -> None:
         if not isinstance(model, pin.Model):
             raise InvalidInput("model", "a pinocchio.Model", type(model).__name__)
@@ -90,6 +93,11 @@ class RobotModel:
         self.frame_id = int(model.getFrameId(end_effector_frame))
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.name = name or model.name
+        if visual_model is not None and not isinstance(visual_model, pin.GeometryModel):
+            raise InvalidInput(
+                "visual_model", "a pinocchio.GeometryModel or None", type(visual_model).__name__
+            )
+        self.visual_model = visual_model
         self._rows = TASK_ROWS[self.task_axes]
         self._lower = np.tril_indices(model.nv, -1)
 
@@ -133,7 +141,21 @@ class RobotModel:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as err:
             raise RobotDescriptionError(str(path), f"Pinocchio cannot parse it: {err}") from err
-        return cls(model, end_effector_frame, task_axes, gravity=gravity, urdf_path=path, name=name)
+        try:
+            visual_model = pin.buildGeomFromUrdf(
+                model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)]
+            )
+        except (RuntimeError, ValueError):  # meshes missing: the robot still works
+            visual_model = None
+        return cls(
+            model,
+            end_effector_frame,
+            task_axes,
+            gravity=gravity,
+            urdf_path=path,
+            name=name,
+            visual_model=visual_model,
+        )
 
     # --------------------------------------------------------------- properties
     @property
@@ -193,6 +215,7 @@ class RobotModel:
             self.task_axes,
             urdf_path=self.urdf_path,
             name=f"{self.name} (mass x{scale:g})",
+            visual_model=self.visual_model,
         )
 
     def with_task_axes(self, task_axes: TaskAxes | str) -> RobotModel:
@@ -203,6 +226,7 @@ class RobotModel:
             task_axes,
             urdf_path=self.urdf_path,
             name=self.name,
+            visual_model=self.visual_model,
         )
 
     # ------------------------------------------------------------------ compute

@@ -55,6 +55,12 @@ EXAMPLE_ROBOT_DATA_FRAMES: dict[str, str] = {
 """Default end-effector frames of example-robot-data arms; other robots of
 example-robot-data load too when a frame is given."""
 
+EXAMPLE_ROBOT_DATA_LOCKED_JOINTS: dict[str, tuple[str, ...]] = {
+    "panda": ("panda_finger_joint1", "panda_finger_joint2"),
+}
+"""Joints locked at their reference position when loading: the Panda's
+fingers, so that ``load_robot("panda")`` is the 7-joint arm."""
+
 
 def shipped_urdf_path(name: str) -> Path:
     """Path of a shipped robot's URDF file.
@@ -84,7 +90,9 @@ def load_robot(
 
     Args:
         name: A shipped robot (``"planar_2link"``) or an example-robot-data
-            robot (``"ur5"``, ``"panda"``, ...).
+            robot (``"ur5"``, ``"panda"``, ...). The Panda loads with its
+            fingers locked (7 joints, see
+            :data:`EXAMPLE_ROBOT_DATA_LOCKED_JOINTS`).
         task_axes: Task coordinates; the shipped default, or ``"xyz"``.
         end_effector_frame: Frame name; the default for known arms.
         gravity: Gravity in the world frame, shape (3,) [m/s²]; the shipped
@@ -112,6 +120,10 @@ def load_robot(
 
     wrapper = example_robot_data.load(name)
     urdf_path = getattr(wrapper, "urdf", None)
+    locked = EXAMPLE_ROBOT_DATA_LOCKED_JOINTS.get(name, ())
+    if locked:
+        ids = [wrapper.model.getJointId(joint) for joint in locked]
+        wrapper = wrapper.buildReducedRobot(ids, wrapper.q0)
     if urdf_path is not None:
         validate_urdf(urdf_path)
     frame = end_effector_frame or EXAMPLE_ROBOT_DATA_FRAMES.get(name)
@@ -124,6 +136,7 @@ def load_robot(
         gravity=gravity,
         urdf_path=urdf_path,
         name=name,
+        visual_model=wrapper.visual_model,
     )
 
 
@@ -137,6 +150,7 @@ def _example_robot_data_names() -> list[str]:
 
 __all__ = [
     "EXAMPLE_ROBOT_DATA_FRAMES",
+    "EXAMPLE_ROBOT_DATA_LOCKED_JOINTS",
     "SHIPPED_ROBOTS",
     "ShippedRobot",
     "available_robots",

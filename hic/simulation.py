@@ -2,16 +2,42 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from hic._validation import check_positive
-from hic.controller import HybridImpedanceController
+from hic.controller import ControlOutput, HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.plant import Plant
+from hic.plant import Plant, PlantState
+from hic.reference import TaskReference
 from hic.sensing import IdealSensor, Sensor
 from hic.trajectory import Trajectory
+
+
+@dataclass(frozen=True)
+class Tick:
+    """What :func:`simulate` passes to its ``on_tick`` callback at each control tick.
+
+    Attributes:
+        index: Tick number, from 0.
+        state: Plant state at the tick (before the torque is applied).
+        reference: The reference sampled at ``state.time``.
+        output: The controller's output for this tick.
+        force: The measured contact force given to the controller, world
+            frame, shape (k,) [N].
+    """
+
+    index: int
+    state: PlantState
+    reference: TaskReference
+    output: ControlOutput
+    force: np.ndarray
+
+
+TickCallback = Callable[[Tick], None]
+"""Signature of ``simulate``'s ``on_tick`` callback (e.g. a live viewer)."""
 
 
 @dataclass(frozen=True)
@@ -26,6 +52,10 @@ class SimulationLog:
         position_desired: Desired position, shape (N, k) [m].
         error_world: Task error x_d − x, shape (N, m).
         normal: Constraint-frame normal row n̂ in the world (k components), shape (N, k).
+        constraint_rotation: R of Eq. (5) from Σ^0 to Σ^c (rows t̂1, t̂2, n̂;
+            or t̂, n̂ for planar tasks), shape (N, k, k).
+        force: Measured contact force given to the controller, world frame,
+            shape (N, k) [N].
         force_normal: Measured λ [N], shape (N,).
         force_desired: λ_d [N], shape (N,).
         in_contact: σ(λ), shape (N,).
@@ -42,6 +72,8 @@ class SimulationLog:
     position_desired: np.ndarray
     error_world: np.ndarray
     normal: np.ndarray
+    constraint_rotation: np.ndarray
+    force: np.ndarray
     force_normal: np.ndarray
     force_desired: np.ndarray
     in_contact: np.ndarray
@@ -57,6 +89,7 @@ def simulate(
     trajectory: Trajectory,
     duration: float,
     sensor: Sensor | None = None,
+    on_tick: TickCallback | None = None,
 ) -> SimulationLog:
     """Run the loop for ``duration`` seconds and log every control tick.
 
@@ -69,6 +102,9 @@ def simulate(
         trajectory: Desired motion and force.
         duration: Simulated time [s].
         sensor: Measurement model; ideal if None.
+        on_tick: Called with a :class:`Tick` after each control step, before
+            the plant integrates (a live viewer, a logger, a stop condition
+            raising an exception).
 
     Returns:
         The log.
@@ -99,6 +135,8 @@ def simulate(
         "position_desired": np.empty((steps, k)),
         "error_world": np.empty((steps, m)),
         "normal": np.empty((steps, k)),
+        "constraint_rotation": np.empty((steps, k, k)),
+        "force": np.empty((steps, k)),
         "force_normal": np.empty(steps),
         "force_desired": np.empty(steps),
         "in_contact": np.empty(steps, dtype=bool),
@@ -118,14 +156,18 @@ def simulate(
         log["position_desired"][index] = reference.position
         log["error_world"][index] = output.error_world
         log["normal"][index] = output.rotation[controller.normal_row, :k]
+        log["constraint_rotation"][index] = output.rotation[:k, :k]
+        log["force"][index] = measurement.force
         log["force_normal"][index] = output.force_normal
         log["force_desired"][index] = reference.force_normal
         log["in_contact"][index] = output.in_contact
         log["tau"][index] = output.tau
         log["tau_unsaturated"][index] = output.tau_unsaturated
         log["saturated"][index] = output.saturated
+        if on_tick is not None:
+            on_tick(Tick(index, state, reference, output, measurement.force))
         state = plant.step(output.tau)
     return SimulationLog(control_period=period, **log)
 
 
-__all__ = ["SimulationLog", "simulate"]
+__all__ = ["SimulationLog", "Tick", "TickCallback", "simulate"]

@@ -33,7 +33,7 @@ def ur5_pose_robot() -> RobotModel:
 
 @pytest.fixture(scope="session")
 def panda_robot() -> RobotModel:
-    """Panda of example-robot-data (9 dof with the fingers), translational task."""
+    """Panda of example-robot-data (7 joints, fingers locked), translational task."""
     return load_robot("panda", "xyz")
 
 

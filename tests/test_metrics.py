@@ -22,6 +22,8 @@ def _log(force, contact, error=None, tau=None, saturated=None):
         position_desired=np.zeros((n, 2)),
         error_world=np.zeros((n, 2)) if error is None else np.asarray(error, dtype=float),
         normal=normal,
+        constraint_rotation=np.tile([[1.0, 0.0], [0.0, 1.0]], (n, 1, 1)),
+        force=normal * np.asarray(force, dtype=float)[:, None],
         force_normal=np.asarray(force, dtype=float),
         force_desired=np.full(n, 20.0),
         in_contact=np.asarray(contact, dtype=bool),

@@ -377,9 +377,24 @@ def test_spatial_forward_kinematics_matches_yourdfpy(name, frame):
     for _ in range(5):
         q = rng.uniform(robot.model.lowerPositionLimit, robot.model.upperPositionLimit)
         # yourdfpy orders its configuration by actuated joints; map by name.
+        # Joints locked by load_robot (the Panda's fingers) do not move the frame.
         by_name = dict(zip(joint_names, q, strict=True))
-        urdf.update_cfg(np.array([by_name[joint] for joint in urdf.actuated_joint_names]))
+        urdf.update_cfg(
+            np.array([by_name.get(joint, 0.0) for joint in urdf.actuated_joint_names])
+        )
         transform = urdf.get_transform(frame_to=frame)
         placement = robot.frame_placement(q)
         np.testing.assert_allclose(placement.translation, transform[:3, 3], atol=FK_ATOL)
         np.testing.assert_allclose(placement.rotation, transform[:3, :3], atol=FK_ATOL)
+
+
+def test_panda_loads_as_the_seven_joint_arm_with_its_visuals(panda_robot):
+    assert panda_robot.nv == 7 and panda_robot.nq == 7
+    assert "panda_finger_joint1" not in list(panda_robot.model.names)
+    assert panda_robot.visual_model is not None and panda_robot.visual_model.ngeoms > 0
+    assert panda_robot.urdf_path is not None and panda_robot.urdf_path.is_file()
+
+
+def test_shipped_robot_carries_its_urdf_visuals(planar_robot):
+    assert planar_robot.visual_model is not None
+    assert planar_robot.visual_model.ngeoms == 4  # base, two links, tip
