@@ -379,9 +379,7 @@ def test_spatial_forward_kinematics_matches_yourdfpy(name, frame):
         # yourdfpy orders its configuration by actuated joints; map by name.
         # Joints locked by load_robot (the Panda's fingers) do not move the frame.
         by_name = dict(zip(joint_names, q, strict=True))
-        urdf.update_cfg(
-            np.array([by_name.get(joint, 0.0) for joint in urdf.actuated_joint_names])
-        )
+        urdf.update_cfg(np.array([by_name.get(joint, 0.0) for joint in urdf.actuated_joint_names]))
         transform = urdf.get_transform(frame_to=frame)
         placement = robot.frame_placement(q)
         np.testing.assert_allclose(placement.translation, transform[:3, 3], atol=FK_ATOL)
