@@ -68,4 +68,33 @@ def inverse_symmetric(matrix: np.ndarray) -> np.ndarray | None:
     return 0.5 * (inverse + inverse.T)
 
 
-__all__ = ["inverse_symmetric"]
+def inverse_symmetric_clamped(matrix: np.ndarray, max_eigenvalue: float) -> tuple[np.ndarray, bool]:
+    """Inverse of a symmetric positive semi-definite matrix with its eigenvalues capped.
+
+    The singular-value-clamped inverse: with ``A = V diag(μ) Vᵀ``, returns
+    ``V diag(1 / max(μ_i, 1 / max_eigenvalue)) Vᵀ``, so every eigenvalue of the
+    result is at most ``max_eigenvalue`` and the result is finite for any
+    finite ``A`` (even singular or slightly indefinite from rounding). Where
+    no eigenvalue needs the cap it equals ``A⁻¹``. The cheap exact path
+    :func:`inverse_symmetric` is tried first: if it succeeds and the trace of
+    the inverse (≥ its largest eigenvalue) is within the cap, no
+    eigendecomposition is needed.
+
+    Args:
+        matrix: Symmetric matrix, shape (m, m), finite.
+        max_eigenvalue: The cap, > 0.
+
+    Returns:
+        The inverse and True if the cap changed it (some ``μ_i < 1/max_eigenvalue``).
+    """
+    inverse = inverse_symmetric(matrix)
+    if inverse is not None and inverse.trace() <= max_eigenvalue:
+        return inverse, False
+    eigenvalues, eigenvectors = np.linalg.eigh(0.5 * (matrix + matrix.T))
+    floor = 1.0 / max_eigenvalue
+    clamped = eigenvalues < floor
+    inverse = (eigenvectors / np.maximum(eigenvalues, floor)) @ eigenvectors.T
+    return 0.5 * (inverse + inverse.T), bool(clamped.any())
+
+
+__all__ = ["inverse_symmetric", "inverse_symmetric_clamped"]

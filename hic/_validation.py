@@ -88,7 +88,11 @@ def as_positive_diagonal(name: str, value: float | npt.ArrayLike, size: int) -> 
 
 
 def check_positive(
-    name: str, value: float, error: type[InvalidParameter] = InvalidParameter
+    name: str,
+    value: float,
+    error: type[InvalidParameter] = InvalidParameter,
+    *,
+    allow_inf: bool = False,
 ) -> float:
     """Return ``value`` as a float after checking it is finite and > 0.
 
@@ -96,16 +100,21 @@ def check_positive(
         name: Argument name used in the error message.
         value: The number to check.
         error: Exception class raised (:class:`InvalidGains` for gains).
+        allow_inf: Accept ``+inf`` too (a limit that is off).
 
     Raises:
-        InvalidParameter: If ``value`` is not a finite number > 0.
+        InvalidParameter: If ``value`` is not a finite number > 0 (or +inf
+            when allowed).
     """
+    expected = "a number > 0 (or inf)" if allow_inf else "a finite number > 0"
+    if isinstance(value, (bool, np.bool_)):
+        raise error(name, expected, repr(value))
     try:
         number = float(value)
     except (TypeError, ValueError, OverflowError) as err:
-        raise error(name, "a number > 0", repr(value)) from err
-    if not np.isfinite(number) or number <= 0.0:
-        raise error(name, "a finite number > 0", repr(value))
+        raise error(name, expected, repr(value)) from err
+    if np.isnan(number) or number <= 0.0 or (np.isinf(number) and not allow_inf):
+        raise error(name, expected, repr(value))
     return number
 
 

@@ -22,7 +22,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._linalg import inverse_symmetric
+from hic._linalg import inverse_symmetric, inverse_symmetric_clamped
 from hic._validation import as_vector, check_positive
 from hic.exceptions import (
     FrameNotFound,
@@ -32,6 +32,15 @@ from hic.exceptions import (
 )
 from hic.task_space import TASK_ROWS, TaskAxes, TaskDynamics
 from hic.urdf import validate_urdf
+
+DEFAULT_MAX_TASK_INERTIA = 100.0
+"""Default cap on the eigenvalues of W = (J M⁻¹ Jᵀ)⁻¹ [kg, or kg m² on rotational axes].
+
+Well above the task inertia of the shipped and example-robot-data arms away
+from singularities (the 2-link arm: 1–4 kg along the study's path; the UR5
+and the Panda: 2–10 kg translational), so the cap is inactive there and
+bounds the torque near singular poses (see :meth:`RobotModel._compute_task_dynamics`).
+"""
 
 
 class JointState(NamedTuple):
@@ -61,6 +70,9 @@ class RobotModel:
         name: Human-readable robot name.
         visual_model: Visual geometry of the robot (meshes and primitives),
             used only by :mod:`hic.visualization`; None if unknown.
+        max_task_inertia: Cap on the eigenvalues of W of Eq. (9) [kg, kg m²]
+            (the singularity regularisation); ``math.inf`` disables it, and a
+            singular pose then raises :class:`~hic.exceptions.SingularConfiguration`.
 
     Raises:
         FrameNotFound: If ``end_effector_frame`` is not in the model.
@@ -77,6 +89,7 @@ class RobotModel:
         urdf_path: str | Path | None = None,
         name: str | None = None,
         visual_model: pin.GeometryModel | None = None,
+        max_task_inertia: float = DEFAULT_MAX_TASK_INERTIA,
     ) -> None:
         if not isinstance(model, pin.Model):
             raise InvalidInput("model", "a pinocchio.Model", type(model).__name__)
@@ -98,6 +111,7 @@ class RobotModel:
                 "visual_model", "a pinocchio.GeometryModel or None", type(visual_model).__name__
             )
         self.visual_model = visual_model
+        self.max_task_inertia = check_positive("max_task_inertia", max_task_inertia, allow_inf=True)
         self._rows = TASK_ROWS[self.task_axes]
         self._lower = np.tril_indices(model.nv, -1)
 
@@ -216,6 +230,7 @@ class RobotModel:
             urdf_path=self.urdf_path,
             name=f"{self.name} (mass x{scale:g})",
             visual_model=self.visual_model,
+            max_task_inertia=self.max_task_inertia,
         )
 
     def with_task_axes(self, task_axes: TaskAxes | str) -> RobotModel:
@@ -227,6 +242,7 @@ class RobotModel:
             urdf_path=self.urdf_path,
             name=self.name,
             visual_model=self.visual_model,
+            max_task_inertia=self.max_task_inertia,
         )
 
     # ------------------------------------------------------------------ compute
@@ -258,7 +274,8 @@ class RobotModel:
         Raises:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf.
-            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular.
+            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular and
+                the singularity cap is off.
         """
         state = self.validate_state(q, v)
         return self._compute_task_dynamics(state.q, state.v)
@@ -280,7 +297,8 @@ class RobotModel:
             The task dynamics.
 
         Raises:
-            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular (a pivot ≤ 0).
+            SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular and
+                the cap is off (``max_task_inertia = inf``).
         """
         model, data, frame_id = self._model, self._data, self.frame_id
         pin.computeAllTerms(model, data, q, v)
@@ -296,9 +314,14 @@ class RobotModel:
         pin.cholesky.decompose(model, data)
         mass_inv = pin.cholesky.computeMinv(model, data)
         minv_jt = mass_inv @ jacobian.T
-        inertia = inverse_symmetric(jacobian @ minv_jt)
-        if inertia is None:
-            raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible")
+        inverse_inertia = jacobian @ minv_jt
+        regularized = False
+        if self.max_task_inertia == np.inf:
+            inertia = inverse_symmetric(inverse_inertia)
+            if inertia is None:
+                raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible")
+        else:
+            inertia, regularized = inverse_symmetric_clamped(inverse_inertia, self.max_task_inertia)
         nle = data.nle.copy()
         bias_force = inertia @ (minv_jt.T @ nle - drift)
         placement = data.oMf[frame_id]
@@ -315,6 +338,7 @@ class RobotModel:
             inertia=inertia,
             bias_force=bias_force,
             mass_matrix_inv_jacobian_t=minv_jt,
+            inertia_regularized=regularized,
         )
 
     def frame_position(self, q: npt.ArrayLike) -> np.ndarray:
@@ -342,4 +366,4 @@ class RobotModel:
         )
 
 
-__all__ = ["JointState", "RobotModel"]
+__all__ = ["DEFAULT_MAX_TASK_INERTIA", "JointState", "RobotModel"]

@@ -79,6 +79,8 @@ class TaskDynamics:
         inertia: Operational-space inertia ``W = (J M⁻¹ Jᵀ)⁻¹`` of Eq. (9), shape (m, m).
         bias_force: Operational-space nonlinear force η of Eq. (9), shape (m,) [N].
         mass_matrix_inv_jacobian_t: ``M⁻¹ Jᵀ``, shape (nv, m).
+        inertia_regularized: True if the singularity cap on W acted at this
+            configuration (see ``RobotModel.max_task_inertia``).
     """
 
     q: np.ndarray
@@ -93,6 +95,7 @@ class TaskDynamics:
     inertia: np.ndarray
     bias_force: np.ndarray
     mass_matrix_inv_jacobian_t: np.ndarray
+    inertia_regularized: bool = False
 
     def task_force(self, tau: np.ndarray) -> np.ndarray:
         """Task force that the joint torque ``tau`` produces, ``W J M⁻¹ τ``.
@@ -110,6 +113,20 @@ class TaskDynamics:
             Task force, shape (m,) [N, N m].
         """
         return self.inertia @ (self.mass_matrix_inv_jacobian_t.T @ tau)
+
+    def inertia_along(self, direction: np.ndarray) -> float:
+        """Task inertia along a unit direction, ``dᵀ W d`` [kg].
+
+        E.g. W_nn, the inertia along the surface normal that sets the contact
+        mode of Eq. (10) (see :func:`hic.gains.force_damping_for_ratio`).
+
+        Args:
+            direction: Unit vector in task coordinates, shape (m,) or, for
+                the translational rows only, shape (k,).
+        """
+        size = direction.shape[0]
+        block = self.inertia[:size, :size]
+        return float(direction @ block @ direction)
 
 
 __all__ = ["TASK_ROWS", "TaskAxes", "TaskDynamics"]

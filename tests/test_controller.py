@@ -22,6 +22,7 @@ from hic.gains import ImpedanceGains
 from hic.laws import DisturbanceObserverLaw
 from hic.plant import Plant
 from hic.reference import TaskReference
+from hic.robot import RobotModel
 from hic.robots import load_robot
 from hic.surfaces import Plane, Sphere
 
@@ -225,10 +226,23 @@ def test_step_does_not_keep_references_to_caller_arrays(planar, controller):
     np.testing.assert_array_equal(output.dynamics.q, Q_PLANAR)
 
 
-def test_exactly_singular_pose_raises_before_torque(planar, controller):
-    """Stretched arm: J is singular, W of Eq. (9) does not exist."""
+def test_exactly_singular_pose_raises_when_the_cap_is_off(planar):
+    """Stretched arm: J is singular; without the cap W of Eq. (9) does not exist."""
+    robot = RobotModel(
+        planar.model, "ee", "xy", max_task_inertia=np.inf, urdf_path=planar.urdf_path
+    )
+    controller = HybridImpedanceController(robot, Plane((5.0, 1.0, 0.0), -2.0))
     with pytest.raises(SingularConfiguration, match="singular"):
         controller.compute(np.zeros(2), np.zeros(2), np.zeros(2), _hold([0.5, 0.0]))
+
+
+def test_exactly_singular_pose_gives_a_finite_torque_with_the_cap(planar, controller):
+    output = controller.compute(np.zeros(2), np.zeros(2), np.zeros(2), _hold([0.5, 0.0]))
+    assert output.dynamics.inertia_regularized
+    assert np.isfinite(output.tau).all()
+    assert np.linalg.eigvalsh(output.dynamics.inertia).max() <= planar.max_task_inertia * (
+        1 + 1e-12
+    )
 
 
 def test_non_rotation_desired_orientation_is_rejected():

@@ -135,8 +135,15 @@ def test_joint_space_terms_match_pinocchio(any_robot):
         )
 
 
+def uncapped(robot: RobotModel) -> RobotModel:
+    """The same robot without the singularity cap: W is the exact (J M⁻¹ Jᵀ)⁻¹."""
+    return RobotModel(
+        robot.model, robot.end_effector_frame, robot.task_axes, max_task_inertia=np.inf
+    )
+
+
 def test_task_inertia_is_symmetric_positive_definite_inverse(any_robot):
-    robot = any_robot
+    robot = uncapped(any_robot)
     for q, v in random_states(robot, seed=5):
         dynamics = robot.compute_task_dynamics(q, v)
         inertia = dynamics.inertia
@@ -171,7 +178,7 @@ def test_task_force_produces_the_task_acceleration_it_was_built_from(any_robot):
 @pytest.mark.parametrize("robot_fixture", ["planar_robot", "ur5_pose_robot"])
 def test_square_jacobian_satisfies_joint_space_equation(robot_fixture, request):
     """For m = nv: Jᵀ f = M q̈ + h with f = W ẍ + η and ẍ = J q̈ + J̇ q̇."""
-    robot = request.getfixturevalue(robot_fixture)
+    robot = uncapped(request.getfixturevalue(robot_fixture))
     assert robot.task_dimension == robot.nv
     rng = np.random.default_rng(7)
     for q, v in random_states(robot, seed=7):
@@ -396,3 +403,37 @@ def test_panda_loads_as_the_seven_joint_arm_with_its_visuals(panda_robot):
 def test_shipped_robot_carries_its_urdf_visuals(planar_robot):
     assert planar_robot.visual_model is not None
     assert planar_robot.visual_model.ngeoms == 4  # base, two links, tip
+
+
+@pytest.mark.parametrize("robot_fixture", ["planar_robot", "ur5_robot", "ur5_pose_robot"])
+def test_singularity_cap_bounds_w_and_is_exact_below_it(robot_fixture, request):
+    """Clamped inverse: eigenvalues of W ≤ the cap; W exact wherever the cap is not reached."""
+    robot = request.getfixturevalue(robot_fixture)
+    exact = uncapped(robot)
+    for q, v in random_states(robot, seed=21):
+        dynamics = robot.compute_task_dynamics(q, v)
+        eigenvalues = np.linalg.eigvalsh(dynamics.inertia)
+        assert eigenvalues.max() <= robot.max_task_inertia * (1 + 1e-9)
+        assert eigenvalues.min() > 0.0
+        reference = exact.compute_task_dynamics(q, v).inertia
+        if np.linalg.eigvalsh(reference).max() <= robot.max_task_inertia:
+            assert not dynamics.inertia_regularized
+            np.testing.assert_allclose(dynamics.inertia, reference, rtol=1e-9, atol=1e-9)
+        else:
+            assert dynamics.inertia_regularized
+    # Approaching a singularity: W along the lost direction saturates at the cap.
+    stretched = np.zeros(robot.nq)
+    if robot.task_axes.value == "xy":
+        for offset in (1e-2, 1e-4, 1e-8, 0.0):
+            dynamics = robot.compute_task_dynamics([0.0, offset], [0.0, 0.0])
+            assert np.linalg.eigvalsh(dynamics.inertia).max() <= robot.max_task_inertia * (1 + 1e-9)
+            assert np.isfinite(dynamics.bias_force).all()
+    else:
+        dynamics = robot.compute_task_dynamics(stretched, np.zeros(robot.nv))
+        assert np.isfinite(dynamics.inertia).all() and np.isfinite(dynamics.bias_force).all()
+
+
+def test_max_task_inertia_is_validated(planar_robot):
+    for bad in (0.0, -1.0, np.nan, "big", True):
+        with pytest.raises(InvalidParameter, match=r"^max_task_inertia"):
+            RobotModel(planar_robot.model, "ee", "xy", max_task_inertia=bad)
