@@ -36,6 +36,7 @@ from hic.kinematics import solve_position_ik
 from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant, PlantState
+from hic.posture import NullSpacePosture, PostureGains
 from hic.qfilter import QFilter
 from hic.reference import TaskReference
 from hic.robot import JointState, RobotModel
@@ -45,7 +46,13 @@ from hic.sensing import IdealSensor, Measurement, Sensor
 from hic.simulation import SimulationLog, Tick, simulate
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
-from hic.trajectory import LineTrajectory, Trajectory
+from hic.trajectory import (
+    CircleTrajectory,
+    LineTrajectory,
+    SequenceTrajectory,
+    Trajectory,
+    approach_then,
+)
 
 try:
     __version__ = version("hic")
@@ -53,6 +60,7 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "CircleTrajectory",
     "ConstraintFrame",
     "ControlLaw",
     "ControlOutput",
@@ -78,10 +86,12 @@ __all__ = [
     "NonFiniteInput",
     "NonFiniteResult",
     "NotSetUp",
+    "NullSpacePosture",
     "ObserverParams",
     "Plane",
     "Plant",
     "PlantState",
+    "PostureGains",
     "QFilter",
     "RedundancyWarning",
     "RobotDescriptionError",
@@ -90,6 +100,7 @@ __all__ = [
     "RunMetrics",
     "Selection",
     "Sensor",
+    "SequenceTrajectory",
     "SimulationLog",
     "SingularConfiguration",
     "Sphere",
@@ -101,6 +112,7 @@ __all__ = [
     "Tick",
     "Trajectory",
     "__version__",
+    "approach_then",
     "available_robots",
     "compute_constraint_rotation",
     "compute_metrics",

@@ -116,6 +116,57 @@ def compute_constraint_rotation(
     return ConstraintRotation(np.array([t1, t2, normal]), t2)  # Eq. (5)
 
 
+def compute_constraint_rotation_rate(
+    rotation: np.ndarray,
+    normal_rate: np.ndarray,
+    velocity_desired: np.ndarray,
+    acceleration_desired: np.ndarray,
+    min_tangential_speed: float = DEFAULT_MIN_TANGENTIAL_SPEED,
+) -> np.ndarray:
+    """Time derivative Ṙ of the constraint rotation of Eqs. (3)-(5).
+
+    On a curved surface, or when ẋ_d turns, Σ^c rotates and the derivative of
+    Eq. (6) gains a term: ``r̈ = R ẍ + Ṙ ẋ`` (and ``J̇_c = R J̇ + Ṙ J`` in
+    Eq. (8)). Differentiating Eqs. (3)-(5) with ``c = n̂ × ẋ_d``:
+
+        ċ  = ṅ × ẋ_d + n̂ × ẍ_d
+        ṫ2 = (I − t̂2 t̂2ᵀ) ċ / ‖c‖          (Eq. (3))
+        ṫ1 = ṫ2 × n̂ + t̂2 × ṅ               (Eq. (4))
+        Ṙ  = [ṫ1 ṫ2 ṅ]ᵀ                     (Eq. (5))
+
+    When Eq. (3) is degenerate the held tangent is fixed in the world and only
+    re-projected, so ``ṫ2 = −(t̂2 · ṅ) n̂``. Planar tasks (k = 2): t̂ = ±n̂⊥, so
+    ``ṫ = ±ṅ⊥`` with the sign of R.
+
+    Args:
+        rotation: R of this step, shape (k, k), from
+            :func:`compute_constraint_rotation` (rows t̂1, t̂2, n̂ or t̂, n̂).
+        normal_rate: dn̂/dt in the task's translational axes, shape (k,)
+            [1/s] (:meth:`hic.surfaces.Surface.normal_rate`; for planar tasks
+            its x-y part, the normal being horizontal).
+        velocity_desired: ẋ_d, shape (k,) [m/s].
+        acceleration_desired: ẍ_d, shape (k,) [m/s²].
+        min_tangential_speed: The degeneracy threshold of Eq. (3) [m/s].
+
+    Returns:
+        Ṙ, shape (k, k) [1/s].
+    """
+    if rotation.shape == (2, 2):
+        tangent, normal = rotation[0], rotation[1]
+        sign = 1.0 if tangent[0] * normal[1] - tangent[1] * normal[0] <= 0.0 else -1.0
+        return np.array([[sign * normal_rate[1], -sign * normal_rate[0]], normal_rate])
+    t2, normal = rotation[1], rotation[2]
+    cross = _cross(normal, velocity_desired)
+    speed = math.sqrt(cross @ cross)
+    if speed > min_tangential_speed:
+        cross_rate = _cross(normal_rate, velocity_desired) + _cross(normal, acceleration_desired)
+        t2_rate = (cross_rate - (t2 @ cross_rate) * t2) / speed
+    else:
+        t2_rate = -(t2 @ normal_rate) * normal
+    t1_rate = _cross(t2_rate, normal) + _cross(t2, normal_rate)
+    return np.array([t1_rate, t2_rate, normal_rate])
+
+
 def _held_tangent(normal: np.ndarray, previous: np.ndarray | None) -> np.ndarray:
     """Previous tangent projected onto the plane normal to ``normal``."""
     if previous is not None:
@@ -146,6 +197,27 @@ def task_normal(normal_world: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
     if norm < 1e-9:
         raise DegenerateSurface(normal_world.tolist(), norm)
     return planar / norm
+
+
+def task_normal_rate(
+    normal_world: np.ndarray, normal_rate_world: np.ndarray, task_axes: TaskAxes
+) -> np.ndarray:
+    """dn̂/dt of :func:`task_normal`: the world rate, or for planar tasks the rate of n̂_xy/‖n̂_xy‖.
+
+    Args:
+        normal_world: Unit normal, shape (3,).
+        normal_rate_world: Its rate, shape (3,) [1/s].
+        task_axes: Task axes of the controller.
+
+    Returns:
+        Shape (2,) for planar tasks, else (3,) [1/s].
+    """
+    if task_axes is not TaskAxes.XY:
+        return normal_rate_world
+    planar, rate = normal_world[:2], normal_rate_world[:2]
+    norm = float(np.hypot(planar[0], planar[1]))
+    unit = planar / norm
+    return (rate - (unit @ rate) * unit) / norm
 
 
 def expand_to_task(rotation: np.ndarray, task_axes: TaskAxes) -> np.ndarray:
@@ -232,6 +304,36 @@ class ConstraintFrame:
         )
         return ConstraintRotation(expand_to_task(rotation, self.task_axes), tangent)
 
+    def rate(
+        self,
+        rotation: np.ndarray,
+        normal_world: np.ndarray,
+        normal_rate_world: np.ndarray,
+        velocity_desired: np.ndarray,
+        acceleration_desired: np.ndarray,
+    ) -> np.ndarray:
+        """Ṙ for this step (see :func:`compute_constraint_rotation_rate`).
+
+        Args:
+            rotation: The m×m rotation returned by :meth:`propose`.
+            normal_world: Unit normal n̂, world frame, shape (3,).
+            normal_rate_world: dn̂/dt at the measured motion, shape (3,) [1/s].
+            velocity_desired: Translational ẋ_d, shape (k,) [m/s].
+            acceleration_desired: Translational ẍ_d, shape (k,) [m/s²].
+
+        Returns:
+            Ṙ, shape (m, m) [1/s] (``blockdiag(Ṙ, Ṙ)`` for pose tasks).
+        """
+        k = self.task_axes.translation_dimension
+        rate = compute_constraint_rotation_rate(
+            rotation[:k, :k],
+            task_normal_rate(normal_world, normal_rate_world, self.task_axes),
+            velocity_desired,
+            acceleration_desired,
+            self.min_tangential_speed,
+        )
+        return expand_to_task(rate, self.task_axes)
+
     def commit(self, tangent: np.ndarray) -> None:
         """Hold the tangent of a successful step (from :meth:`propose`)."""
         self._tangent = tangent
@@ -252,7 +354,9 @@ __all__ = [
     "ConstraintFrame",
     "ConstraintRotation",
     "compute_constraint_rotation",
+    "compute_constraint_rotation_rate",
     "expand_to_task",
     "fallback_tangent",
     "task_normal",
+    "task_normal_rate",
 ]

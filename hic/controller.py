@@ -2,9 +2,21 @@
 
 Data flows one way (see ``STYLE.md``):
 
-    (q, v, force) -> robot model (Eq. 9) -> constraint frame (Eqs. 2-5)
+    (q, v, force) -> robot model (Eq. 9) -> constraint frame (Eqs. 2-5) and Ṙ
       -> selection (Eq. 11) -> impedance bracket (Eqs. 12-13)
-      -> law (Eq. 14 or Eqs. 15-19) -> joint torque τ = J_cᵀ f, saturation
+      -> law (Eq. 14 or Eqs. 15-19) -> joint torque τ = J_cᵀ f (+ null-space
+      posture), saturation
+
+Rotating constraint frame: on a curved surface (or when ẋ_d turns) R
+changes in time and Eq. (6) differentiates to ``r̈ = R ẍ + Ṙ ẋ``, i.e.
+``J̇_c = R J̇ + Ṙ J`` in Eq. (8). The controller therefore uses
+``r̈_d = R ẍ_d + Ṙ ẋ_d`` and gives the laws the term ``Ṙ ẋ``, so that
+``η_c = R η − W_c Ṙ ẋ`` in Eq. (14) (and ``−Ŵ_c Ṙ ẋ`` in f_ref of
+Eq. (18), whose observer works in Σ^0). On a plane with a straight path Ṙ
+is zero and the paper's equations hold as printed. Without these terms the
+centripetal acceleration along n̂ has to come from a force deficit of about
+W_nn v²/(α ρ) on a sphere of radius ρ; ``rotating_frame_terms=False``
+drops them to show that.
 """
 
 from __future__ import annotations
@@ -26,6 +38,7 @@ from hic.impedance import (
     compute_task_error,
 )
 from hic.laws import ControlLaw, LawInputs, make_law
+from hic.posture import NullSpacePosture
 from hic.reference import TaskReference, validate_reference
 from hic.robot import RobotModel
 from hic.selection import Selection, compute_selection, contact_step, desired_force_vector
@@ -39,10 +52,14 @@ class ControlOutput:
 
     Attributes:
         tau: Joint torque to apply, saturated, shape (nv,) [N m].
-        tau_unsaturated: τ = J_cᵀ f_c^c before saturation, shape (nv,) [N m].
+        tau_unsaturated: τ = J_cᵀ f_c^c + τ_null before saturation, shape (nv,) [N m].
+        tau_null: The null-space posture torque τ_null included above,
+            shape (nv,) [N m] (zero without a posture).
         saturated: True if any joint hit its limit this step.
         task_force_c: Input force f_c^c in Σ^c, shape (m,) [N].
         rotation: R from Σ^0 to Σ^c, shape (m, m).
+        rotation_rate: Ṙ, shape (m, m) [1/s] (zero when the rotating-frame
+            terms are off).
         in_contact: σ(λ) of Eq. (11).
         force_normal: Measured λ along n̂ [N].
         selection: S and S̃.
@@ -53,9 +70,11 @@ class ControlOutput:
 
     tau: np.ndarray
     tau_unsaturated: np.ndarray
+    tau_null: np.ndarray
     saturated: bool
     task_force_c: np.ndarray
     rotation: np.ndarray
+    rotation_rate: np.ndarray
     in_contact: bool
     force_normal: float
     selection: Selection
@@ -81,6 +100,12 @@ class HybridImpedanceController:
         control_period: Control sample period [s] (the paper: 1/500 s).
         effort_limit: Actuator limits [N m], scalar or shape (nv,); None uses
             the URDF effort limits. ``np.inf`` disables saturation.
+        posture: Null-space posture for redundant arms (m < nv), see
+            :mod:`hic.posture`; None leaves the null space uncontrolled (a
+            :class:`~hic.exceptions.RedundancyWarning` says so).
+        rotating_frame_terms: Include the Ṙ terms of a rotating constraint
+            frame (module docstring); False gives the paper's equations as
+            printed, exact only when R is constant.
 
     Raises:
         InvalidGains: On bad gains.
@@ -97,6 +122,8 @@ class HybridImpedanceController:
         *,
         control_period: float = 1.0 / 500.0,
         effort_limit: float | npt.ArrayLike | None = None,
+        posture: NullSpacePosture | None = None,
+        rotating_frame_terms: bool = True,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -104,6 +131,21 @@ class HybridImpedanceController:
             raise InvalidInput("surface", "a hic.Surface", type(surface).__name__)
         if gains is not None and not isinstance(gains, ImpedanceGains):
             raise InvalidInput("gains", "a hic.ImpedanceGains or None", type(gains).__name__)
+        if posture is not None:
+            if not isinstance(posture, NullSpacePosture):
+                raise InvalidInput(
+                    "posture", "a hic.NullSpacePosture or None", type(posture).__name__
+                )
+            if (posture.nq, posture.nv) != (robot.nq, robot.nv):
+                raise InvalidInput(
+                    "posture",
+                    f"a posture of this robot (nq = {robot.nq}, nv = {robot.nv})",
+                    f"one with nq = {posture.nq}, nv = {posture.nv}",
+                )
+        if not isinstance(rotating_frame_terms, bool):
+            raise InvalidInput("rotating_frame_terms", "True or False", repr(rotating_frame_terms))
+        self.posture = posture
+        self.rotating_frame_terms = rotating_frame_terms
         self.robot = robot
         self.surface = surface
         self.gains = gains or ImpedanceGains()
@@ -130,10 +172,13 @@ class HybridImpedanceController:
         )
         self.frame = ConstraintFrame(robot.task_axes)
         self.law.setup(m, self.control_period)
-        if m < robot.nv:
+        self._zero_rate = np.zeros((m, m))
+        self._zero_torque = np.zeros(robot.nv)
+        if m < robot.nv and posture is None:
             warnings.warn(
                 f"task dimension m = {m} < nv = {robot.nv}: the controller acts on the task "
-                "space only; null-space motion of the redundant joints is not controlled",
+                "space only; null-space motion of the redundant joints is not controlled "
+                "(pass posture=hic.NullSpacePosture(...))",
                 RedundancyWarning,
                 stacklevel=2,
             )
@@ -153,11 +198,13 @@ class HybridImpedanceController:
         """Run one control step and return the joint torque.
 
         Implements, in order: the task dynamics of Eq. (9); R of Eqs. (2)-(5)
-        at the measured x; ṙ = R ẋ (Eq. 6) and f^c = R f (Eq. 7); S and S̃ of
-        Eq. (11) from σ(λ); the error of Eq. (13) and the bracket of Eq. (12);
-        the law, Eq. (14) or Eqs. (15)-(18); τ = J_cᵀ f_c^c = Jᵀ Rᵀ f_c^c and
-        actuator saturation. Every input is validated before any of this, and
-        the torque is checked finite before the law's state is committed. A
+        at the measured x and its rate Ṙ; ṙ = R ẋ (Eq. 6) and f^c = R f
+        (Eq. 7); S and S̃ of Eq. (11) from σ(λ); the error of Eq. (13) and the
+        bracket of Eq. (12); the law, Eq. (14) or Eqs. (15)-(18), with
+        ``r̈_d = R ẍ_d + Ṙ ẋ_d``; τ = J_cᵀ f_c^c = Jᵀ Rᵀ f_c^c, plus the
+        null-space posture torque, and actuator saturation. Every input is
+        validated before any of this, and the torque is checked finite
+        before the law's state is committed. A
         step that raises changes nothing; the DOB's next backward difference
         then spans two periods while dividing by one, a small one-step error
         (call :meth:`reset` after a long outage).
@@ -188,10 +235,24 @@ class HybridImpedanceController:
 
         # Robot model, Eq. (9).
         dynamics = self.robot._compute_task_dynamics(state.q, state.v)
-        # Constraint frame at x, Eqs. (2)-(5).
-        rotation, tangent = self.frame.propose(
-            self.surface.normal(dynamics.position), checked.velocity[:k]
-        )
+        # Constraint frame at x, Eqs. (2)-(5), and its rate Ṙ.
+        normal_world = self.surface.normal(dynamics.position)
+        rotation, tangent = self.frame.propose(normal_world, checked.velocity[:k])
+        acceleration_desired_c = rotation @ checked.acceleration
+        if self.rotating_frame_terms:
+            velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
+            rotation_rate = self.frame.rate(
+                rotation,
+                normal_world,
+                self.surface.normal_rate(dynamics.position, velocity_point),
+                checked.velocity[:k],
+                checked.acceleration[:k],
+            )
+            acceleration_desired_c = acceleration_desired_c + rotation_rate @ checked.velocity
+            frame_rate_velocity = rotation_rate @ dynamics.velocity
+        else:
+            rotation_rate = self._zero_rate
+            frame_rate_velocity = self._zero_rate[0]
         # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
         if m == k:
             force_world = force_translational
@@ -225,15 +286,21 @@ class HybridImpedanceController:
             dynamics=dynamics,
             rotation=rotation,
             selection=selection,
-            acceleration_desired_c=rotation @ checked.acceleration,
+            acceleration_desired_c=acceleration_desired_c,
             impedance_force_c=impedance_force_c,
             force_c=force_c,
             force_world=force_world,
+            frame_rate_velocity=frame_rate_velocity,
         )
         task_force_c = self.law.compute_task_force(inputs)
-        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f, then actuator saturation.
+        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f (+ posture), then actuator saturation.
         task_force_world = rotation.T @ task_force_c
         tau_unsaturated = dynamics.jacobian.T @ task_force_world
+        if self.posture is not None:
+            tau_null = self.posture.compute_torque(dynamics)
+            tau_unsaturated = tau_unsaturated + tau_null
+        else:
+            tau_null = self._zero_torque
         if not np.isfinite(tau_unsaturated).all():
             raise NonFiniteResult("the joint torque")
         self.frame.commit(tangent)
@@ -248,9 +315,11 @@ class HybridImpedanceController:
         return ControlOutput(
             tau=tau,
             tau_unsaturated=tau_unsaturated,
+            tau_null=tau_null.copy(),
             saturated=saturated,
             task_force_c=task_force_c,
             rotation=rotation,
+            rotation_rate=rotation_rate,
             in_contact=in_contact,
             force_normal=force_normal,
             selection=selection,
@@ -258,6 +327,11 @@ class HybridImpedanceController:
             dynamics=dynamics,
             disturbance_estimate=self.law.disturbance_estimate,
         )
+
+
+def _planar_to_3d(velocity: np.ndarray) -> np.ndarray:
+    """A planar task velocity (ẋ, ẏ) as a 3-D point velocity (ẋ, ẏ, 0) [m/s]."""
+    return np.array([velocity[0], velocity[1], 0.0])
 
 
 __all__ = ["ControlOutput", "HybridImpedanceController"]

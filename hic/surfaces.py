@@ -15,6 +15,7 @@ components.
 from __future__ import annotations
 
 import abc
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -24,6 +25,8 @@ from hic._validation import as_vector, check_finite, check_positive
 from hic.exceptions import DegenerateSurface, InvalidInput
 
 _GRADIENT_EPS = 1e-12
+_NORMAL_RATE_STEP = 1e-6
+"""Step of the numerical dn̂/dt of :meth:`Surface.normal_rate` [m]."""
 
 
 class Surface(abc.ABC):
@@ -71,6 +74,36 @@ class Surface(abc.ABC):
         gradient, norm = self._gradient_and_norm(point)
         return gradient / norm
 
+    def normal_rate(self, point: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Rate of change ``dn̂/dt`` of the unit normal of Eq. (2) at a moving point.
+
+        ``dn̂/dt = (I − n̂ n̂ᵀ) H ẋ / ‖∇φ‖`` with H the Hessian of φ: the
+        surface's curvature seen at the speed ẋ. It feeds the rotating-frame
+        terms ``Ṙ`` of the constraint frame (see
+        :func:`hic.constraint_frame.compute_constraint_rotation_rate`).
+
+        The base implementation differentiates :meth:`normal` numerically
+        along ``velocity`` (central difference over 1 µm); the shipped surfaces
+        override it with the closed form.
+
+        Args:
+            point: World position, shape (3,) [m].
+            velocity: World velocity of the point, shape (3,) [m/s].
+
+        Returns:
+            dn̂/dt, shape (3,) [1/s], orthogonal to n̂.
+
+        Raises:
+            DegenerateSurface: If ‖∇φ‖ vanishes near ``point``.
+        """
+        speed = float(np.linalg.norm(velocity))
+        if speed == 0.0:
+            return np.zeros(3)
+        step = _NORMAL_RATE_STEP * velocity / speed
+        return (self.normal(point + step) - self.normal(point - step)) * (
+            speed / (2.0 * _NORMAL_RATE_STEP)
+        )
+
 
 class Plane(Surface):
     """The plane φ(x) = a·x + b, e.g. the paper's φ = 5x + y − 2.
@@ -110,6 +143,10 @@ class Plane(Surface):
         """Constant unit normal a / ‖a‖."""
         return self._unit_normal.copy()
 
+    def normal_rate(self, point: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Zero: a plane's normal does not turn."""
+        return np.zeros(3)
+
     def __repr__(self) -> str:
         return f"Plane(normal={self.coefficients.tolist()}, offset={self.offset})"
 
@@ -141,6 +178,19 @@ class Sphere(Surface):
     def signed_distance(self, point: np.ndarray) -> float:
         """Exact: ρ − ‖x − c‖ [m]."""
         return self.phi(point)
+
+    def normal_rate(self, point: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Closed form ``dn̂/dt = −(I − n̂ n̂ᵀ) ẋ / ‖x − c‖`` [1/s].
+
+        Raises:
+            DegenerateSurface: At the centre, where n̂ is undefined.
+        """
+        offset = point - self.center
+        distance = math.sqrt(offset @ offset)
+        if distance < _GRADIENT_EPS:
+            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), 0.0)
+        normal = -offset / distance
+        return -(velocity - (velocity @ normal) * normal) / distance
 
     def __repr__(self) -> str:
         return f"Sphere(center={self.center.tolist()}, radius={self.radius})"
@@ -186,6 +236,20 @@ class Cylinder(Surface):
     def signed_distance(self, point: np.ndarray) -> float:
         """Exact: ρ − distance to the axis [m]."""
         return self.phi(point)
+
+    def normal_rate(self, point: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+        """Closed form ``dn̂/dt = −(I − n̂ n̂ᵀ)(I − â âᵀ) ẋ / d`` [1/s], d the distance to the axis.
+
+        Raises:
+            DegenerateSurface: On the axis, where n̂ is undefined.
+        """
+        radial = self._radial(point)
+        distance = math.sqrt(radial @ radial)
+        if distance < _GRADIENT_EPS:
+            raise DegenerateSurface(np.asarray(point, dtype=float).tolist(), 0.0)
+        normal = -radial / distance
+        across = velocity - (velocity @ self.axis) * self.axis
+        return -(across - (across @ normal) * normal) / distance
 
     def __repr__(self) -> str:
         return (

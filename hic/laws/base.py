@@ -26,6 +26,11 @@ class LawInputs:
         impedance_force_c: The bracket of Eq. (12), shape (m,) [N].
         force_c: Measured contact force f^c, shape (m,) [N], Eq. (7).
         force_world: The same force in Σ^0, shape (m,) [N].
+        frame_rate_velocity: ``Ṙ ẋ``, shape (m,) [m/s²]: the part of
+            ``r̈ = R ẍ + Ṙ ẋ`` due to the rotation of Σ^c (zero when R is
+            constant or the rotating-frame terms are off). A law that maps
+            a command r̈_c to a force through an inertia W_c subtracts
+            ``W_c Ṙ ẋ``.
     """
 
     dynamics: TaskDynamics
@@ -35,6 +40,7 @@ class LawInputs:
     impedance_force_c: np.ndarray
     force_c: np.ndarray
     force_world: np.ndarray
+    frame_rate_velocity: np.ndarray
 
 
 class ControlLaw(abc.ABC):

@@ -13,7 +13,11 @@ of Eq. (15): ``f_ref = Ŵ r̈ + f^c + (I − Q) f_dist``.
 
 The observer runs in the world frame Σ^0. Since Q = q(s) I, filtering in
 Σ^0 equals filtering in Σ^c for a fixed frame, and it stays consistent when
-the constraint frame rotates.
+the constraint frame rotates. Because it reshapes the world-frame dynamics
+to ``Ŵ ẍ + f = f_in − (I − Q) f_dist``, the command acceleration r̈_c of
+Σ^c corresponds to ``ẍ = Rᵀ (r̈_c − Ṙ ẋ)``: f_ref carries ``−Ŵ_c Ṙ ẋ``, the
+kinematic counterpart of the model-based law's ``η_c = R η − W_c Ṙ ẋ``
+(zero when R is constant, as in the paper).
 """
 
 from __future__ import annotations
@@ -118,7 +122,7 @@ class DisturbanceObserverLaw(ControlLaw):
         return None if self._estimate is None else self._estimate.copy()
 
     def compute_task_force(self, inputs: LawInputs) -> np.ndarray:
-        """Eq. (18) plus ``R Q f_dist``, with f_dist of Eq. (16).
+        """Eq. (18) plus ``R Q f_dist``, with f_dist of Eq. (16), minus ``Ŵ_c Ṙ ẋ``.
 
         Raises:
             NotSetUp: If :meth:`setup` has not run.
@@ -149,7 +153,8 @@ class DisturbanceObserverLaw(ControlLaw):
             inputs.impedance_force_c,
             inputs.force_c,
         )
-        return reference + rotation @ estimate
+        frame_rate_force = inertia_nominal_c @ inputs.frame_rate_velocity
+        return reference - frame_rate_force + rotation @ estimate
 
     def record_applied(self, task_force_world: np.ndarray) -> None:
         """Commit the step: advance Q and store f_in for the next Eq. (16)."""
