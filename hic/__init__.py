@@ -31,7 +31,7 @@ from hic.exceptions import (
     RobotNotFound,
     SingularConfiguration,
 )
-from hic.gains import ImpedanceGains, ObserverParams
+from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
 from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
 from hic.metrics import RunMetrics, compute_metrics
@@ -117,6 +117,7 @@ __all__ = [
     "compute_constraint_rotation",
     "compute_metrics",
     "compute_selection",
+    "force_damping_for_ratio",
     "load_robot",
     "simulate",
     "solve_position_ik",

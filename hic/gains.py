@@ -108,6 +108,44 @@ class ImpedanceGains:
         )
 
 
+def force_damping_for_ratio(
+    damping_ratio: float,
+    alpha: float,
+    environment_stiffness: float,
+    normal_inertia: float,
+) -> float:
+    """B_fd that gives the contact mode of Eq. (10) a damping ratio ζ.
+
+    In contact, along n̂ Eq. (10) with ``M_d = W_c`` and the spring
+    ``λ = k_e δ`` reads ``W_nn δ̈ + B_fd δ̇ + α k_e δ = α λ_d``: a mass–spring–
+    damper with ``ω_n = √(α k_e / W_nn)``. Hence
+
+        B_fd = 2 ζ √(α k_e W_nn).
+
+    The paper's B_fd = 100 N s/m on its ≈ 1 kg arm with α = 0.8 and
+    k_e = 10⁵ N/m is ζ ≈ 0.18; the UR5 and the Panda weigh 2–4 kg along the
+    normal, and the DOB on a 0.7× model needs ζ near 1 to stay calm.
+
+    Args:
+        damping_ratio: ζ, > 0 (1 for critical damping).
+        alpha: α of Eq. (10), > 0.
+        environment_stiffness: k_e [N/m], > 0 (an estimate is enough).
+        normal_inertia: W_nn = n̂ᵀ W n̂ [kg], > 0, e.g. from
+            ``TaskDynamics.inertia_along(normal)`` at the contact pose.
+
+    Returns:
+        B_fd [N s/m].
+
+    Raises:
+        InvalidGains: If an argument is not a finite number > 0.
+    """
+    zeta = check_positive("damping_ratio", damping_ratio, InvalidGains)
+    scale = check_positive("alpha", alpha, InvalidGains)
+    stiffness = check_positive("environment_stiffness", environment_stiffness, InvalidGains)
+    inertia = check_positive("normal_inertia", normal_inertia, InvalidGains)
+    return 2.0 * zeta * math.sqrt(scale * stiffness * inertia)
+
+
 @dataclass(frozen=True)
 class ObserverParams:
     """Disturbance-observer parameters, Eqs. (15)-(19).
@@ -131,4 +169,10 @@ class ObserverParams:
             raise InvalidGains("prewarp", "True or False", repr(self.prewarp))
 
 
-__all__ = ["Gain", "GainDiagonals", "ImpedanceGains", "ObserverParams"]
+__all__ = [
+    "Gain",
+    "GainDiagonals",
+    "ImpedanceGains",
+    "ObserverParams",
+    "force_damping_for_ratio",
+]

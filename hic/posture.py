@@ -62,13 +62,14 @@ class PostureGains:
         stiffness: K_q [1/s²], one value or one per joint (> 0).
         damping: D_q [1/s], one value or one per joint (≥ 0).
 
-    The defaults are ω = 6 rad/s, ζ = 1 (K_q = 36, D_q = 12): slow next to
-    the task (√(K_d/α) on the paper's gains is ≈ 20 rad/s) and well inside
-    the 500 Hz sampling limit.
+    The defaults are ω = 12 rad/s, ζ = 1 (K_q = 144, D_q = 24): well inside
+    the 500 Hz sampling limit (D_q T ≈ 0.05), and stiff enough that the
+    Panda tracing a circle stays 0.3 rad inside its joint limits (at ω = 6
+    the posture drifts by 2 rad and leaves them).
     """
 
-    stiffness: _GainValue = 36.0
-    damping: _GainValue = 12.0
+    stiffness: _GainValue = 144.0
+    damping: _GainValue = 24.0
 
     def __post_init__(self) -> None:
         # Values are checked now; the per-joint count when the arm is known.
