@@ -153,7 +153,8 @@ def compute_constraint_rotation_rate(
     """
     if rotation.shape == (2, 2):
         tangent, normal = rotation[0], rotation[1]
-        sign = 1.0 if tangent[0] * normal[1] - tangent[1] * normal[0] <= 0.0 else -1.0
+        # t̂ = s (n_y, −n_x) with s = t̂ × n̂ = ±1, so ṫ = s (ṅ_y, −ṅ_x).
+        sign = 1.0 if tangent[0] * normal[1] - tangent[1] * normal[0] > 0.0 else -1.0
         return np.array([[sign * normal_rate[1], -sign * normal_rate[0]], normal_rate])
     t2, normal = rotation[1], rotation[2]
     cross = _cross(normal, velocity_desired)

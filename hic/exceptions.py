@@ -89,6 +89,40 @@ class RobotNotFound(HicError, LookupError):
         )
 
 
+class ScenarioNotFound(HicError, LookupError):
+    """A scenario name is not in :data:`hic.scenarios.SCENARIOS`.
+
+    Attributes:
+        name: The name that was asked for.
+        available: The scenario names that exist.
+    """
+
+    def __init__(self, name: str, available: Sequence[str]) -> None:
+        self.name = name
+        self.available = tuple(available)
+        super().__init__(
+            f"scenario {name!r} is unknown; available scenarios: {', '.join(self.available)}"
+        )
+
+
+class WorkspaceError(HicError, ValueError):
+    """A task cannot be carried out by the robot; reported before a run starts.
+
+    Raised when a path point is out of reach, needs a configuration outside
+    the joint limits, or when the path does not meet the surface it is to
+    press on.
+
+    Attributes:
+        what: The offending object (e.g. ``"path point at t = 2.1 s"``).
+        reason: Why it cannot be done.
+    """
+
+    def __init__(self, what: str, reason: str) -> None:
+        self.what = what
+        self.reason = reason
+        super().__init__(f"{what}: {reason}")
+
+
 class RobotDescriptionError(HicError):
     """A URDF file is missing or cannot be parsed.
 

@@ -6,6 +6,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from hic.exceptions import InvalidParameter
 from hic.simulation import SimulationLog
 
 STEADY_WINDOW_S = 0.5
@@ -20,8 +21,12 @@ class RunMetrics:
         first_contact_time_s: Time of the first tick with λ > threshold [s],
             or None if contact never happened.
         peak_force_n: Largest measured λ [N].
-        steady_force_error_n: Largest |λ − λ_d| over the last 0.5 s [N], or
-            None without contact.
+        steady_force_error_n: Largest |λ − λ_d| over the steady window [N]
+            (the last 0.5 s by default; a scenario's sliding window), or None
+            without contact.
+        impact_speed_m_s: Speed along n̂ at first contact [m/s] (keep it
+            under ≈ 0.08 m/s at λ_d = 20 N, or the arm rebounds), or None
+            without contact.
         contact_losses: Number of contact-to-free transitions after first contact.
         max_tangential_error_contact_m: Largest tracking error tangent to the
             surface while in contact [m], or None without contact.
@@ -33,6 +38,7 @@ class RunMetrics:
     first_contact_time_s: float | None
     peak_force_n: float
     steady_force_error_n: float | None
+    impact_speed_m_s: float | None
     contact_losses: int
     max_tangential_error_contact_m: float | None
     rms_tracking_error_free_m: float
@@ -52,15 +58,35 @@ def tangential_error(log: SimulationLog) -> np.ndarray:
     return error - along[:, None] * log.normal
 
 
-def compute_metrics(log: SimulationLog, steady_window_s: float = STEADY_WINDOW_S) -> RunMetrics:
+def _normal_speed(log: SimulationLog, index: int) -> float:
+    """Speed along n̂ at tick ``index``, from the logged end-effector positions [m/s]."""
+    if index == 0:
+        return 0.0
+    k = log.normal.shape[1]
+    step = log.position[index, :k] - log.position[index - 1, :k]
+    return float(step @ log.normal[index]) / log.control_period
+
+
+def compute_metrics(
+    log: SimulationLog,
+    steady_window_s: float = STEADY_WINDOW_S,
+    *,
+    steady_interval_s: tuple[float, float] | None = None,
+) -> RunMetrics:
     """Compute :class:`RunMetrics` from a log.
 
     Args:
         log: The run.
         steady_window_s: Length of the final window for the steady force error [s].
+        steady_interval_s: ``(start, end)`` times [s] of the steady window
+            instead, e.g. the sliding phase of a scenario; overrides
+            ``steady_window_s``.
 
     Returns:
         The metrics.
+
+    Raises:
+        InvalidParameter: If the interval holds no tick of the log.
     """
     contact = log.in_contact
     k = log.normal.shape[1]
@@ -70,21 +96,34 @@ def compute_metrics(log: SimulationLog, steady_window_s: float = STEADY_WINDOW_S
         first_time: float | None = float(log.time[first])
         after = contact[first:].astype(int)
         losses = int(np.sum(np.diff(after) == -1))
-        window = log.time >= log.time[-1] - steady_window_s + 0.5 * log.control_period
+        if steady_interval_s is None:
+            window = log.time >= log.time[-1] - steady_window_s + 0.5 * log.control_period
+        else:
+            start, end = steady_interval_s
+            window = (log.time >= start) & (log.time <= end)
+            if not window.any():
+                raise InvalidParameter(
+                    "steady_interval_s",
+                    f"an interval inside the run [{log.time[0]:g}, {log.time[-1]:g}] s",
+                    repr(steady_interval_s),
+                )
         steady: float | None = float(
             np.max(np.abs(log.force_normal[window] - log.force_desired[window]))
         )
         tangential: float | None = float(
             np.max(np.linalg.norm(tangential_error(log)[contact], axis=1))
         )
+        impact: float | None = _normal_speed(log, first)
     else:
         first, first_time, losses, steady, tangential = len(contact), None, 0, None, None
+        impact = None
     free = translational[:first]
     rms_free = float(np.sqrt(np.mean(np.sum(free**2, axis=1)))) if len(free) else 0.0
     return RunMetrics(
         first_contact_time_s=first_time,
         peak_force_n=float(np.max(log.force_normal)),
         steady_force_error_n=steady,
+        impact_speed_m_s=impact,
         contact_losses=losses,
         max_tangential_error_contact_m=tangential,
         rms_tracking_error_free_m=rms_free,

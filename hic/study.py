@@ -24,7 +24,7 @@ from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant
 from hic.robots import load_robot
-from hic.simulation import SimulationLog, simulate
+from hic.simulation import SimulationLog, TickCallback, simulate
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
 
@@ -162,8 +162,14 @@ def single_case(law: str, mass_scale: float = 1.0) -> Case:
     return Case(f"{law}-mass-{mass_scale:g}", law, mass_scale, f"mass x{mass_scale:g}, {label}")
 
 
-def run_case(config: StudyConfig, case: Case) -> CaseResult:
+def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = None) -> CaseResult:
     """Simulate one case of the study.
+
+    Args:
+        config: The study's parameters.
+        case: Law and nominal mass scale.
+        on_tick: Per-tick callback of :func:`hic.simulation.simulate` (e.g.
+            a live viewer).
 
     Raises:
         InverseKinematicsFailed: If the path's start or end is out of reach.
@@ -190,7 +196,7 @@ def run_case(config: StudyConfig, case: Case) -> CaseResult:
         start_time=config.move_start_s,
         force_normal=config.force_desired,
     )
-    log = simulate(controller, plant, trajectory, config.duration_s)
+    log = simulate(controller, plant, trajectory, config.duration_s, on_tick=on_tick)
     return CaseResult(case=case, metrics=compute_metrics(log), log=log)
 
 
@@ -203,10 +209,10 @@ def format_table(results: list[CaseResult]) -> str:
     """The metrics as a Markdown table, one row per case."""
     header = (
         "| case | law | mass scale | first contact [s] | peak λ [N] | steady force error [N] "
-        "| contact losses | max tangential error [mm] | RMS free error [mm] "
-        "| peak torque [N m] | saturated |"
+        "| impact speed [m/s] | contact losses | max tangential error [mm] "
+        "| RMS free error [mm] | peak torque [N m] | saturated |"
     )
-    rule = "|" + "---|" * 11
+    rule = "|" + "---|" * 12
     rows = [header, rule]
     for result in results:
         metric = result.metrics
@@ -217,7 +223,8 @@ def format_table(results: list[CaseResult]) -> str:
         rows.append(
             f"| {result.case.name} | {result.case.law} | {result.case.mass_scale:g} "
             f"| {fmt(metric.first_contact_time_s)} | {fmt(metric.peak_force_n, digits=2)} "
-            f"| {fmt(metric.steady_force_error_n, digits=4)} | {metric.contact_losses} "
+            f"| {fmt(metric.steady_force_error_n, digits=4)} "
+            f"| {fmt(metric.impact_speed_m_s, digits=3)} | {metric.contact_losses} "
             f"| {fmt(metric.max_tangential_error_contact_m, 1e3, 3)} "
             f"| {fmt(metric.rms_tracking_error_free_m, 1e3, 3)} "
             f"| {', '.join(f'{t:.2f}' for t in metric.peak_torque_nm)} "

@@ -1,0 +1,463 @@
+"""Spatial-arm scenarios: the paper's controller on the UR5 and the Panda.
+
+Each :class:`Scenario` is a robot from example-robot-data, a surface, a
+contact path on it and the gains that suit that arm. A run approaches the
+path's first point along the surface normal (slowly: under 0.08 m/s at
+impact, so that the arm does not rebound at λ_d = 20 N), then slides along
+the path while pressing λ_d, then holds. ``hic run <name>`` runs both laws,
+the model-based Eq. (14) on a perfect model and the DOB of Eqs. (15)-(19)
+on a model whose masses are scaled by 0.7, and prints the metrics table of
+``hic paper``; ``hic list`` lists the scenarios.
+
+Gains per scenario, not the paper's: with ``M_d = W_c`` the closed loop of
+Eq. (10) has bandwidth √(K/W) and damping rate B/W on each axis, so the
+paper's gains tuned for its ≈ 1 kg arm do not carry over. The force-direction
+damping comes from a damping ratio, ``B_fd = 2ζ√(α k_e W_nn)``
+(:func:`hic.gains.force_damping_for_ratio`) with W_nn of the start pose.
+Redundant tasks (m < nv) get the inertia-weighted null-space posture of
+:mod:`hic.posture`, holding the start configuration.
+
+Before a run, :func:`prepare_scenario` checks the task: the path must meet
+the surface, and every sampled path point must be reachable within the
+joint limits (:class:`~hic.exceptions.WorkspaceError` otherwise).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from hic.controller import HybridImpedanceController
+from hic.environment import SpringEnvironment
+from hic.exceptions import (
+    InvalidInput,
+    InverseKinematicsFailed,
+    ScenarioNotFound,
+    WorkspaceError,
+)
+from hic.gains import Gain, ImpedanceGains, ObserverParams, force_damping_for_ratio
+from hic.kinematics import solve_position_ik
+from hic.laws import make_law
+from hic.metrics import compute_metrics
+from hic.plant import Plant
+from hic.posture import NullSpacePosture, PostureGains
+from hic.robot import RobotModel
+from hic.robots import load_robot
+from hic.simulation import TickCallback, simulate
+from hic.study import Case, CaseResult
+from hic.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.trajectory import CircleTrajectory, LineTrajectory, Trajectory, approach_then
+
+PathFactory = Callable[[np.ndarray | None], Trajectory]
+"""Builds a scenario's contact path, given the desired orientation (pose tasks) or None."""
+
+PATH_SURFACE_TOLERANCE_M = 0.02
+"""How far a path point may be from the surface [m] before the path is said to miss it."""
+
+PATH_SAMPLES = 24
+"""Path points checked for reachability before a run."""
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A spatial-arm task: robot, surface, contact path and gains.
+
+    Attributes:
+        name: Identifier used by ``hic run``.
+        description: One line for ``hic list``.
+        robot: Robot name for :func:`hic.robots.load_robot`.
+        task_axes: ``"xyz"`` (m = 3) or ``"pose"`` (m = 6).
+        surface: The contact surface (also the plant's spring environment).
+        make_path: The contact path, given the desired orientation (the start
+            pose's, for pose tasks) or None. It must start at or after
+            ``approach_start_s + approach_duration_s``.
+        q_guess: Initial guess of the inverse kinematics, shape (nq,) [rad];
+            it selects the arm's branch.
+        approach_distance_m: The run starts this far from the path's first
+            point, along −n̂ (in free space) [m].
+        approach_duration_s: Time of the approach [s].
+        approach_start_s: Time the approach begins [s].
+        alpha: α of Eq. (10).
+        damping_position: B_pd, scalar or per Σ^c row [N s/m, N m s/rad].
+        stiffness: K_d, scalar or per Σ^c row [N/m, N m/rad].
+        force_damping_ratio: ζ of the contact mode, which sets B_fd.
+        posture: Gains of the null-space posture (m < nv).
+        environment_stiffness: k_e [N/m].
+        settle_s: The steady (sliding) window starts this long after the
+            path starts [s]; it ends when the path ends.
+        hold_s: Simulated time after the path ends [s].
+        dob_mass_scale: Mass scale of the DOB case's nominal model.
+        q_cutoff_hz: Q-filter −3 dB frequency [Hz].
+        substeps: Plant integration steps per 2 ms control period.
+    """
+
+    name: str
+    description: str
+    robot: str
+    task_axes: str
+    surface: Surface
+    make_path: PathFactory
+    q_guess: tuple[float, ...]
+    approach_distance_m: float = 0.04
+    approach_duration_s: float = 1.5
+    approach_start_s: float = 0.2
+    alpha: float = 0.8
+    damping_position: Gain = 80.0
+    stiffness: Gain = 1600.0
+    force_damping_ratio: float = 1.0
+    posture: PostureGains = field(default_factory=PostureGains)
+    environment_stiffness: float = 1.0e5
+    settle_s: float = 0.3
+    hold_s: float = 0.5
+    dob_mass_scale: float = 0.7
+    q_cutoff_hz: float = 60.0
+    substeps: int = 50
+
+
+@dataclass(frozen=True)
+class PreparedScenario:
+    """A scenario checked against its robot and ready to run.
+
+    Attributes:
+        scenario: The scenario.
+        robot: The true robot (task axes set).
+        q_start: Start configuration, shape (nq,) [rad].
+        trajectory: Approach, then the contact path.
+        path: The contact path alone.
+        gains: Target impedance, with B_fd from the damping ratio.
+        normal_inertia: W_nn at the first contact point [kg].
+        steady_interval_s: The sliding window ``(start, end)`` [s].
+        duration_s: Simulated time [s].
+    """
+
+    scenario: Scenario
+    robot: RobotModel
+    q_start: np.ndarray
+    trajectory: Trajectory
+    path: Trajectory
+    gains: ImpedanceGains
+    normal_inertia: float
+    steady_interval_s: tuple[float, float]
+    duration_s: float
+
+
+def _path_times(path: Trajectory) -> tuple[float, float]:
+    start = float(getattr(path, "start_time", 0.0))
+    return start, float(getattr(path, "end_time", start))
+
+
+def prepare_scenario(scenario: Scenario) -> PreparedScenario:
+    """Check a scenario against its robot and build its trajectory and gains.
+
+    Raises:
+        RobotNotFound: If the robot is unknown.
+        WorkspaceError: If the path misses the surface, or a path point is out
+            of reach or needs a configuration outside the joint limits.
+    """
+    robot = load_robot(scenario.robot, scenario.task_axes)
+    surface = scenario.surface
+    first_path = scenario.make_path(None)
+    start_time, end_time = _path_times(first_path)
+    contact_point = first_path.sample(start_time).position
+    normal = surface.normal(contact_point)
+    approach_from = contact_point - scenario.approach_distance_m * normal
+    q_start = _reach(robot, approach_from, np.asarray(scenario.q_guess, dtype=float), "start")
+    rotation = robot.frame_placement(q_start).rotation if scenario.task_axes == "pose" else None
+    path = scenario.make_path(rotation)
+    _check_path(robot, surface, path, q_start, start_time, end_time)
+    trajectory = approach_then(
+        path, approach_from, scenario.approach_duration_s, start_time=scenario.approach_start_s
+    )
+    q_contact = _reach(robot, contact_point, q_start, "first contact point")
+    normal_inertia = robot.compute_task_dynamics(q_contact, np.zeros(robot.nv)).inertia_along(
+        normal
+    )
+    gains = ImpedanceGains(
+        alpha=scenario.alpha,
+        damping_position=scenario.damping_position,
+        damping_force=force_damping_for_ratio(
+            scenario.force_damping_ratio,
+            scenario.alpha,
+            scenario.environment_stiffness,
+            normal_inertia,
+        ),
+        stiffness=scenario.stiffness,
+    )
+    return PreparedScenario(
+        scenario=scenario,
+        robot=robot,
+        q_start=q_start,
+        trajectory=trajectory,
+        path=path,
+        gains=gains,
+        normal_inertia=normal_inertia,
+        steady_interval_s=(start_time + scenario.settle_s, end_time),
+        duration_s=end_time + scenario.hold_s,
+    )
+
+
+def _reach(robot: RobotModel, point: np.ndarray, q_guess: np.ndarray, what: str) -> np.ndarray:
+    """IK to ``point`` within the joint limits, or a WorkspaceError naming ``what``."""
+    try:
+        q = solve_position_ik(robot, point, q_guess, tolerance=1e-7)
+    except InverseKinematicsFailed as err:
+        raise WorkspaceError(
+            f"{what} {np.round(point, 4).tolist()} m",
+            f"out of the {robot.name}'s reach (IK residual {err.residual * 1e3:.1f} mm)",
+        ) from err
+    model = robot.model
+    outside = (q < model.lowerPositionLimit) | (q > model.upperPositionLimit)
+    if outside.any():
+        joints = [str(model.names[int(index) + 1]) for index in np.flatnonzero(outside)]
+        raise WorkspaceError(
+            f"{what} {np.round(point, 4).tolist()} m",
+            f"reachable only outside the joint limits of {', '.join(joints)}",
+        )
+    return q
+
+
+def _check_path(
+    robot: RobotModel,
+    surface: Surface,
+    path: Trajectory,
+    q_start: np.ndarray,
+    start_time: float,
+    end_time: float,
+) -> None:
+    """Every sampled path point lies on the surface and is reachable."""
+    q = q_start
+    for time in np.linspace(start_time, end_time, PATH_SAMPLES):
+        point = path.sample(float(time)).position
+        distance = surface.signed_distance(point)
+        if abs(distance) > PATH_SURFACE_TOLERANCE_M:
+            raise WorkspaceError(
+                f"path point at t = {time:.2f} s",
+                f"{abs(distance) * 1e3:.0f} mm {'inside' if distance > 0 else 'away from'} "
+                f"the surface (at most {PATH_SURFACE_TOLERANCE_M * 1e3:.0f} mm): the path "
+                "does not follow the surface it is to press on",
+            )
+        q = _reach(robot, point, q, f"path point at t = {time:.2f} s")
+
+
+def scenario_cases(scenario: Scenario) -> list[Case]:
+    """The two runs of a scenario: Eq. (14) on a perfect model, the DOB on a scaled one."""
+    scale = scenario.dob_mass_scale
+    return [
+        Case(f"{scenario.name}/model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
+        Case(f"{scenario.name}/dob", "dob", scale, f"mass x{scale:g}, DOB Eq. (18)"),
+    ]
+
+
+def run_scenario(
+    prepared: PreparedScenario,
+    case: Case,
+    *,
+    rotating_frame_terms: bool = True,
+    substeps: int | None = None,
+    duration_s: float | None = None,
+    on_tick: TickCallback | None = None,
+) -> CaseResult:
+    """Simulate one case of a prepared scenario.
+
+    Args:
+        prepared: From :func:`prepare_scenario`.
+        case: Law and nominal mass scale.
+        rotating_frame_terms: Include the Ṙ terms (see :mod:`hic.controller`).
+        substeps: Plant substeps per control period; the scenario's if None.
+        duration_s: Simulated time [s]; the scenario's if None.
+        on_tick: Per-tick callback of :func:`hic.simulation.simulate`.
+
+    Returns:
+        The case, its metrics (steady force error over the sliding window)
+        and its log.
+    """
+    scenario = prepared.scenario
+    robot = prepared.robot
+    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    posture = None
+    if robot.task_dimension < robot.nv:
+        posture = NullSpacePosture(nominal, prepared.q_start, scenario.posture)
+    controller = HybridImpedanceController(
+        nominal,
+        scenario.surface,
+        prepared.gains,
+        make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
+        posture=posture,
+        rotating_frame_terms=rotating_frame_terms,
+    )
+    plant = Plant(
+        robot,
+        SpringEnvironment(scenario.surface, scenario.environment_stiffness),
+        prepared.q_start,
+        control_period=controller.control_period,
+        substeps=scenario.substeps if substeps is None else substeps,
+    )
+    duration = prepared.duration_s if duration_s is None else duration_s
+    log = simulate(controller, plant, prepared.trajectory, duration, on_tick=on_tick)
+    start, end = prepared.steady_interval_s
+    interval = (start, min(end, float(log.time[-1])))
+    metrics = compute_metrics(
+        log, steady_interval_s=interval if interval[0] < interval[1] else None
+    )
+    return CaseResult(case=case, metrics=metrics, log=log)
+
+
+# --------------------------------------------------------------------------- the scenarios
+
+_UR5_GUESS = (0.0, -1.4, 1.6, -1.8, -1.57, 0.0)
+_PANDA_READY = (0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398)
+
+
+def _tilted_plane(point: tuple[float, float, float], tilt_deg: float) -> Plane:
+    """A plane through ``point`` whose inward normal is −z tilted by ``tilt_deg`` about x."""
+    tilt = math.radians(tilt_deg)
+    normal = np.array([0.0, math.sin(tilt), -math.cos(tilt)])
+    return Plane(normal, -float(normal @ np.asarray(point)))
+
+
+def _line_on_plane(
+    plane: Plane,
+    start: tuple[float, float, float],
+    end: tuple[float, float, float],
+    depth: float,
+    duration: float,
+    start_time: float,
+    force_normal: float,
+) -> PathFactory:
+    """A line between two points projected onto the plane and pushed ``depth`` into it."""
+    normal = plane.normal(np.zeros(3))
+
+    def project(point: tuple[float, float, float]) -> np.ndarray:
+        p = np.asarray(point, dtype=float)
+        return p - plane.signed_distance(p) * normal + depth * normal
+
+    def make(rotation: np.ndarray | None) -> Trajectory:
+        return LineTrajectory(
+            project(start),
+            project(end),
+            duration,
+            start_time=start_time,
+            force_normal=force_normal,
+            rotation=rotation,
+        )
+
+    return make
+
+
+_UR5_PLANE = _tilted_plane((0.45, 0.15, 0.25), 15.0)
+_PANDA_PLANE = _tilted_plane((0.45, 0.0, 0.25), -15.0)
+_PANDA_SPHERE = Sphere((0.45, 0.0, 0.20), 0.15)
+_PANDA_CYLINDER = Cylinder((0.45, 0.0, 0.12), (1.0, 0.0, 0.0), 0.15)
+
+
+def _sphere_circle(rotation: np.ndarray | None) -> Trajectory:
+    return CircleTrajectory.on_sphere(
+        _PANDA_SPHERE.center,
+        _PANDA_SPHERE.radius,
+        math.radians(40.0),
+        4.0,
+        depth=0.003,
+        start_angle=math.pi,
+        start_time=1.7,
+        force_normal=20.0,
+        rotation=rotation,
+    )
+
+
+def _cylinder_arc(rotation: np.ndarray | None) -> Trajectory:
+    # An arc over the top of a cylinder lying along x, from 30° on one side of
+    # the top to 30° on the other, in the y-z plane.
+    return CircleTrajectory(
+        _PANDA_CYLINDER.point,
+        _PANDA_CYLINDER.axis,
+        _PANDA_CYLINDER.radius - 0.003,
+        3.0,
+        reference_direction=(0.0, 0.0, 1.0),
+        start_angle=math.radians(30.0),
+        turns=-60.0 / 360.0,
+        start_time=1.7,
+        force_normal=20.0,
+        rotation=rotation,
+    )
+
+
+SCENARIOS: dict[str, Scenario] = {
+    scenario.name: scenario
+    for scenario in (
+        Scenario(
+            name="ur5_tilted_plane",
+            description="UR5, full pose (m = 6): a 20 cm line on a plane tilted 15°, 20 N",
+            robot="ur5",
+            task_axes="pose",
+            surface=_UR5_PLANE,
+            make_path=_line_on_plane(
+                _UR5_PLANE, (0.40, 0.05, 0.25), (0.50, 0.25, 0.25), 0.003, 2.5, 1.7, 20.0
+            ),
+            q_guess=_UR5_GUESS,
+            damping_position=(80.0, 80.0, 80.0, 0.5, 0.5, 0.5),
+            stiffness=(1600.0, 1600.0, 1600.0, 5.0, 5.0, 5.0),
+        ),
+        Scenario(
+            name="panda_tilted_plane",
+            description="Panda, full pose (m = 6, 1 redundant joint): a 20 cm line on a "
+            "plane tilted 15°, 20 N",
+            robot="panda",
+            task_axes="pose",
+            surface=_PANDA_PLANE,
+            make_path=_line_on_plane(
+                _PANDA_PLANE, (0.40, -0.10, 0.25), (0.50, 0.10, 0.25), 0.003, 2.5, 1.7, 20.0
+            ),
+            q_guess=_PANDA_READY,
+            damping_position=(80.0, 80.0, 80.0, 0.5, 0.5, 0.5),
+            stiffness=(1600.0, 1600.0, 1600.0, 5.0, 5.0, 5.0),
+        ),
+        Scenario(
+            name="panda_sphere_circle",
+            description="Panda, position (m = 3, 4 redundant joints): a circle on a "
+            "15 cm sphere at up to 0.3 m/s, 20 N",
+            robot="panda",
+            task_axes="xyz",
+            surface=_PANDA_SPHERE,
+            make_path=_sphere_circle,
+            q_guess=_PANDA_READY,
+        ),
+        Scenario(
+            name="panda_cylinder_arc",
+            description="Panda, position (m = 3): a 60° arc over a 15 cm cylinder lying "
+            "along x, 20 N",
+            robot="panda",
+            task_axes="xyz",
+            surface=_PANDA_CYLINDER,
+            make_path=_cylinder_arc,
+            q_guess=_PANDA_READY,
+        ),
+    )
+}
+"""The scenarios of ``hic run``, by name."""
+
+
+def get_scenario(name: str) -> Scenario:
+    """The scenario called ``name``.
+
+    Raises:
+        ScenarioNotFound: If there is none (the message lists the scenarios).
+    """
+    if not isinstance(name, str):
+        raise InvalidInput("name", "a scenario name (str)", repr(name))
+    if name not in SCENARIOS:
+        raise ScenarioNotFound(name, sorted(SCENARIOS))
+    return SCENARIOS[name]
+
+
+__all__ = [
+    "SCENARIOS",
+    "PreparedScenario",
+    "Scenario",
+    "get_scenario",
+    "prepare_scenario",
+    "run_scenario",
+    "scenario_cases",
+]
