@@ -11,8 +11,8 @@ def inverse_symmetric(matrix: np.ndarray) -> np.ndarray | None:
     2×2 and 3×3 use a closed-form LDLᵀ factorisation in Python floats
     (backward stable for positive-definite input, like Cholesky, and a
     fraction of ``np.linalg.inv``'s ~10 µs dispatch cost); larger sizes use
-    ``np.linalg.inv``. The symmetric part of ``matrix`` is inverted and the
-    result is exactly symmetric.
+    a Cholesky factorisation, ``A⁻¹ = L⁻ᵀ L⁻¹``. The symmetric part of
+    ``matrix`` is inverted and the result is exactly symmetric.
 
     Args:
         matrix: Symmetric matrix, shape (m, m).
@@ -20,7 +20,7 @@ def inverse_symmetric(matrix: np.ndarray) -> np.ndarray | None:
     Returns:
         The inverse, shape (m, m), or None when a pivot of LDLᵀ is not
         positive (m ≤ 3: singular or indefinite, independent of scale) or
-        ``np.linalg.inv`` fails (m > 3).
+        the Cholesky factorisation fails (m > 3: not positive definite).
     """
     size = matrix.shape[0]
     if size == 2:
@@ -62,8 +62,13 @@ def inverse_symmetric(matrix: np.ndarray) -> np.ndarray | None:
             ]
         )
     try:
-        inverse = np.linalg.inv(matrix)
+        # Cholesky fails on anything not positive definite, including input
+        # made slightly indefinite by rounding at a singular pose.
+        factor_inv = np.linalg.inv(np.linalg.cholesky(0.5 * (matrix + matrix.T)))
     except np.linalg.LinAlgError:
+        return None
+    inverse = factor_inv.T @ factor_inv
+    if not np.isfinite(inverse).all():
         return None
     return 0.5 * (inverse + inverse.T)
 

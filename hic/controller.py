@@ -160,7 +160,8 @@ class HybridImpedanceController:
         damping_position, damping_force, stiffness = self.gains.diagonals(m)
         self._stiffness = stiffness
         self._selection = {
-            contact: compute_selection(m, self.normal_row, contact) for contact in (False, True)
+            contact: _read_only(compute_selection(m, self.normal_row, contact))
+            for contact in (False, True)
         }
         self._damping = {
             contact: compute_damping(damping_position, damping_force, self._selection[contact])
@@ -172,7 +173,8 @@ class HybridImpedanceController:
         )
         self.frame = ConstraintFrame(robot.task_axes)
         self.law.setup(m, self.control_period)
-        self._zero_rate = np.zeros((m, m))
+        self._zero_velocity = np.zeros(m)
+        self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
         self._zero_torque = np.zeros(robot.nv)
         if m < robot.nv and posture is None:
             warnings.warn(
@@ -251,8 +253,8 @@ class HybridImpedanceController:
             acceleration_desired_c = acceleration_desired_c + rotation_rate @ checked.velocity
             frame_rate_velocity = rotation_rate @ dynamics.velocity
         else:
-            rotation_rate = self._zero_rate
-            frame_rate_velocity = self._zero_rate[0]
+            rotation_rate = np.zeros((m, m))
+            frame_rate_velocity = self._zero_velocity
         # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
         if m == k:
             force_world = force_translational
@@ -322,11 +324,18 @@ class HybridImpedanceController:
             rotation_rate=rotation_rate,
             in_contact=in_contact,
             force_normal=force_normal,
-            selection=selection,
+            selection=Selection(selection.position.copy(), selection.force.copy()),
             error_world=error_world,
             dynamics=dynamics,
             disturbance_estimate=self.law.disturbance_estimate,
         )
+
+
+def _read_only(selection: Selection) -> Selection:
+    """The cached S and S̃, protected against writes through the laws' inputs."""
+    for array in selection:
+        array.setflags(write=False)
+    return selection
 
 
 def _planar_to_3d(velocity: np.ndarray) -> np.ndarray:

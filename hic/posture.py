@@ -5,13 +5,17 @@ coordinates than the arm has joints (the Panda with m = 3 or 6, the UR5
 with m = 3), τ = J_cᵀ f_c^c leaves nv − m directions of joint motion
 uncontrolled and the arm drifts. :class:`NullSpacePosture` adds
 
-    τ_null = Nᵀ M̂ [K_q (q_0 ⊖ q) − D_q q̇],   Nᵀ = I − Jᵀ W J M̂⁻¹,
+    τ_null = Nᵀ (M̂ [K_q (q_0 ⊖ q) − D_q q̇] + ĥ),   Nᵀ = I − Jᵀ W J M̂⁻¹,
 
-an inertia-weighted joint-space PD toward a posture q_0, projected with the
-dynamically consistent null-space projector (Khatib, 1987). Since
-``J M̂⁻¹ Nᵀ = 0``, the term produces no task acceleration under the
-nominal model: the task-space closed loop of Eq. (10) is unchanged, and
-the posture converges within the null space.
+an inertia-weighted joint-space PD toward a posture q_0 plus the nominal
+nonlinear effects ĥ (gravity, Coriolis), projected with the dynamically
+consistent null-space projector (Khatib, 1987). Since ``J M̂⁻¹ Nᵀ = 0``,
+the term produces no task acceleration under the nominal model: the
+task-space closed loop of Eq. (10) is unchanged, and the posture converges
+within the null space. The ĥ term is needed because the laws compensate
+only the task-range part ``Jᵀ W J M̂⁻¹ h`` of h (η of Eq. (9); the DOB
+estimates task forces only): without ``Nᵀ ĥ`` gravity would pull the
+redundant joints off q_0 by an offset that scales as 1/K_q.
 
 Weighting by M̂ makes K_q and D_q rates (1/s², 1/s) independent of the
 link inertias: each joint direction behaves like ``q̈ = a_0``, so one
@@ -63,9 +67,10 @@ class PostureGains:
         damping: D_q [1/s], one value or one per joint (≥ 0).
 
     The defaults are ω = 12 rad/s, ζ = 1 (K_q = 144, D_q = 24): well inside
-    the 500 Hz sampling limit (D_q T ≈ 0.05), and stiff enough that the
-    Panda tracing a circle stays 0.3 rad inside its joint limits (at ω = 6
-    the posture drifts by 2 rad and leaves them).
+    the 500 Hz sampling limit (D_q T ≈ 0.05), and stiff enough to keep the
+    Panda 0.4 rad inside its joint limits in every scenario of
+    :mod:`hic.scenarios` (at ω = 6 the DOB run on the cylinder saturates a
+    joint).
     """
 
     stiffness: _GainValue = 144.0
@@ -164,14 +169,15 @@ class NullSpacePosture:
         return np.asarray(pin.difference(self._model, q, self.configuration))
 
     def compute_torque(self, dynamics: TaskDynamics) -> np.ndarray:
-        """``τ_null = Nᵀ M̂ [K_q (q_0 ⊖ q) − D_q q̇]``, shape (nv,) [N m].
+        """``τ_null = Nᵀ (M̂ [K_q (q_0 ⊖ q) − D_q q̇] + ĥ)``, shape (nv,) [N m].
 
         Args:
             dynamics: Task dynamics of the controller's model at this step
-                (its q, q̇, M̂, J, W).
+                (its q, q̇, M̂, ĥ, J, W).
         """
         acceleration = self._stiffness * self.posture_error(dynamics.q) - self._damping * dynamics.v
-        return compute_null_space_torque(dynamics, dynamics.mass_matrix @ acceleration)
+        torque = dynamics.mass_matrix @ acceleration + dynamics.nonlinear_effects
+        return compute_null_space_torque(dynamics, torque)
 
     def __repr__(self) -> str:
         return f"NullSpacePosture(configuration={self.configuration.tolist()}, gains={self.gains})"

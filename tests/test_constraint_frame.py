@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from typing import NamedTuple
 
 import numpy as np
 import pytest
@@ -13,11 +14,14 @@ from hic.constraint_frame import (
     DEFAULT_MIN_TANGENTIAL_SPEED,
     ConstraintFrame,
     compute_constraint_rotation,
+    compute_constraint_rotation_rate,
     expand_to_task,
     fallback_tangent,
     task_normal,
+    task_normal_rate,
 )
 from hic.exceptions import DegenerateSurface, InvalidInput
+from hic.surfaces import Cylinder, Sphere, Surface
 from hic.task_space import TaskAxes
 
 ATOL = 1e-12
@@ -339,3 +343,222 @@ def test_seeded_frame_does_not_reseat_when_motion_starts(axes, normal, motion):
     assert np.abs(jump).max() < 1e-9  # held after motion, as documented
     with pytest.raises(InvalidInput, match=r"^tangent"):
         seeded.seed(np.zeros(k))
+
+
+# ------------------------------------------------------------ rate Ṙ of R
+RATE_FD_STEP = 1e-6
+"""Time step of the central differences of R(t) [s]."""
+
+RATE_ATOL = 1e-7
+"""Tolerance of Ṙ against a central difference of R [1/s]."""
+
+RATE_SPHERE = Sphere((0.4, -0.1, 0.3), 0.25)
+"""A curved surface whose normal has a z component (planar tasks renormalise n̂_xy)."""
+
+RATE_CYLINDER = Cylinder((0.4, -0.1, 0.0), (0.0, 0.0, 1.0), 0.25)
+"""A vertical cylinder: its normal is horizontal, the planar tasks' case."""
+
+
+class RateSample(NamedTuple):
+    """A moving point x + t ẋ and a desired motion ẋ_d + t ẍ_d."""
+
+    point: np.ndarray
+    velocity: np.ndarray
+    velocity_desired: np.ndarray
+    acceleration_desired: np.ndarray
+
+
+def rate_samples(seed: int, count: int = 50, planar: bool = False) -> list[RateSample]:
+    """Random states near a surface; planar ones in z = 0 with (k = 2) desired motion."""
+    rng = np.random.default_rng(seed)
+    samples = []
+    while len(samples) < count:
+        point = RATE_SPHERE.center + rng.uniform(-0.6, 0.6, 3)
+        velocity = rng.uniform(-1.0, 1.0, 3)
+        velocity_desired = rng.uniform(-1.0, 1.0, 3)
+        acceleration_desired = rng.uniform(-3.0, 3.0, 3)
+        if planar:
+            point[2] = velocity[2] = 0.0
+            velocity_desired, acceleration_desired = velocity_desired[:2], acceleration_desired[:2]
+        if np.linalg.norm(point - RATE_SPHERE.center) < 0.1:
+            continue  # far from the centre and the axis, where n̂ is undefined
+        samples.append(RateSample(point, velocity, velocity_desired, acceleration_desired))
+    return samples
+
+
+def rotation_along(
+    frame: ConstraintFrame, surface: Surface, sample: RateSample, time: float
+) -> np.ndarray:
+    """R(n̂(x + t ẋ), ẋ_d + t ẍ_d) from the frame, without committing."""
+    normal = surface.normal(sample.point + time * sample.velocity)
+    velocity_desired = sample.velocity_desired + time * sample.acceleration_desired
+    return frame.propose(normal, velocity_desired).rotation
+
+
+def rotation_rate_by_differences(
+    frame: ConstraintFrame, surface: Surface, sample: RateSample
+) -> np.ndarray:
+    return (
+        rotation_along(frame, surface, sample, RATE_FD_STEP)
+        - rotation_along(frame, surface, sample, -RATE_FD_STEP)
+    ) / (2.0 * RATE_FD_STEP)
+
+
+def frame_rate(frame: ConstraintFrame, surface: Surface, sample: RateSample) -> np.ndarray:
+    """Ṙ from :meth:`ConstraintFrame.rate` at t = 0."""
+    normal = surface.normal(sample.point)
+    k = frame.task_axes.translation_dimension
+    return frame.rate(
+        frame.propose(normal, sample.velocity_desired).rotation,
+        normal,
+        surface.normal_rate(sample.point, sample.velocity),
+        sample.velocity_desired[:k],
+        sample.acceleration_desired[:k],
+    )
+
+
+def assert_skew_product(rotation: np.ndarray, rate: np.ndarray) -> None:
+    """d/dt (R Rᵀ) = Ṙ Rᵀ + R Ṙᵀ = 0: R stays orthonormal."""
+    np.testing.assert_allclose(rate @ rotation.T + rotation @ rate.T, 0.0, atol=ATOL * 10)
+
+
+def test_rotation_rate_matches_differences_of_eqs_3_to_5():
+    """Ṙ = d/dt R(n̂(x + t ẋ), ẋ_d + t ẍ_d) for random spatial inputs on a sphere."""
+    frame = ConstraintFrame("xyz")
+    for sample in rate_samples(seed=31):
+        normal = RATE_SPHERE.normal(sample.point)
+        # Well away from the degenerate Eq. (3).
+        assert np.linalg.norm(np.cross(normal, sample.velocity_desired)) > 1e-3
+        rotation, _ = compute_constraint_rotation(normal, sample.velocity_desired)
+        rate = compute_constraint_rotation_rate(
+            rotation,
+            RATE_SPHERE.normal_rate(sample.point, sample.velocity),
+            sample.velocity_desired,
+            sample.acceleration_desired,
+        )
+        assert rate.shape == (3, 3)
+        np.testing.assert_allclose(
+            rate, rotation_rate_by_differences(frame, RATE_SPHERE, sample), atol=RATE_ATOL
+        )
+        np.testing.assert_allclose(frame_rate(frame, RATE_SPHERE, sample), rate, atol=0.0)
+        assert_skew_product(rotation, rate)
+
+
+def test_rotation_rate_from_the_desired_motion_alone_on_a_plane(paper_plane):
+    """A flat surface and a turning ẋ_d: the rows t̂1, t̂2 turn, n̂ does not."""
+    normal = paper_plane.normal(np.zeros(3))
+    frame = ConstraintFrame("xyz")
+    for sample in rate_samples(seed=32, count=10):
+        rate = frame_rate(frame, paper_plane, sample)
+        np.testing.assert_array_equal(rate[2], 0.0)
+        np.testing.assert_allclose(
+            rate, rotation_rate_by_differences(frame, paper_plane, sample), atol=RATE_ATOL
+        )
+    # A straight path on a plane (ẍ_d ∥ ẋ_d): the frame does not rotate at all.
+    velocity = np.array([-0.1, 0.5, 0.2])
+    rotation, _ = compute_constraint_rotation(normal, velocity)
+    rate = compute_constraint_rotation_rate(rotation, np.zeros(3), velocity, 3.0 * velocity)
+    np.testing.assert_allclose(rate, 0.0, atol=ATOL)
+
+
+def test_rotation_rate_with_the_held_tangent_matches_differences():
+    """ẋ_d = 0: the held t̂2 is re-projected, ṫ2 = −(t̂2 · ṅ) n̂; R(t) from propose with it."""
+    for sample in rate_samples(seed=33, count=20):
+        frame = ConstraintFrame("xyz")
+        normal = RATE_SPHERE.normal(sample.point)
+        frame.update(normal, sample.velocity_desired)  # hold the tangent of a past motion
+        held = sample._replace(velocity_desired=np.zeros(3), acceleration_desired=np.zeros(3))
+        rotation = frame.propose(normal, held.velocity_desired).rotation
+        rate = frame_rate(frame, RATE_SPHERE, held)
+        np.testing.assert_allclose(
+            rate, rotation_rate_by_differences(frame, RATE_SPHERE, held), atol=RATE_ATOL
+        )
+        np.testing.assert_allclose(rate[1], -(rotation[1] @ rate[2]) * normal, atol=ATOL)
+        assert_skew_product(rotation, rate)
+
+
+def test_rotation_rate_below_the_threshold_uses_the_held_tangent():
+    frame = ConstraintFrame("xyz", min_tangential_speed=0.05)
+    point = np.array([0.4, -0.1, 0.05])
+    normal, normal_rate = RATE_SPHERE.normal(point), RATE_SPHERE.normal_rate(point, [0.3, 0.2, 0])
+    frame.update(normal, np.array([0.5, 0.0, 0.0]))
+    slow = np.array([0.01, 0.0, 0.0])  # ‖n̂ × ẋ_d‖ = 0.01 < 0.05: Eq. (3) is degenerate
+    rotation = frame.propose(normal, slow).rotation
+    rate = frame.rate(rotation, normal, normal_rate, slow, np.array([0.0, 9.0, 0.0]))
+    expected = frame.rate(rotation, normal, normal_rate, np.zeros(3), np.zeros(3))
+    np.testing.assert_allclose(rate, expected, atol=0.0)
+    np.testing.assert_allclose(rate[1], -(rotation[1] @ normal_rate) * normal, atol=ATOL)
+
+
+def test_pose_task_rate_is_block_diagonal_and_matches_differences():
+    frame, spatial = ConstraintFrame("pose"), ConstraintFrame("xyz")
+    for sample in rate_samples(seed=34, count=10):
+        rate = frame_rate(frame, RATE_SPHERE, sample)
+        small = frame_rate(spatial, RATE_SPHERE, sample)
+        assert rate.shape == (6, 6)
+        np.testing.assert_allclose(rate[:3, :3], small, atol=0.0)
+        np.testing.assert_allclose(rate[3:, 3:], small, atol=0.0)
+        np.testing.assert_array_equal(rate[:3, 3:], 0.0)
+        np.testing.assert_array_equal(rate[3:, :3], 0.0)
+        np.testing.assert_allclose(
+            rate, rotation_rate_by_differences(frame, RATE_SPHERE, sample), atol=RATE_ATOL
+        )
+        assert_skew_product(
+            frame.propose(RATE_SPHERE.normal(sample.point), sample.velocity_desired).rotation, rate
+        )
+
+
+@pytest.mark.parametrize("surface", [RATE_CYLINDER, RATE_SPHERE], ids=["cylinder", "sphere"])
+def test_task_normal_rate_matches_differences_of_the_task_normal(surface):
+    """Planar: d/dt (n̂_xy / ‖n̂_xy‖); spatial: the world rate itself."""
+    for sample in rate_samples(seed=35, count=20, planar=True):
+
+        def planar_normal(time: float, sample: RateSample = sample) -> np.ndarray:
+            normal = surface.normal(sample.point + time * sample.velocity)
+            return task_normal(normal, TaskAxes.XY)
+
+        expected = (planar_normal(RATE_FD_STEP) - planar_normal(-RATE_FD_STEP)) / (
+            2.0 * RATE_FD_STEP
+        )
+        normal = surface.normal(sample.point)
+        normal_rate = surface.normal_rate(sample.point, sample.velocity)
+        rate = task_normal_rate(normal, normal_rate, TaskAxes.XY)
+        assert rate.shape == (2,)
+        np.testing.assert_allclose(rate, expected, atol=RATE_ATOL)
+        np.testing.assert_allclose(rate @ task_normal(normal, TaskAxes.XY), 0.0, atol=ATOL)
+        for axes in (TaskAxes.XYZ, TaskAxes.POSE):
+            assert task_normal_rate(normal, normal_rate, axes) is normal_rate
+
+
+@pytest.mark.parametrize("surface", [RATE_CYLINDER, RATE_SPHERE], ids=["cylinder", "sphere"])
+def test_planar_rate_normal_row_is_the_task_normal_rate(surface):
+    frame = ConstraintFrame("xy")
+    for sample in rate_samples(seed=36, count=20, planar=True):
+        rate = frame_rate(frame, surface, sample)
+        expected = rotation_rate_by_differences(frame, surface, sample)
+        assert rate.shape == (2, 2)
+        np.testing.assert_allclose(rate[1], expected[1], atol=RATE_ATOL)
+
+
+@pytest.mark.parametrize("surface", [RATE_CYLINDER, RATE_SPHERE], ids=["cylinder", "sphere"])
+def test_planar_rotation_rate_matches_differences(surface):
+    """Planar R = [t̂ n̂]ᵀ with t̂ = ±n̂⊥: Ṙ = d/dt R(n̂(x + t ẋ), ẋ_d + t ẍ_d), both signs of t̂."""
+    frame = ConstraintFrame("xy")
+    for sample in rate_samples(seed=37, count=20, planar=True):
+        np.testing.assert_allclose(
+            frame_rate(frame, surface, sample),
+            rotation_rate_by_differences(frame, surface, sample),
+            atol=RATE_ATOL,
+        )
+
+
+@pytest.mark.parametrize("tangent_sign", [1.0, -1.0])
+def test_planar_rotation_rate_keeps_r_orthonormal(tangent_sign):
+    """The paper's plane turned at 2 rad/s: Ṙ Rᵀ + R Ṙᵀ = 0 for t̂ = ±n̂⊥ (det R = ∓1)."""
+    normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
+    normal_rate = 2.0 * np.array([-normal[1], normal[0]])
+    velocity = tangent_sign * np.array([normal[1], -normal[0]])
+    rotation, _ = compute_constraint_rotation(normal, velocity)
+    rate = compute_constraint_rotation_rate(rotation, normal_rate, velocity, np.zeros(2))
+    np.testing.assert_allclose(rate[0], tangent_sign * 2.0 * normal, atol=ATOL)
+    assert_skew_product(rotation, rate)

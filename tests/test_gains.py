@@ -7,8 +7,15 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hic.controller import HybridImpedanceController
+from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidGains
-from hic.gains import ImpedanceGains, ObserverParams
+from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
+from hic.kinematics import solve_position_ik
+from hic.plant import Plant
+from hic.simulation import simulate
+from hic.surfaces import Plane
+from hic.trajectory import LineTrajectory
 
 GAIN_NAMES = ("damping_position", "damping_force", "stiffness")
 
@@ -116,3 +123,113 @@ def test_observer_defaults():
 def test_observer_rejects_bad_cutoff(cutoff):
     with pytest.raises(InvalidGains, match=r"^cutoff_hz"):
         ObserverParams(cutoff_hz=cutoff)  # type: ignore[arg-type]
+
+
+# ------------------------------------------------ B_fd for a contact damping ratio
+def test_force_damping_for_ratio_values():
+    # B_fd = 2 ζ √(α k_e W_nn).
+    assert force_damping_for_ratio(1.0, 0.8, 1e5, 1.0) == pytest.approx(2.0 * np.sqrt(8e4))
+    assert force_damping_for_ratio(0.5, 2.0, 50.0, 4.0) == pytest.approx(20.0)
+    # The paper's B_fd = 100 N s/m at α = 0.8, k_e = 1e5 N/m, W_nn = 1 kg is ζ ≈ 0.177.
+    zeta = 100.0 / force_damping_for_ratio(1.0, 0.8, 1e5, 1.0)
+    assert zeta == pytest.approx(0.177, abs=5e-4)
+    assert force_damping_for_ratio(zeta, 0.8, 1e5, 1.0) == pytest.approx(100.0)
+    # Linear in ζ, square root in the rest.
+    assert force_damping_for_ratio(3.0, 0.8, 1e5, 2.0) == pytest.approx(
+        3.0 * np.sqrt(2.0) * force_damping_for_ratio(1.0, 0.8, 1e5, 1.0)
+    )
+
+
+@pytest.mark.parametrize(
+    "name", ["damping_ratio", "alpha", "environment_stiffness", "normal_inertia"]
+)
+@pytest.mark.parametrize("value", [0.0, -1.0, float("nan"), float("inf"), "one", True])
+def test_force_damping_for_ratio_rejects_bad_arguments(name, value):
+    arguments = {"damping_ratio": 1.0, "alpha": 0.8, "environment_stiffness": 1e5}
+    arguments["normal_inertia"] = 2.0
+    arguments[name] = value
+    with pytest.raises(InvalidGains, match=rf"^{name}"):
+        force_damping_for_ratio(**arguments)
+
+
+def test_inertia_along_is_the_quadratic_form_of_w(ur5_pose_robot):
+    dynamics = ur5_pose_robot.compute_task_dynamics(
+        np.array([0.3, -1.2, 1.4, -1.0, 0.8, 0.3]), np.zeros(6)
+    )
+    inertia = dynamics.inertia
+    normal = np.array([0.0, 0.6, -0.8])
+    # A (k,) direction uses the translational block of a pose task's 6×6 W.
+    assert dynamics.inertia_along(normal) == pytest.approx(normal @ inertia[:3, :3] @ normal)
+    full = np.concatenate([normal, np.zeros(3)])
+    assert dynamics.inertia_along(full) == pytest.approx(normal @ inertia[:3, :3] @ normal)
+    axis = np.eye(6)[4]
+    assert dynamics.inertia_along(axis) == pytest.approx(inertia[4, 4])
+    assert dynamics.inertia_along(normal) > 0.0
+
+
+# Contact mode of Eq. (10): W δ̈ + B_fd δ̇ + α k_e δ = α λ_d, a step of λ_d from rest.
+CONTACT_PLANE = Plane((5.0, 1.0, 0.0), -2.0)
+CONTACT_POINT = np.array([0.38, 0.1])  # on the plane: 5 · 0.38 + 0.1 − 2 = 0
+CONTACT_STIFFNESS = 1e5  # [N/m]
+FORCE_START, FORCE_DESIRED = 5.0, 20.0  # [N]
+FAST_PERIOD = 1.0 / 2000.0
+"""[s] At the paper's 500 Hz, ω_n T = √(α k_e / W_nn) T ≈ 0.76 on the 2-link arm and the
+sampled loop no longer behaves like the continuous Eq. (10) (ζ = 1 even bounces off)."""
+
+
+def force_step(planar_robot, damping_ratio: float) -> np.ndarray:
+    """λ(t) of the planar arm pressing on the paper's plane, λ_d stepping from 5 N to 20 N."""
+    normal = CONTACT_PLANE.normal(np.zeros(3))[:2]
+    start = CONTACT_POINT + FORCE_START / CONTACT_STIFFNESS * normal  # at rest, λ = 5 N
+    q0 = solve_position_ik(planar_robot, start, [0.0, 1.5])
+    normal_inertia = planar_robot.compute_task_dynamics(q0, np.zeros(2)).inertia_along(normal)
+    damping = force_damping_for_ratio(damping_ratio, 0.8, CONTACT_STIFFNESS, normal_inertia)
+    controller = HybridImpedanceController(
+        planar_robot,
+        CONTACT_PLANE,
+        ImpedanceGains(alpha=0.8, damping_force=damping),
+        control_period=FAST_PERIOD,
+    )
+    plant = Plant(
+        planar_robot,
+        SpringEnvironment(CONTACT_PLANE, CONTACT_STIFFNESS),
+        q0,
+        control_period=FAST_PERIOD,
+        substeps=10,
+    )
+    trajectory = LineTrajectory(CONTACT_POINT, CONTACT_POINT, 1.0, force_normal=FORCE_DESIRED)
+    log = simulate(controller, plant, trajectory, 0.1)
+    assert log.in_contact.all()
+    return log.force_normal
+
+
+def overshoot(force: np.ndarray) -> float:
+    return (force.max() - FORCE_DESIRED) / (FORCE_DESIRED - FORCE_START)
+
+
+def damping_ratio_from_decay(force: np.ndarray) -> float:
+    """ζ from the logarithmic decrement of the first two peaks of λ − λ_d."""
+    error = force - FORCE_DESIRED
+    peaks = [
+        i
+        for i in range(1, len(error) - 1)
+        if error[i] > 0.01 and error[i - 1] < error[i] >= error[i + 1]
+    ]
+    assert len(peaks) >= 2
+    decrement = np.log(error[peaks[0]] / error[peaks[1]])
+    return float(decrement / np.sqrt(4.0 * np.pi**2 + decrement**2))
+
+
+def test_critical_contact_damping_does_not_overshoot(planar_robot):
+    force = force_step(planar_robot, 1.0)
+    assert overshoot(force) < 0.05
+    np.testing.assert_allclose(force[-1], FORCE_DESIRED, atol=0.05)
+
+
+def test_light_contact_damping_rings_at_the_requested_ratio(planar_robot):
+    """ζ = 0.2 asked: a 53 % overshoot in theory; W_nn ignores the coupling to the soft
+    tangential axis, so the apparent inertia along n̂ is lower and the realised ζ a bit higher."""
+    force = force_step(planar_robot, 0.2)
+    assert overshoot(force) > 0.3
+    assert 0.2 <= damping_ratio_from_decay(force) < 0.2 * 1.5
+    np.testing.assert_allclose(force[-1], FORCE_DESIRED, atol=1.0)

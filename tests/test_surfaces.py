@@ -243,3 +243,147 @@ def test_implicit_signed_distance_at_zero_gradient_raises():
     surface = ImplicitSurface(sphere_phi, sphere_gradient_or_zero)
     with pytest.raises(DegenerateSurface):
         surface.signed_distance(np.array([0.1, -0.2, 0.5]))
+
+
+# ------------------------------------------------------------ normal rate dn̂/dt
+RATE_FD_STEP = 1e-5
+"""Time step of the central difference of n̂(x + t ẋ) [s]."""
+
+RATE_ATOL = 1e-8
+"""Tolerance of a closed-form dn̂/dt against the central difference [1/s]."""
+
+NUMERIC_RATE_ATOL = 1e-3
+"""Tolerance of the numerical dn̂/dt when ∇φ itself is a finite difference [1/s]."""
+
+NUMERIC_GRADIENT = frozenset({"implicit_numeric", "implicit_paraboloid"})
+"""Surfaces of SURFACES whose ∇φ is itself a finite difference."""
+
+
+def paraboloid_phi(point: np.ndarray) -> float:
+    return float(point[2] - point[0] ** 2 - 0.5 * point[1] ** 2)
+
+
+def paraboloid_gradient(point: np.ndarray) -> np.ndarray:
+    return np.array([-2.0 * point[0], -point[1], 1.0])
+
+
+PARABOLOID = ImplicitSurface(paraboloid_phi, paraboloid_gradient)
+"""z = x² + y²/2 with its exact gradient: the base-class dn̂/dt is then a clean difference."""
+
+RATE_SURFACES = {
+    name: SURFACES[name] for name in sorted(SURFACES) if name not in NUMERIC_GRADIENT
+} | {
+    "cylinder_z": Cylinder((0.3, -0.1, 0.0), (0.0, 0.0, 1.0), 0.2),
+    "paraboloid_analytic": PARABOLOID,
+}
+
+
+def normal_rate_by_differences(surface: Surface, point: np.ndarray, velocity: np.ndarray):
+    """d/dt n̂(x + t ẋ) at t = 0 by a central difference in time."""
+    return (
+        surface.normal(point + RATE_FD_STEP * velocity)
+        - surface.normal(point - RATE_FD_STEP * velocity)
+    ) / (2.0 * RATE_FD_STEP)
+
+
+def sample_velocities(seed: int, count: int = 10) -> np.ndarray:
+    return np.random.default_rng(seed).uniform(-2.0, 2.0, size=(count, 3))
+
+
+@pytest.mark.parametrize("name", sorted(RATE_SURFACES))
+def test_normal_rate_matches_the_derivative_of_the_normal_along_the_motion(name):
+    surface = RATE_SURFACES[name]
+    for point, velocity in zip(sample_points(seed=11), sample_velocities(seed=12), strict=True):
+        rate = surface.normal_rate(point, velocity)
+        assert rate.shape == (3,)
+        np.testing.assert_allclose(
+            rate, normal_rate_by_differences(surface, point, velocity), atol=RATE_ATOL
+        )
+
+
+@pytest.mark.parametrize(
+    ("name", "reference"),
+    [("implicit_numeric", SURFACES["sphere"]), ("implicit_paraboloid", PARABOLOID)],
+)
+def test_numerical_normal_rate_of_a_numerical_gradient_is_close(name, reference):
+    """ImplicitSurface without ∇φ: two nested finite differences, still near the exact rate."""
+    surface = SURFACES[name]
+    for point, velocity in zip(sample_points(seed=13), sample_velocities(seed=14), strict=True):
+        np.testing.assert_allclose(
+            surface.normal_rate(point, velocity),
+            reference.normal_rate(point, velocity),
+            atol=NUMERIC_RATE_ATOL,
+        )
+
+
+def test_numerical_normal_rate_matches_the_hessian_formula():
+    """Base-class dn̂/dt = (I − n̂ n̂ᵀ) H ẋ / ‖∇φ‖ on the paraboloid z = x² + y²/2."""
+    surface = PARABOLOID
+    hessian = np.diag([-2.0, -1.0, 0.0])
+    for point, velocity in zip(sample_points(seed=15), sample_velocities(seed=16), strict=True):
+        gradient = surface.gradient(point)
+        normal = gradient / np.linalg.norm(gradient)
+        projector = np.eye(3) - np.outer(normal, normal)
+        expected = projector @ hessian @ velocity / np.linalg.norm(gradient)
+        np.testing.assert_allclose(surface.normal_rate(point, velocity), expected, atol=RATE_ATOL)
+
+
+@pytest.mark.parametrize("name", sorted(SURFACES))
+def test_normal_rate_is_orthogonal_to_the_normal_and_linear_in_the_velocity(name):
+    surface = SURFACES[name]
+    tolerance = NUMERIC_RATE_ATOL if name in NUMERIC_GRADIENT else RATE_ATOL
+    for point, velocity in zip(sample_points(seed=17), sample_velocities(seed=18), strict=True):
+        rate = surface.normal_rate(point, velocity)
+        np.testing.assert_allclose(rate @ surface.normal(point), 0.0, atol=tolerance)
+        np.testing.assert_allclose(
+            surface.normal_rate(point, -3.0 * velocity), -3.0 * rate, atol=3.0 * tolerance
+        )
+
+
+@pytest.mark.parametrize("name", sorted(SURFACES))
+def test_normal_rate_at_rest_is_zero(name):
+    surface = SURFACES[name]
+    for point in sample_points(seed=19, count=3):
+        np.testing.assert_array_equal(surface.normal_rate(point, np.zeros(3)), np.zeros(3))
+
+
+def test_closed_form_normal_rates_by_hand():
+    # Sphere of radius 0.5 at the origin, touched at its top, moving at 2 m/s along x:
+    # n̂ = (0, 0, -1) turns about y at v/ρ = 4 rad/s, its rate is (-4, 0, 0).
+    sphere = Sphere((0.0, 0.0, 0.0), 0.5)
+    np.testing.assert_allclose(
+        sphere.normal_rate(np.array([0.0, 0.0, 0.5]), np.array([2.0, 0.0, 0.0])),
+        [-4.0, 0.0, 0.0],
+        atol=ATOL,
+    )
+    # Moving radially or along a cylinder's axis does not turn the normal.
+    np.testing.assert_allclose(
+        sphere.normal_rate(np.array([0.0, 0.0, 0.5]), np.array([0.0, 0.0, 3.0])), 0.0, atol=ATOL
+    )
+    cylinder = Cylinder((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 1.0)
+    point = np.array([2.0, 0.0, 0.3])
+    np.testing.assert_allclose(
+        cylinder.normal_rate(point, np.array([0.0, 0.0, 5.0])), 0.0, atol=ATOL
+    )
+    # Around the axis at distance 2: n̂ = (-1, 0, 0), rate −ẏ/d along y.
+    np.testing.assert_allclose(
+        cylinder.normal_rate(point, np.array([0.0, 1.0, 7.0])), [0.0, -0.5, 0.0], atol=ATOL
+    )
+    plane = Plane((0.3, -1.2, 2.0), 0.7)
+    np.testing.assert_array_equal(plane.normal_rate(point, np.array([1.0, 2.0, 3.0])), 0.0)
+
+
+@pytest.mark.parametrize(
+    ("surface", "point"),
+    [
+        (Sphere((0.1, 0.2, 0.3), 0.5), np.array([0.1, 0.2, 0.3])),
+        (Cylinder((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), 0.5), np.array([0.0, 0.0, 0.7])),
+        (Cylinder((1.0, 0.0, 0.0), (1.0, 1.0, 0.0), 0.5), np.array([3.0, 2.0, 0.0])),
+        (ImplicitSurface(lambda p: 1.0, lambda p: np.zeros(3)), np.ones(3)),
+    ],
+    ids=["sphere-centre", "cylinder-axis", "cylinder-oblique-axis", "flat"],
+)
+def test_normal_rate_where_the_normal_is_undefined_raises(surface, point):
+    with pytest.raises(DegenerateSurface) as info:
+        surface.normal_rate(point, np.array([0.1, -0.2, 0.3]))
+    np.testing.assert_allclose(info.value.point, point, atol=1e-5)
