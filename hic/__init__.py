@@ -30,6 +30,7 @@ from hic.exceptions import (
     RobotDescriptionError,
     RobotNotFound,
     SingularConfiguration,
+    ViewerError,
 )
 from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
@@ -111,6 +112,7 @@ __all__ = [
     "TaskReference",
     "Tick",
     "Trajectory",
+    "ViewerError",
     "__version__",
     "approach_then",
     "available_robots",

@@ -236,5 +236,17 @@ class NonFiniteResult(HicError, ArithmeticError):
         )
 
 
+class ViewerError(HicError, RuntimeError):
+    """The MeshCat server or the headless browser failed, or the viewer is closed.
+
+    Attributes:
+        reason: What failed.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(f"viewer: {reason}")
+
+
 class RedundancyWarning(UserWarning):
     """The task has fewer coordinates than the robot has joints (m < nv)."""
