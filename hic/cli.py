@@ -1,4 +1,13 @@
-"""The ``hic`` command line: ``hic paper`` reproduces the paper's study."""
+"""The ``hic`` command line.
+
+* ``hic paper`` reproduces the paper's 2-link study (Section 4);
+* ``hic run <scenario>`` runs a spatial-arm scenario with both laws;
+* ``hic list`` lists the scenarios.
+
+Every run command takes ``--json FILE``, ``--plot FILE``, ``--meshcat``
+(live view in the browser; the URL is printed) and ``--html FILE`` (a
+self-contained recording of each run).
+"""
 
 from __future__ import annotations
 
@@ -7,11 +16,28 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from hic import __version__
 from hic.exceptions import HicError
 from hic.laws import LAW_NAMES
-from hic.study import StudyConfig, format_table, paper_cases, run_study, single_case
+from hic.robot import RobotModel
+from hic.simulation import TickCallback
+from hic.study import (
+    CaseResult,
+    StudyConfig,
+    format_table,
+    paper_cases,
+    run_case,
+    single_case,
+)
+from hic.surfaces import Surface
+from hic.trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from hic.visualization import Viewer
 
 
 def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
@@ -113,6 +139,16 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         default=defaults.duration_s,
         help="simulated time [s] (default: %(default)s)",
     )
+    add_output_arguments(parser)
+
+
+def add_output_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--json``, ``--plot``, ``--meshcat``, ``--html`` and ``--host`` to ``parser``.
+
+    Public so that scripts (``examples/``) offer the same flags as ``hic``;
+    use with :class:`RunViews` and :func:`report_results`.
+    """
+    add = parser.add_argument
     add("--json", type=Path, default=None, metavar="FILE", help="write the metrics as JSON")
     add(
         "--plot",
@@ -121,6 +157,57 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="FILE",
         help="draw the panels of Figs. 5 and 6 (needs matplotlib: pip install 'hic[plot]')",
     )
+    add(
+        "--meshcat",
+        action="store_true",
+        help="show the runs live in the browser with MeshCat (prints the URL)",
+    )
+    add(
+        "--html",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="record each run as a self-contained HTML file that opens offline "
+        "(several runs: FILE-<case>.html)",
+    )
+    add(
+        "--host",
+        default="127.0.0.1",
+        help="interface the MeshCat server binds to (default: %(default)s, this machine only)",
+    )
+
+
+def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    add = parser.add_argument
+    add("scenario", help="scenario name (see 'hic list')")
+    add(
+        "--law",
+        choices=LAW_NAMES,
+        default=None,
+        help="run one case with this law; without it, both (model-based on a perfect "
+        "model, DOB on the scenario's scaled model)",
+    )
+    add(
+        "--mass-scale",
+        type=float,
+        default=None,
+        help="nominal-model masses as a multiple of the true ones (default: 1.0 for "
+        "model_based, the scenario's 0.7 for dob)",
+    )
+    add(
+        "--no-rotating-frame-terms",
+        action="store_true",
+        help="drop the Ṙ terms of the rotating constraint frame (the paper's equations "
+        "as printed) to see what they do",
+    )
+    add("--duration", type=float, default=None, help="simulated time [s] (default: the scenario's)")
+    add(
+        "--substeps",
+        type=int,
+        default=None,
+        help="plant integration steps per control period (default: the scenario's)",
+    )
+    add_output_arguments(parser)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -137,6 +224,14 @@ def build_parser() -> argparse.ArgumentParser:
         "straight line, meets the surface 5x + y - 2 = 0 and presses λ_d while sliding.",
     )
     _add_paper_arguments(paper)
+    run = commands.add_parser(
+        "run",
+        help="run a spatial-arm scenario (UR5, Panda) with both laws",
+        description="Run a scenario: approach the surface along its normal, slide along "
+        "the path pressing λ_d, hold. Prints the metrics table of 'hic paper'.",
+    )
+    _add_run_arguments(run)
+    commands.add_parser("list", help="list the scenarios of 'hic run'")
     return parser
 
 
@@ -163,7 +258,89 @@ def run_paper(args: argparse.Namespace) -> int:
         cases = paper_cases(config.mass_scale)
     else:
         cases = [single_case(args.law, 1.0 if args.mass_scale is None else args.mass_scale)]
-    results = run_study(config, cases)
+    from hic.robots import load_robot
+    from hic.study import PAPER_SURFACE
+
+    robot = load_robot("planar_2link")
+    trajectory = config.trajectory()
+    with RunViews(args, robot, PAPER_SURFACE, len(cases)) as views:
+        results = [
+            views.finish(
+                run_case(
+                    config, case, on_tick=views.start(case.name, trajectory, config.duration_s)
+                )
+            )
+            for case in cases
+        ]
+    report_results(args, results, robot.effort_limit.tolist())
+    return 0
+
+
+def run_scenario_command(args: argparse.Namespace) -> int:
+    """``hic run``: prepare the scenario, run its cases, report."""
+    from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+    from hic.study import Case
+
+    scenario = get_scenario(args.scenario)
+    prepared = prepare_scenario(scenario)  # reports an unreachable task before any run
+    cases = scenario_cases(scenario)
+    if args.law is not None:
+        default = cases[0] if args.law == "model_based" else cases[1]
+        scale = default.mass_scale if args.mass_scale is None else args.mass_scale
+        cases = [Case(f"{scenario.name}/{args.law}-mass-{scale:g}", args.law, scale)]
+    elif args.mass_scale is not None:
+        cases = [
+            cases[0],
+            Case(cases[1].name, "dob", args.mass_scale, f"mass x{args.mass_scale:g}"),
+        ]
+    rotating = not args.no_rotating_frame_terms
+    if not rotating:
+        print("rotating-frame (Ṙ) terms off")
+    duration = prepared.duration_s if args.duration is None else args.duration
+    with RunViews(args, prepared.robot, scenario.surface, len(cases)) as views:
+        results = [
+            views.finish(
+                run_scenario(
+                    prepared,
+                    case,
+                    rotating_frame_terms=rotating,
+                    substeps=args.substeps,
+                    duration_s=duration,
+                    on_tick=views.start(case.name, prepared.trajectory, duration),
+                )
+            )
+            for case in cases
+        ]
+    start, end = prepared.steady_interval_s
+    end = min(end, duration)
+    if start < end:
+        print(f"steady force error: over the sliding window {start:.2f}-{end:.2f} s")
+    else:
+        print("steady force error: over the last 0.5 s (the run ends before the sliding window)")
+    report_results(args, results, prepared.robot.effort_limit.tolist())
+    return 0
+
+
+def list_scenarios() -> int:
+    """``hic list``: one line per scenario."""
+    from hic.scenarios import SCENARIOS
+
+    width = max(len(name) for name in SCENARIOS)
+    for name, scenario in SCENARIOS.items():
+        print(f"{name:<{width}}  {scenario.description}")
+    return 0
+
+
+def report_results(
+    args: argparse.Namespace, results: list[CaseResult], limits: list[float]
+) -> None:
+    """Print the metrics table; write ``--json`` and ``--plot`` if asked for.
+
+    Args:
+        args: Parsed arguments with the flags of :func:`add_output_arguments`.
+        results: The runs.
+        limits: Actuator limits to draw on the torque panels [N m].
+    """
     print(format_table(results))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
@@ -172,11 +349,70 @@ def run_paper(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}")
     if args.plot is not None:
         from hic.plotting import plot_study
-        from hic.robots import load_robot
 
-        limits = load_robot("planar_2link").effort_limit.tolist()
         print(f"wrote {plot_study(results, args.plot, effort_limit=limits)}")
-    return 0
+
+
+class RunViews:
+    """The ``--meshcat`` live view and the ``--html`` recordings of a command's runs.
+
+    A context manager: MeshCat is imported only when one of the two flags is
+    given, and the live server is closed when the block ends, even on an
+    error. For each run, pass ``start(...)`` as ``on_tick`` and hand the
+    result to ``finish(...)``.
+
+    Args:
+        args: Parsed arguments with the flags of :func:`add_output_arguments`.
+        robot: The robot shown.
+        surface: The contact surface shown.
+        case_count: Number of runs (several runs write ``FILE-<case>.html``).
+    """
+
+    def __init__(
+        self, args: argparse.Namespace, robot: RobotModel, surface: Surface, case_count: int
+    ) -> None:
+        self.robot = robot
+        self.surface = surface
+        self.live = bool(args.meshcat)
+        self.html: Path | None = args.html
+        self.host: str = args.host
+        self.case_count = case_count
+        self.viewer: Viewer | None = None
+
+    def __enter__(self) -> RunViews:
+        if self.live:
+            from hic.visualization import Viewer
+
+            self.viewer = Viewer(self.robot, self.surface, host=self.host)
+            print(f"MeshCat live view: open {self.viewer.url}")
+        return self
+
+    def __exit__(self, *exc_info: object) -> None:
+        if self.viewer is not None:
+            self.viewer.close()
+            self.viewer = None
+
+    def start(self, name: str, trajectory: Trajectory, duration: float) -> TickCallback | None:
+        """The ``on_tick`` callback for a run (None without a live view)."""
+        if self.viewer is None:
+            return None
+        times = np.linspace(0.0, duration, 200)
+        self.viewer.show_path(np.array([trajectory.sample(float(t)).position for t in times]))
+        print(f"live: {name}")
+        return self.viewer.on_tick
+
+    def finish(self, result: CaseResult) -> CaseResult:
+        """Write the run's ``--html`` recording, if asked for."""
+        if self.html is not None:
+            from hic.visualization import export_html
+
+            path = self.html
+            if self.case_count > 1:
+                slug = result.case.name.replace("/", "-")
+                path = path.with_name(f"{path.stem}-{slug}{path.suffix or '.html'}")
+            path.parent.mkdir(parents=True, exist_ok=True)
+            print(f"wrote {export_html(self.robot, self.surface, result.log, path)}")
+        return result
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -186,6 +422,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "paper":
             return run_paper(args)
+        if args.command == "run":
+            return run_scenario_command(args)
+        if args.command == "list":
+            return list_scenarios()
     except HicError as err:
         print(f"hic: error: {err}", file=sys.stderr)
         return 2
@@ -194,6 +434,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     parser.error(f"unknown command {args.command!r}")
     return 2
+
+
+__all__ = ["RunViews", "add_output_arguments", "build_parser", "main", "report_results"]
 
 
 if __name__ == "__main__":

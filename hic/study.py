@@ -91,6 +91,16 @@ class StudyConfig:
         """Control period [s]."""
         return 1.0 / self.control_rate_hz
 
+    def trajectory(self) -> LineTrajectory:
+        """The straight path from ``start`` to ``end`` with λ_d, minimum-jerk timing."""
+        return LineTrajectory(
+            self.start,
+            self.end,
+            self.move_duration_s,
+            start_time=self.move_start_s,
+            force_normal=self.force_desired,
+        )
+
     def gains(self) -> ImpedanceGains:
         """The target impedance of Eq. (10)."""
         return ImpedanceGains(
@@ -189,14 +199,7 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         control_period=config.control_period,
         substeps=config.substeps,
     )
-    trajectory = LineTrajectory(
-        config.start,
-        config.end,
-        config.move_duration_s,
-        start_time=config.move_start_s,
-        force_normal=config.force_desired,
-    )
-    log = simulate(controller, plant, trajectory, config.duration_s, on_tick=on_tick)
+    log = simulate(controller, plant, config.trajectory(), config.duration_s, on_tick=on_tick)
     return CaseResult(case=case, metrics=compute_metrics(log), log=log)
 
 

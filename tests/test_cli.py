@@ -131,3 +131,36 @@ def test_plot_without_matplotlib_names_the_extra(monkeypatch, tmp_path):
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now fails
     with pytest.raises(MissingDependency, match=r"hic\[plot\]"):
         hic.plotting.plot_study([], tmp_path / "x.png")
+
+
+def test_list_names_every_scenario(capsys):
+    from hic.scenarios import SCENARIOS
+
+    assert main(["list"]) == 0
+    out = capsys.readouterr().out
+    for name, scenario in SCENARIOS.items():
+        assert name in out and scenario.description in out
+
+
+def test_run_one_law_of_a_scenario_writes_json(tmp_path, capsys):
+    output = tmp_path / "run.json"
+    argv = ["run", "ur5_tilted_plane", "--law", "dob", "--duration", "1.6", "--substeps", "10"]
+    assert main([*argv, "--json", str(output)]) == 0
+    cases = json.loads(output.read_text())["cases"]
+    assert [(c["law"], c["mass_scale"]) for c in cases] == [("dob", 0.7)]
+    assert cases[0]["first_contact_time_s"] is not None  # the approach reaches the plane
+    assert len(cases[0]["peak_torque_nm"]) == 6
+    out = capsys.readouterr().out
+    assert "| ur5_tilted_plane/dob-mass-0.7 | dob |" in out
+
+
+def test_run_without_rotating_frame_terms_says_so(capsys):
+    argv = ["run", "panda_sphere_circle", "--law", "model_based", "--duration", "0.1"]
+    assert main([*argv, "--no-rotating-frame-terms"]) == 0
+    assert "rotating-frame (Ṙ) terms off" in capsys.readouterr().out
+
+
+def test_run_unknown_scenario_lists_the_scenarios(capsys):
+    assert main(["run", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert "scenario 'nope' is unknown" in err and "panda_sphere_circle" in err

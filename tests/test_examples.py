@@ -13,7 +13,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 CASES = {
     "paper_study.py": ["--law", "dob", "--duration", "0.2", "--move-duration", "0.1"],
     "custom_loop.py": ["--duration", "0.2"],
-    "ur5_press_table.py": ["--duration", "0.2"],
+    "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],
+    "sphere_circle.py": ["--circle-duration", "0.2", "--substeps", "10"],
 }
 
 

@@ -1,0 +1,98 @@
+"""The Panda tracing a circle on a sphere while pressing 20 N, built from the API.
+
+Everything ``hic run panda_sphere_circle`` does, spelt out with the public
+API so that it can be pasted and changed: the robot by name, the surface,
+a path (approach along the normal, then a circle of latitude at up to
+0.3 m/s), gains for this arm (B_fd from a damping ratio), the null-space
+posture for the 4 redundant joints (m = 3 on 7 joints), and both laws.
+
+    python examples/sphere_circle.py                    # both laws, metrics table
+    python examples/sphere_circle.py --no-rotating-frame-terms   # see λ sag
+    python examples/sphere_circle.py --plot out/sphere.png --json out/sphere.json
+    python examples/sphere_circle.py --meshcat          # live view, prints the URL
+    python examples/sphere_circle.py --html out/sphere.html
+"""
+
+import argparse
+import math
+
+import numpy as np
+
+import hic
+from hic.cli import RunViews, add_output_arguments, report_results
+from hic.study import Case, CaseResult
+
+READY = np.array([0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398])  # [rad]
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description="Panda: a circle on a sphere at 20 N.")
+    parser.add_argument("--mass-scale", type=float, default=0.7, help="DOB nominal / true masses")
+    parser.add_argument("--force-desired", type=float, default=20.0, help="λ_d [N]")
+    parser.add_argument("--circle-duration", type=float, default=4.0, help="one turn [s]")
+    parser.add_argument("--damping-ratio", type=float, default=1.0, help="ζ of the contact mode")
+    parser.add_argument("--no-rotating-frame-terms", action="store_true", help="drop Ṙ terms")
+    parser.add_argument("--substeps", type=int, default=50, help="plant steps per 2 ms")
+    add_output_arguments(parser)
+    args = parser.parse_args()
+
+    robot = hic.load_robot("panda", "xyz")  # 7 joints, position task m = 3
+    sphere = hic.Sphere(center=(0.45, 0.0, 0.20), radius=0.15)  # [m]
+    circle = hic.CircleTrajectory.on_sphere(
+        sphere.center,
+        sphere.radius,
+        polar_angle=math.radians(40.0),
+        duration=args.circle_duration,
+        depth=0.003,  # 3 mm inside: the normal is force-controlled in contact anyway
+        start_angle=math.pi,
+        start_time=1.7,
+        force_normal=args.force_desired,
+    )
+    first_contact = circle.sample(circle.start_time).position
+    approach_from = first_contact - 0.04 * sphere.normal(first_contact)  # 4 cm out
+    trajectory = hic.approach_then(circle, approach_from, 1.5, start_time=0.2)
+    q_start = hic.solve_position_ik(robot, approach_from, READY)
+
+    # Gains for this arm: W_nn ≈ 3 kg along the normal (the paper's arm: ≈ 1 kg).
+    normal_inertia = robot.compute_task_dynamics(q_start, np.zeros(robot.nv)).inertia_along(
+        sphere.normal(first_contact)
+    )
+    gains = hic.ImpedanceGains(
+        alpha=0.8,
+        damping_position=80.0,  # [N s/m]
+        damping_force=hic.force_damping_for_ratio(args.damping_ratio, 0.8, 1e5, normal_inertia),
+        stiffness=1600.0,  # [N/m]
+    )
+    duration = circle.end_time + 0.5
+    cases = [
+        Case("sphere/model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
+        Case("sphere/dob", "dob", args.mass_scale, f"mass x{args.mass_scale:g}, DOB Eq. (18)"),
+    ]
+    results = []
+    with RunViews(args, robot, sphere, len(cases)) as views:
+        for case in cases:
+            nominal = robot.with_mass_scale(case.mass_scale)  # what the controller believes
+            controller = hic.HybridImpedanceController(
+                nominal,
+                sphere,
+                gains,
+                case.law,
+                posture=hic.NullSpacePosture(nominal, q_start),  # keeps the elbow in place
+                rotating_frame_terms=not args.no_rotating_frame_terms,
+            )
+            plant = hic.Plant(
+                robot, hic.SpringEnvironment(sphere, 1e5), q_start, substeps=args.substeps
+            )
+            on_tick = views.start(case.name, trajectory, duration)
+            log = hic.simulate(controller, plant, trajectory, duration, on_tick=on_tick)
+            sliding = (circle.start_time + 0.3, circle.end_time)  # steady window [s]
+            metrics = hic.compute_metrics(
+                log, steady_interval_s=sliding if sliding[0] < sliding[1] else None
+            )
+            results.append(views.finish(CaseResult(case, metrics, log)))
+    print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
+    report_results(args, results, robot.effort_limit.tolist())
+
+
+if __name__ == "__main__":
+    main()
