@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -164,3 +165,46 @@ def test_run_unknown_scenario_lists_the_scenarios(capsys):
     assert main(["run", "nope"]) == 2
     err = capsys.readouterr().err
     assert "scenario 'nope' is unknown" in err and "panda_sphere_circle" in err
+
+
+def test_html_records_one_file_per_run(tmp_path, capsys):
+    pytest.importorskip("meshcat")
+    target = tmp_path / "rec.html"
+    assert main(["paper", "--duration", "0.1", "--html", str(target)]) == 0
+    written = sorted(path.name for path in tmp_path.glob("*.html"))
+    assert written == [
+        "rec-dob-model-error.html",
+        "rec-ideal-model-based.html",
+        "rec-model-based-model-error.html",
+    ]
+    assert "wrote" in capsys.readouterr().out
+
+
+def test_html_of_a_single_run_is_the_file_named(tmp_path):
+    pytest.importorskip("meshcat")
+    target = tmp_path / "one.html"
+    argv = ["run", "panda_sphere_circle", "--law", "dob", "--duration", "0.1"]
+    assert main([*argv, "--html", str(target)]) == 0
+    text = target.read_text()
+    assert "<script" in text and len(text) > 100_000  # the viewer and the Panda's meshes
+
+
+def test_meshcat_live_prints_the_local_url_and_stops_the_server(capsys):
+    pytest.importorskip("meshcat")
+    assert main(["paper", "--law", "model_based", "--duration", "0.1", "--meshcat"]) == 0
+    out = capsys.readouterr().out
+    assert "MeshCat live view: open http://127.0.0.1:" in out
+    assert not _meshcat_processes()  # no server left behind
+
+
+def _meshcat_processes() -> list[str]:
+    """Command lines of running processes that mention meshcat (Linux /proc)."""
+    found = []
+    for cmdline in Path("/proc").glob("[0-9]*/cmdline"):
+        try:
+            text = cmdline.read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:  # the process ended meanwhile
+            continue
+        if "meshcat" in text and "pytest" not in text:
+            found.append(text)
+    return found
