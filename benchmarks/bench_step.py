@@ -2,7 +2,8 @@
 
 Compares ``HybridImpedanceController.compute`` with the bare Pinocchio calls
 it needs (``computeAllTerms``, frame placement, Jacobian, drift, Cholesky
-M⁻¹), for the planar arm and example-robot-data arms.
+M⁻¹), for the planar arm and example-robot-data arms; the last rows add what
+the spatial scenarios use: a sphere (the Ṙ terms) and the null-space posture.
 
     python benchmarks/bench_step.py --repeat 2000
 """
@@ -38,14 +39,27 @@ def main() -> None:
     args = parser.parse_args()
     rng = np.random.default_rng(0)
     warnings.simplefilter("ignore", hic.RedundancyWarning)  # the Panda with m = 3 < nv
-    print(f"{'robot':<14}{'law':<13}{'bare pin [us]':>14}{'step [us]':>11}{'ratio':>7}")
-    for name, axes in (("planar_2link", "xy"), ("ur5", "pose"), ("panda", "xyz")):
+    print(f"{'robot':<26}{'law':<13}{'bare pin [us]':>14}{'step [us]':>11}{'ratio':>7}")
+    cases = (
+        ("planar_2link", "xy", False),
+        ("ur5", "pose", False),
+        ("panda", "xyz", False),
+        ("panda", "xyz", True),
+    )
+    for name, axes, curved in cases:
         robot = hic.load_robot(name, axes)
         q = pin.randomConfiguration(robot.model)
         v = rng.uniform(-0.5, 0.5, robot.nv)
         k = robot.task_axes.translation_dimension
         m = robot.task_dimension
-        surface = hic.Plane((0.0, 0.0, -1.0) if k == 3 else (5.0, 1.0, 0.0), -5.0)
+        if curved:
+            surface: hic.Surface = hic.Sphere((0.45, 0.0, 0.2), 0.15)
+            posture = hic.NullSpacePosture(robot, q)
+            label = f"{name} sphere+posture"
+        else:
+            surface = hic.Plane((0.0, 0.0, -1.0) if k == 3 else (5.0, 1.0, 0.0), -5.0)
+            posture = None
+            label = name
         reference = hic.TaskReference(
             position=robot.frame_position(q)[:k],
             velocity=np.full(m, 0.1),
@@ -55,7 +69,9 @@ def main() -> None:
         )
         bare = min(timeit.repeat(bare_pinocchio(robot, q, v), number=args.repeat, repeat=5))
         for law in ("model_based", "dob"):
-            controller = hic.HybridImpedanceController(robot, surface, law=law, effort_limit=np.inf)
+            controller = hic.HybridImpedanceController(
+                robot, surface, law=law, effort_limit=np.inf, posture=posture
+            )
             force = np.zeros(k)
 
             def step(controller=controller, force=force, reference=reference, q=q, v=v) -> None:
@@ -63,7 +79,7 @@ def main() -> None:
 
             full = min(timeit.repeat(step, number=args.repeat, repeat=5))
             print(
-                f"{name:<14}{law:<13}{1e6 * bare / args.repeat:>14.2f}"
+                f"{label:<26}{law:<13}{1e6 * bare / args.repeat:>14.2f}"
                 f"{1e6 * full / args.repeat:>11.2f}{full / bare:>7.1f}"
             )
     robot = hic.load_robot("planar_2link")

@@ -241,7 +241,10 @@ class HybridImpedanceController:
         normal_world = self.surface.normal(dynamics.position)
         rotation, tangent = self.frame.propose(normal_world, checked.velocity[:k])
         acceleration_desired_c = rotation @ checked.acceleration
-        if self.rotating_frame_terms:
+        # Ṙ = 0 exactly on a flat surface when ẋ_d does not turn (planar: never).
+        if self.rotating_frame_terms and not (
+            self.surface.flat and (k == 2 or not checked.acceleration[:k].any())
+        ):
             velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
             rotation_rate = self.frame.rate(
                 rotation,

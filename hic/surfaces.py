@@ -32,6 +32,10 @@ _NORMAL_RATE_STEP = 1e-6
 class Surface(abc.ABC):
     """An implicit contact surface φ(x) = 0 in the world frame, Eq. (1)."""
 
+    flat: bool = False
+    """True if the normal is the same everywhere (dn̂/dt = 0): lets the
+    controller skip the rotating-frame terms when they are exactly zero."""
+
     @abc.abstractmethod
     def phi(self, point: np.ndarray) -> float:
         """Value of φ at ``point``, shape (3,) [m]; Eq. (1)."""
@@ -142,6 +146,8 @@ class Plane(Surface):
     def normal(self, point: np.ndarray) -> np.ndarray:
         """Constant unit normal a / ‖a‖."""
         return self._unit_normal.copy()
+
+    flat = True
 
     def normal_rate(self, point: np.ndarray, velocity: np.ndarray) -> np.ndarray:
         """Zero: a plane's normal does not turn."""
