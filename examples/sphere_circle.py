@@ -90,8 +90,8 @@ def main() -> None:
                 log, steady_interval_s=sliding if sliding[0] < sliding[1] else None
             )
             results.append(views.finish(CaseResult(case, metrics, log)))
-    print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
-    report_results(args, results, robot.effort_limit.tolist())
+        print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
+        report_results(args, results, robot.effort_limit.tolist())
 
 
 if __name__ == "__main__":

@@ -24,7 +24,7 @@ from hic import __version__
 from hic.exceptions import HicError
 from hic.laws import LAW_NAMES
 from hic.robot import RobotModel
-from hic.simulation import TickCallback
+from hic.simulation import SimulationLog, TickCallback
 from hic.study import (
     CaseResult,
     StudyConfig,
@@ -272,7 +272,7 @@ def run_paper(args: argparse.Namespace) -> int:
             )
             for case in cases
         ]
-    report_results(args, results, robot.effort_limit.tolist())
+        report_results(args, results, robot.effort_limit.tolist())
     return 0
 
 
@@ -311,13 +311,13 @@ def run_scenario_command(args: argparse.Namespace) -> int:
             )
             for case in cases
         ]
-    start, end = prepared.steady_interval_s
-    end = min(end, duration)
-    if start < end:
-        print(f"steady force error: over the sliding window {start:.2f}-{end:.2f} s")
-    else:
-        print("steady force error: over the last 0.5 s (the run ends before the sliding window)")
-    report_results(args, results, prepared.robot.effort_limit.tolist())
+        start, end = prepared.steady_interval_s
+        end = min(end, duration)
+        if start < end:
+            print(f"steady force error: over the sliding window {start:.2f}-{end:.2f} s")
+        else:
+            print("steady force error: over the last 0.5 s (the run ends before the window)")
+        report_results(args, results, prepared.robot.effort_limit.tolist())
     return 0
 
 
@@ -359,7 +359,9 @@ class RunViews:
     A context manager: MeshCat is imported only when one of the two flags is
     given, and the live server is closed when the block ends, even on an
     error. For each run, pass ``start(...)`` as ``on_tick`` and hand the
-    result to ``finish(...)``.
+    result to ``finish(...)``. At the end of a live view the last run is
+    left in the browser as an animation and, on an interactive terminal,
+    the server stays up until Enter is pressed (never on a pipe or in CI).
 
     Args:
         args: Parsed arguments with the flags of :func:`add_output_arguments`.
@@ -378,17 +380,29 @@ class RunViews:
         self.host: str = args.host
         self.case_count = case_count
         self.viewer: Viewer | None = None
+        self.last_log: SimulationLog | None = None
 
     def __enter__(self) -> RunViews:
         if self.live:
             from hic.visualization import Viewer
 
-            self.viewer = Viewer(self.robot, self.surface, host=self.host)
+            self.viewer = Viewer(self.robot, self.surface, host=self.host, verbose=False)
             print(f"MeshCat live view: open {self.viewer.url}")
         return self
 
-    def __exit__(self, *exc_info: object) -> None:
-        if self.viewer is not None:
+    def __exit__(self, exc_type: object, *exc_info: object) -> None:
+        if self.viewer is None:
+            return
+        try:
+            if exc_type is None and self.last_log is not None:
+                # The open tab gets the last run as an animation (play, pause, slider).
+                self.viewer.record(self.last_log)
+                if sys.stdin.isatty():
+                    try:
+                        input(f"viewer at {self.viewer.url}; press Enter to stop it ")
+                    except (EOFError, KeyboardInterrupt):
+                        print()
+        finally:
             self.viewer.close()
             self.viewer = None
 
@@ -403,6 +417,7 @@ class RunViews:
 
     def finish(self, result: CaseResult) -> CaseResult:
         """Write the run's ``--html`` recording, if asked for."""
+        self.last_log = result.log
         if self.html is not None:
             from hic.visualization import export_html
 
