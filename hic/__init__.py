@@ -44,7 +44,7 @@ from hic.robot import JointState, RobotModel
 from hic.robots import available_robots, load_robot
 from hic.selection import Selection, compute_selection
 from hic.sensing import IdealSensor, Measurement, Sensor
-from hic.simulation import SimulationLog, Tick, simulate
+from hic.simulation import LogRecorder, SimulationLog, Tick, simulate
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
 from hic.trajectory import (
@@ -81,6 +81,7 @@ __all__ = [
     "InverseKinematicsFailed",
     "JointState",
     "LineTrajectory",
+    "LogRecorder",
     "Measurement",
     "MissingDependency",
     "ModelBasedLaw",

@@ -83,6 +83,103 @@ class SimulationLog:
     control_period: float
 
 
+class LogRecorder:
+    """Builds a :class:`SimulationLog` from the steps of any control loop.
+
+    :func:`simulate` uses it; in a hand-written loop (or on hardware) call
+    :meth:`append` after each ``controller.compute`` and :meth:`log` at the
+    end, then use the log with :func:`hic.compute_metrics`, the plots or
+    :func:`hic.visualization.export_html`.
+
+    Args:
+        controller: The controller whose steps are recorded (for the task
+            sizes, the normal row and the control period).
+    """
+
+    _FIELDS = (
+        "time",
+        "q",
+        "v",
+        "position",
+        "position_desired",
+        "error_world",
+        "normal",
+        "constraint_rotation",
+        "force",
+        "force_normal",
+        "force_desired",
+        "in_contact",
+        "tau",
+        "tau_unsaturated",
+        "saturated",
+    )
+
+    def __init__(self, controller: HybridImpedanceController) -> None:
+        if not isinstance(controller, HybridImpedanceController):
+            raise InvalidInput(
+                "controller", "a hic.HybridImpedanceController", type(controller).__name__
+            )
+        self._k = controller.translation_dimension
+        self._normal_row = controller.normal_row
+        self._period = controller.control_period
+        self._rows: dict[str, list[object]] = {name: [] for name in self._FIELDS}
+
+    def __len__(self) -> int:
+        return len(self._rows["time"])
+
+    def append(
+        self,
+        time: float,
+        reference: TaskReference,
+        output: ControlOutput,
+        force: np.ndarray,
+        *,
+        q: np.ndarray | None = None,
+        v: np.ndarray | None = None,
+        position: np.ndarray | None = None,
+    ) -> None:
+        """Record one control step.
+
+        Args:
+            time: Time of the step [s].
+            reference: The reference given to ``compute``.
+            output: What ``compute`` returned.
+            force: The measured force given to ``compute``, world, shape (k,) [N].
+            q: Joint configuration to log; the measured one (``output.dynamics.q``)
+                if None (a simulation passes the plant's true state).
+            v: Joint velocity to log [rad/s]; the measured one if None.
+            position: End-effector position to log, shape (3,) [m]; the
+                controller's from the measured q if None.
+        """
+        k, rows, dynamics = self._k, self._rows, output.dynamics
+        rows["time"].append(float(time))
+        rows["q"].append(dynamics.q if q is None else q)
+        rows["v"].append(dynamics.v if v is None else v)
+        rows["position"].append(dynamics.position if position is None else position)
+        rows["position_desired"].append(reference.position)
+        rows["error_world"].append(output.error_world)
+        rows["normal"].append(output.rotation[self._normal_row, :k])
+        rows["constraint_rotation"].append(output.rotation[:k, :k])
+        rows["force"].append(np.asarray(force, dtype=float)[:k])
+        rows["force_normal"].append(output.force_normal)
+        rows["force_desired"].append(reference.force_normal)
+        rows["in_contact"].append(output.in_contact)
+        rows["tau"].append(output.tau)
+        rows["tau_unsaturated"].append(output.tau_unsaturated)
+        rows["saturated"].append(output.saturated)
+
+    def log(self) -> SimulationLog:
+        """The steps recorded so far, as arrays (one row per step).
+
+        Raises:
+            InvalidParameter: If nothing was recorded.
+        """
+        if not len(self):
+            raise InvalidParameter("LogRecorder", "at least one appended step", "none")
+        arrays = {name: np.array(values) for name, values in self._rows.items()}
+        return SimulationLog(control_period=self._period, **arrays)
+
+
 def simulate(
     controller: HybridImpedanceController,
     plant: Plant,
@@ -125,49 +222,25 @@ def simulate(
         raise InvalidParameter(
             "duration", f"at least one control period ({period} s)", f"{duration}"
         )
-    robot = controller.robot
-    m, nq, nv = controller.task_dimension, robot.nq, robot.nv
-    log = {
-        "time": np.empty(steps),
-        "q": np.empty((steps, nq)),
-        "v": np.empty((steps, nv)),
-        "position": np.empty((steps, 3)),
-        "position_desired": np.empty((steps, k)),
-        "error_world": np.empty((steps, m)),
-        "normal": np.empty((steps, k)),
-        "constraint_rotation": np.empty((steps, k, k)),
-        "force": np.empty((steps, k)),
-        "force_normal": np.empty(steps),
-        "force_desired": np.empty(steps),
-        "in_contact": np.empty(steps, dtype=bool),
-        "tau": np.empty((steps, nv)),
-        "tau_unsaturated": np.empty((steps, nv)),
-        "saturated": np.empty(steps, dtype=bool),
-    }
+    recorder = LogRecorder(controller)
     state = plant.state
     for index in range(steps):
         measurement = sensor.measure(state)
         reference = trajectory.sample(state.time)
         output = controller.compute(measurement.q, measurement.v, measurement.force, reference)
-        log["time"][index] = state.time
-        log["q"][index] = state.q
-        log["v"][index] = state.v
-        log["position"][index] = state.position
-        log["position_desired"][index] = reference.position
-        log["error_world"][index] = output.error_world
-        log["normal"][index] = output.rotation[controller.normal_row, :k]
-        log["constraint_rotation"][index] = output.rotation[:k, :k]
-        log["force"][index] = measurement.force
-        log["force_normal"][index] = output.force_normal
-        log["force_desired"][index] = reference.force_normal
-        log["in_contact"][index] = output.in_contact
-        log["tau"][index] = output.tau
-        log["tau_unsaturated"][index] = output.tau_unsaturated
-        log["saturated"][index] = output.saturated
+        recorder.append(
+            state.time,
+            reference,
+            output,
+            measurement.force,
+            q=state.q,
+            v=state.v,
+            position=state.position,
+        )
         if on_tick is not None:
             on_tick(Tick(index, state, reference, output, measurement.force))
         state = plant.step(output.tau)
-    return SimulationLog(control_period=period, **log)
+    return recorder.log()
 
 
-__all__ = ["SimulationLog", "Tick", "TickCallback", "simulate"]
+__all__ = ["LogRecorder", "SimulationLog", "Tick", "TickCallback", "simulate"]

@@ -12,7 +12,7 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 CASES = {
     "paper_study.py": ["--law", "dob", "--duration", "0.2", "--move-duration", "0.1"],
-    "custom_loop.py": ["--duration", "0.2"],
+    "custom_loop.py": ["--duration", "0.2", "--meshcat", "--html", "{tmp}/loop.html"],
     "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],
     "sphere_circle.py": ["--circle-duration", "0.2", "--substeps", "10"],
 }
@@ -23,9 +23,10 @@ def test_every_example_is_covered():
 
 
 @pytest.mark.parametrize("script", sorted(CASES))
-def test_example_runs(script):
+def test_example_runs(script, tmp_path):
+    arguments = [argument.format(tmp=tmp_path) for argument in CASES[script]]
     result = subprocess.run(
-        [sys.executable, str(EXAMPLES / script), *CASES[script]],
+        [sys.executable, str(EXAMPLES / script), *arguments],
         capture_output=True,
         text=True,
         check=False,

@@ -11,7 +11,7 @@ from hic.exceptions import InvalidInput, InvalidParameter
 from hic.kinematics import solve_position_ik
 from hic.plant import Plant
 from hic.robots import load_robot
-from hic.simulation import simulate
+from hic.simulation import LogRecorder, simulate
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
 
@@ -48,3 +48,38 @@ def test_duration_shorter_than_a_period_is_rejected():
     controller, plant, trajectory = _setup()
     with pytest.raises(InvalidParameter, match="duration"):
         simulate(controller, plant, trajectory, 1e-4)
+
+
+def test_log_recorder_of_a_hand_written_loop_equals_simulate(planar_robot, paper_plane):
+    trajectory = LineTrajectory([0.38, -0.03], [0.37, 0.23], 0.5, force_normal=20.0)
+    q0 = solve_position_ik(planar_robot, [0.38, -0.03], [0.0, 1.5])
+
+    def parts():
+        controller = HybridImpedanceController(planar_robot, paper_plane, law="dob")
+        plant = Plant(planar_robot, SpringEnvironment(paper_plane), q0, substeps=10)
+        return controller, plant
+
+    controller, plant = parts()
+    expected = simulate(controller, plant, trajectory, 0.6)
+    controller, plant = parts()
+    recorder = LogRecorder(controller)
+    for _ in range(300):
+        state = plant.state
+        reference = trajectory.sample(state.time)
+        output = controller.compute(state.q, state.v, state.contact_force[:2], reference)
+        recorder.append(state.time, reference, output, state.contact_force[:2])
+        plant.step(output.tau)
+    log = recorder.log()
+    assert len(recorder) == 300
+    assert log.in_contact.any()
+    for name in ("time", "q", "v", "position", "force", "force_normal", "tau", "in_contact"):
+        np.testing.assert_allclose(getattr(log, name), getattr(expected, name), atol=1e-12)
+    np.testing.assert_allclose(log.constraint_rotation, expected.constraint_rotation, atol=1e-12)
+
+
+def test_empty_log_recorder_is_an_error(planar_robot, paper_plane):
+    recorder = LogRecorder(HybridImpedanceController(planar_robot, paper_plane))
+    with pytest.raises(InvalidParameter, match="LogRecorder"):
+        recorder.log()
+    with pytest.raises(InvalidInput, match=r"^controller"):
+        LogRecorder("not a controller")
