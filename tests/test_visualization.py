@@ -226,7 +226,7 @@ def test_server_exits_when_its_parent_dies_without_cleanup() -> None:
 def test_server_that_does_not_start_raises(
     monkeypatch: pytest.MonkeyPatch, planar_robot: RobotModel
 ) -> None:
-    monkeypatch.setattr("hic.visualization._SERVER_CODE", "import sys; print('boom'); sys.exit(3)")
+    monkeypatch.setattr("hic.visualization._server._SERVER_CODE", "import sys; print('boom'); sys.exit(3)")
     with pytest.raises(ViewerError, match=r"did not start.*boom"):
         Viewer(planar_robot, timeout=10.0)
 
@@ -235,7 +235,7 @@ def test_silent_server_times_out_instead_of_hanging(
     monkeypatch: pytest.MonkeyPatch, planar_robot: RobotModel
 ) -> None:
     code = "import time\nprint('zmq_url=tcp://127.0.0.1:9')\nprint('web_url=x')\ntime.sleep(60)"
-    monkeypatch.setattr("hic.visualization._SERVER_CODE", code)
+    monkeypatch.setattr("hic.visualization._server._SERVER_CODE", code)
     with pytest.raises(ViewerError, match="no reply"):
         Viewer(planar_robot, timeout=0.5)
 
