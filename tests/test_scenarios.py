@@ -151,3 +151,21 @@ def test_path_beyond_the_joint_limits_is_reported_before_the_run():
     )
     with pytest.raises(WorkspaceError, match="joint limits"):
         prepare_scenario(scenario)
+
+
+@pytest.mark.parametrize("law_index", [0, 1])
+def test_ur5_with_a_translational_task_and_a_posture_meets_the_bounds(law_index):
+    """The UR5 with m = 3 (3 redundant joints held by the null-space posture)."""
+    scenario = dataclasses.replace(
+        get_scenario("ur5_tilted_plane"), task_axes="xyz", damping_position=80.0, stiffness=1600.0
+    )
+    prepared = prepare_scenario(scenario)
+    assert prepared.robot.task_dimension == 3 < prepared.robot.nv
+    result = run_scenario(prepared, scenario_cases(scenario)[law_index], substeps=SUBSTEPS)
+    metrics = result.metrics
+    assert metrics.steady_force_error_n < FORCE_BOUND_N
+    assert metrics.contact_losses == 0
+    assert metrics.max_tangential_error_contact_m < TANGENTIAL_BOUND_M
+    assert not metrics.saturated
+    drift = np.abs(result.log.q - prepared.q_start).max()
+    assert drift < 0.6  # [rad] without the posture the wrist turns by 11 rad
