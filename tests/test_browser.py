@@ -85,6 +85,15 @@ class Page:
             self.driver.execute_script(f"return viewer.scene_tree.find({node}).object.visible")
         )
 
+    def arrow_drawn(self) -> bool:
+        """The force arrow is visible and not collapsed (recordings collapse it)."""
+        shaft = NODE.format(name="'force', 'shaft'")
+        return self.visible("force") and bool(
+            self.driver.execute_script(
+                f"return viewer.scene_tree.find({shaft}).object.scale.y > 1e-5"
+            )
+        )
+
     def set_visible(self, name: str, flag: bool) -> None:
         node = NODE.format(name=repr(name))
         self.driver.execute_script(
@@ -202,14 +211,15 @@ def test_exported_animation_differs_between_two_instants(
 
     def at(seconds: float) -> np.ndarray:
         page.driver.execute_script(
-            "viewer.animator.pause(); viewer.animator.seek(arguments[0]);", seconds
+            "viewer.animator.pause(); viewer.animator.seek(0); viewer.animator.seek(arguments[0]);",
+            seconds,
         )
         return page.screenshot()
 
     start = at(0.0)
-    assert not page.visible("force")  # free motion at the start
+    assert not page.arrow_drawn()  # free motion at the start
     end = at(duration)
-    assert page.visible("force")  # pressing on the plane at the end
+    assert page.arrow_drawn()  # pressing on the plane at the end
     assert changed_pixels(start, end) > 500
 
 
@@ -222,3 +232,23 @@ def test_screenshot_html_writes_a_png_of_the_page(
     assert image.size == (320, 240)
     pixels = np.asarray(image.convert("RGB"))
     assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # a drawn scene, not a blank page
+
+
+def test_force_arrow_is_drawn_in_a_panda_recording_after_one_seek(
+    panda_robot: RobotModel, page: Page, tmp_path: Path
+) -> None:
+    """Regression: with the Panda's meshes the arrow used to stay hidden through contact."""
+    from test_visualization import synthetic_log
+
+    log = synthetic_log(panda_robot)
+    table = Plane((0.0, 0.0, -1.0), 0.0)
+    html = export_html(panda_robot, table, log, tmp_path / "panda.html", fps=20)
+    page.open(html.as_uri())
+    page.driver.execute_script(
+        "viewer.animator.pause(); viewer.animator.seek(0); viewer.animator.seek(arguments[0]);",
+        float(log.time[-2]),
+    )
+    assert page.arrow_drawn()
+    with_arrow = page.screenshot()
+    page.set_visible("force", False)
+    assert changed_pixels(with_arrow, page.screenshot()) > NOISE  # the arrow is on screen

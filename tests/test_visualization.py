@@ -226,7 +226,9 @@ def test_server_exits_when_its_parent_dies_without_cleanup() -> None:
 def test_server_that_does_not_start_raises(
     monkeypatch: pytest.MonkeyPatch, planar_robot: RobotModel
 ) -> None:
-    monkeypatch.setattr("hic.visualization._server._SERVER_CODE", "import sys; print('boom'); sys.exit(3)")
+    monkeypatch.setattr(
+        "hic.visualization._server._SERVER_CODE", "import sys; print('boom'); sys.exit(3)"
+    )
     with pytest.raises(ViewerError, match=r"did not start.*boom"):
         Viewer(planar_robot, timeout=10.0)
 
@@ -474,6 +476,12 @@ def test_replay_terminates_and_draws_the_last_state(
 
 
 # --------------------------------------------------------------------- html
+def arrow_shown(clips: dict) -> list[bool]:
+    """Per animation frame: is the force arrow drawn? (Out of contact its shaft collapses.)"""
+    (scale,) = [t for t in clips[f"{ROOT}/force/shaft"]["tracks"] if t["name"] == ".scale"]
+    return [key["value"][1] > 1e-5 for key in scale["keys"]]
+
+
 def test_export_html_is_self_contained_with_the_animation(
     planar_robot: RobotModel, paper_plane: Plane, contact_log: SimulationLog, tmp_path: Path
 ) -> None:
@@ -492,9 +500,9 @@ def test_export_html_is_self_contained_with_the_animation(
     assert link["fps"] == 30
     (position,) = [t for t in link["tracks"] if t["name"] == ".position"]
     assert [key["time"] for key in position["keys"]] == list(range(frames))
-    (shown,) = [t for t in clips[f"{ROOT}/force"]["tracks"] if t["name"] == ".visible"]
-    flags = [key["value"] for key in shown["keys"]]
-    assert flags[0] is False and flags[-1] is True  # the arrow appears with contact
+    flags = arrow_shown(clips)
+    assert not flags[0] and flags[-1]  # the arrow appears with contact
+    assert not any(t["name"] == ".visible" for t in clips[f"{ROOT}/force"]["tracks"])
 
 
 def test_offline_html_matches_the_server_static_html(
@@ -561,8 +569,7 @@ def test_spatial_run_exports_an_animation_of_every_link(
     for geometry in robot.visual_model.geometryObjects:
         clip = clips[f"{ROOT}/robot/visuals/{geometry.name}"]
         assert {track["name"] for track in clip["tracks"]} == {".position", ".quaternion"}
-    (shown,) = [t for t in clips[f"{ROOT}/force"]["tracks"] if t["name"] == ".visible"]
-    assert [key["value"] for key in shown["keys"]] == log.in_contact.tolist()  # 20 fps = 1/tick
+    assert arrow_shown(clips) == log.in_contact.tolist()  # 20 fps = 1/tick
     (normal_axis,) = [t for t in clips[f"{ROOT}/frame/n"]["tracks"] if t["name"] == ".position"]
     np.testing.assert_allclose(normal_axis["keys"][-1]["value"], log.position[-1], atol=ATOL)
 

@@ -36,6 +36,9 @@ _SEEK_JS = """
 const animator = viewer.animator, seconds = arguments[0];
 if (animator.actions.length > 0) {
     animator.pause();
+    // A first seek straight to t can leave tracks unapplied (three.js's mixer
+    // has not evaluated them yet); seeking to 0 first makes it reliable.
+    animator.seek(0);
     animator.seek(seconds === null ? animator.duration : seconds);
 }
 if (arguments[1]) { document.querySelectorAll('.dg.main').forEach(g => g.style.display = 'none'); }

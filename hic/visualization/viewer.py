@@ -33,6 +33,9 @@ from hic.visualization._scene import (
 )
 from hic.visualization._server import _import_meshcat, _OfflineWindow, _ServerWindow
 
+_COLLAPSED = 1e-6
+"""Scale of the force arrow's parts out of contact."""
+
 
 class Viewer:
     """A MeshCat scene of a robot, its contact surface, Σ^c and the contact force.
@@ -286,7 +289,13 @@ class Viewer:
                 for path, scale in state.scales.items():
                     target[path].set_property("scale", "vector3", scale)
                 for path, flag in state.visible.items():
-                    target[path].set_property("visible", "boolean", flag)
+                    if path != "force":  # see below
+                        target[path].set_property("visible", "boolean", flag)
+        # Three.js's boolean track on the arrow's group does not always apply
+        # (Panda recordings kept it hidden through contact): in a recording the
+        # arrow stays visible and collapses to a point out of contact instead.
+        self._root["force"].set_property("visible", True)
+        self._shown["force"] = True
         self._vis.set_animation(animation, play=play, repetitions=1)
         self._animated = True
         return len(indices)
@@ -408,7 +417,11 @@ class Viewer:
         vector = None if force is None else _embed(as_vector("force", force, k))
         norm = 0.0 if vector is None else float(np.linalg.norm(vector))
         frame.visible["force"] = shown = bool(in_contact) and norm > 1e-9
-        if shown and vector is not None:
+        if not shown:  # collapsed at the end effector (recordings animate this)
+            frame.transforms["force"] = _transform(None, end_effector)
+            frame.transforms["force/shaft"] = frame.transforms["force/head"] = np.eye(4)
+            frame.scales["force/shaft"] = frame.scales["force/head"] = [_COLLAPSED] * 3
+        elif vector is not None:
             length = self.force_scale * norm
             head = min(self._head_length, length)
             shaft = max(length - head, 1e-6)
