@@ -6,7 +6,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_vector, check_count, check_positive
+from hic._validation import as_vector, check_count, check_positive, check_rotation
 from hic.exceptions import InverseKinematicsFailed
 from hic.robot import RobotModel
 
@@ -66,4 +66,63 @@ def solve_position_ik(
     raise InverseKinematicsFailed(target.tolist(), residual)
 
 
-__all__ = ["solve_position_ik"]
+def solve_pose_ik(
+    robot: RobotModel,
+    position: npt.ArrayLike,
+    rotation: npt.ArrayLike,
+    q_initial: npt.ArrayLike | None = None,
+    *,
+    tolerance: float = 1e-7,
+    max_iterations: int = 300,
+    damping: float = 1e-6,
+) -> np.ndarray:
+    """Configuration placing the end-effector frame at a full pose (damped least squares).
+
+    The error is ``(p_d − p, log3(R_d Rᵀ))`` in the world frame, as in the
+    task error of Eq. (13) for pose tasks.
+
+    Args:
+        robot: Robot model (any task axes; the full 6-D frame Jacobian is used).
+        position: Target position, world frame, shape (3,) [m].
+        rotation: Target orientation, shape (3, 3).
+        q_initial: Start of the iteration (selects the IK branch).
+        tolerance: Tolerance on the 6-D error norm [m, rad].
+        max_iterations: Iteration cap.
+        damping: Levenberg-Marquardt damping.
+
+    Returns:
+        Joint configuration, shape (nq,).
+
+    Raises:
+        InverseKinematicsFailed: If the pose is not reached (the residual
+            combines metres and radians).
+    """
+    target = as_vector("position", position, 3)
+    target_rotation = check_rotation("rotation", rotation)
+    iterations = check_count("max_iterations", max_iterations)
+    check_positive("tolerance", tolerance)
+    check_positive("damping", damping)
+    model = robot.model
+    data = model.createData()
+    q = (
+        robot.neutral_configuration()
+        if q_initial is None
+        else as_vector("q_initial", q_initial, robot.nq).copy()
+    )
+    residual = np.inf
+    error = np.empty(6)
+    for _ in range(iterations):
+        pin.forwardKinematics(model, data, q)
+        placement = pin.updateFramePlacement(model, data, robot.frame_id)
+        error[:3] = target - placement.translation
+        error[3:] = pin.log3(target_rotation @ placement.rotation.T)
+        residual = float(np.linalg.norm(error))
+        if residual < tolerance:
+            return q
+        jacobian = pin.computeFrameJacobian(model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(6), error)
+        q = pin.integrate(model, q, step)
+    raise InverseKinematicsFailed(target.tolist(), residual)
+
+
+__all__ = ["solve_pose_ik", "solve_position_ik"]

@@ -13,13 +13,17 @@ Gains per scenario, not the paper's: with ``M_d = W_c`` the closed loop of
 Eq. (10) has bandwidth √(K/W) and damping rate B/W on each axis, so the
 paper's gains tuned for its ≈ 1 kg arm do not carry over. The force-direction
 damping comes from a damping ratio, ``B_fd = 2ζ√(α k_e W_nn)``
-(:func:`hic.gains.force_damping_for_ratio`) with W_nn of the start pose.
+(:func:`hic.gains.force_damping_for_ratio`) with W_nn at the first contact
+point. W_nn changes along a path (on the sphere it falls to about 1 kg),
+so the damping ratio there differs; the runs stay calm.
 Redundant tasks (m < nv) get the inertia-weighted null-space posture of
 :mod:`hic.posture`, holding the start configuration.
 
-Before a run, :func:`prepare_scenario` checks the task: the path must meet
-the surface, and every sampled path point must be reachable within the
-joint limits (:class:`~hic.exceptions.WorkspaceError` otherwise).
+Before a run, :func:`prepare_scenario` checks the task: the approach must
+start in free space, the path must meet the surface, and every sampled
+path point must be reachable within the joint limits, with the desired
+orientation for pose tasks (:class:`~hic.exceptions.WorkspaceError`
+otherwise).
 """
 
 from __future__ import annotations
@@ -30,16 +34,18 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hic._validation import check_count, check_positive
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import (
     InvalidInput,
+    InvalidParameter,
     InverseKinematicsFailed,
     ScenarioNotFound,
     WorkspaceError,
 )
 from hic.gains import Gain, ImpedanceGains, ObserverParams, force_damping_for_ratio
-from hic.kinematics import solve_position_ik
+from hic.kinematics import solve_pose_ik, solve_position_ik
 from hic.laws import make_law
 from hic.metrics import compute_metrics
 from hic.plant import Plant
@@ -49,6 +55,7 @@ from hic.robots import load_robot
 from hic.simulation import TickCallback, simulate
 from hic.study import Case, CaseResult
 from hic.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.task_space import TaskAxes
 from hic.trajectory import CircleTrajectory, LineTrajectory, Trajectory, approach_then
 
 PathFactory = Callable[[np.ndarray | None], Trajectory]
@@ -116,6 +123,37 @@ class Scenario:
     q_cutoff_hz: float = 60.0
     substeps: int = 50
 
+    def __post_init__(self) -> None:
+        if not isinstance(self.surface, Surface):
+            raise InvalidInput("surface", "a hic.Surface", type(self.surface).__name__)
+        if not callable(self.make_path):
+            raise InvalidInput(
+                "make_path", "a callable rotation -> Trajectory", repr(self.make_path)
+            )
+        axes = TaskAxes.parse(self.task_axes)
+        if axes is TaskAxes.XY:
+            raise InvalidInput("task_axes", "'xyz' or 'pose' (a spatial arm)", repr(self.task_axes))
+        guess = np.asarray(self.q_guess, dtype=float)
+        if guess.ndim != 1 or not np.isfinite(guess).all():
+            raise InvalidInput("q_guess", "finite joint angles [rad]", repr(self.q_guess))
+        for name in (
+            "approach_distance_m",
+            "approach_duration_s",
+            "alpha",
+            "force_damping_ratio",
+            "environment_stiffness",
+            "dob_mass_scale",
+            "q_cutoff_hz",
+        ):
+            check_positive(name, getattr(self, name))
+        for name in ("approach_start_s", "settle_s", "hold_s"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0.0:
+                raise InvalidParameter(name, "a finite time >= 0 [s]", repr(value))
+        check_count("substeps", self.substeps)
+        if not isinstance(self.posture, PostureGains):
+            raise InvalidInput("posture", "a hic.PostureGains", type(self.posture).__name__)
+
 
 @dataclass(frozen=True)
 class PreparedScenario:
@@ -164,6 +202,11 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
     contact_point = first_path.sample(start_time).position
     normal = surface.normal(contact_point)
     approach_from = contact_point - scenario.approach_distance_m * normal
+    if surface.signed_distance(approach_from) >= 0.0:
+        raise WorkspaceError(
+            f"start {np.round(approach_from, 4).tolist()} m",
+            "inside the environment: the approach must start in free space (φ < 0)",
+        )
     q_start = _reach(robot, approach_from, np.asarray(scenario.q_guess, dtype=float), "start")
     rotation = robot.frame_placement(q_start).rotation if scenario.task_axes == "pose" else None
     path = scenario.make_path(rotation)
@@ -199,14 +242,30 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
     )
 
 
-def _reach(robot: RobotModel, point: np.ndarray, q_guess: np.ndarray, what: str) -> np.ndarray:
-    """IK to ``point`` within the joint limits, or a WorkspaceError naming ``what``."""
+def _reach(
+    robot: RobotModel,
+    point: np.ndarray,
+    q_guess: np.ndarray,
+    what: str,
+    rotation: np.ndarray | None = None,
+) -> np.ndarray:
+    """IK to ``point`` (and ``rotation``, for pose tasks) within the joint limits.
+
+    Raises:
+        WorkspaceError: Naming ``what``, if the IK fails or leaves the limits.
+    """
     try:
-        q = solve_position_ik(robot, point, q_guess, tolerance=1e-7)
+        if rotation is None:
+            q = solve_position_ik(robot, point, q_guess, tolerance=1e-7)
+        else:
+            q = solve_pose_ik(robot, point, rotation, q_guess, tolerance=1e-7)
     except InverseKinematicsFailed as err:
+        unit = "mm" if rotation is None else "mm and mrad"
         raise WorkspaceError(
             f"{what} {np.round(point, 4).tolist()} m",
-            f"out of the {robot.name}'s reach (IK residual {err.residual * 1e3:.1f} mm)",
+            f"out of the {robot.name}'s reach "
+            f"{'' if rotation is None else 'with the desired orientation '}"
+            f"(IK residual {err.residual * 1e3:.1f} {unit})",
         ) from err
     model = robot.model
     outside = (q < model.lowerPositionLimit) | (q > model.upperPositionLimit)
@@ -230,7 +289,8 @@ def _check_path(
     """Every sampled path point lies on the surface and is reachable."""
     q = q_start
     for time in np.linspace(start_time, end_time, PATH_SAMPLES):
-        point = path.sample(float(time)).position
+        sample = path.sample(float(time))
+        point = sample.position
         distance = surface.signed_distance(point)
         if abs(distance) > PATH_SURFACE_TOLERANCE_M:
             raise WorkspaceError(
@@ -239,7 +299,7 @@ def _check_path(
                 f"the surface (at most {PATH_SURFACE_TOLERANCE_M * 1e3:.0f} mm): the path "
                 "does not follow the surface it is to press on",
             )
-        q = _reach(robot, point, q, f"path point at t = {time:.2f} s")
+        q = _reach(robot, point, q, f"path point at t = {time:.2f} s", sample.rotation)
 
 
 def scenario_cases(scenario: Scenario) -> list[Case]:

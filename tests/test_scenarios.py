@@ -169,3 +169,36 @@ def test_ur5_with_a_translational_task_and_a_posture_meets_the_bounds(law_index)
     assert not metrics.saturated
     drift = np.abs(result.log.q - prepared.q_start).max()
     assert drift < 0.6  # [rad] without the posture the wrist turns by 11 rad
+
+
+def test_pose_path_whose_orientation_cannot_be_held_is_reported_before_the_run():
+    """Reachable in position, but not with the start orientation held (a pose task)."""
+    from hic.scenarios import _UR5_PLANE, _line_on_plane
+
+    far_line = _line_on_plane(
+        _UR5_PLANE, (0.40, 0.05, 0.25), (0.80, 0.35, 0.25), 0.003, 2.5, 1.7, 20.0
+    )
+    scenario = dataclasses.replace(get_scenario("ur5_tilted_plane"), make_path=far_line)
+    with pytest.raises(WorkspaceError, match="with the desired orientation"):
+        prepare_scenario(scenario)
+    # The same line with a position task is reachable: it is the orientation that fails.
+    prepare_scenario(dataclasses.replace(scenario, task_axes="xyz"))
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("approach_distance_m", -0.04),
+        ("dob_mass_scale", -1.0),
+        ("force_damping_ratio", 0.0),
+        ("hold_s", float("nan")),
+        ("substeps", 0),
+        ("task_axes", "xy"),
+        ("q_guess", (0.0, float("inf"))),
+    ],
+)
+def test_scenario_fields_are_validated_by_name(field, value):
+    from hic.exceptions import InvalidInput
+
+    with pytest.raises(InvalidInput, match=rf"^{field}"):
+        dataclasses.replace(get_scenario("panda_sphere_circle"), **{field: value})
