@@ -80,7 +80,7 @@ def main() -> None:
     metrics = hic.compute_metrics(log)
     print(f"first contact at {metrics.first_contact_time_s} s")
     print(f"contact force {output.force_normal:.3f} N (desired {args.force_desired} N)")
-    normal = output.rotation[-1]  # n̂, the last row of R (Eq. 5)
+    normal = output.rotation[controller.normal_row]  # n̂, a row of R (Eq. 5)
     tangential = output.error_world - (output.error_world @ normal) * normal
     print(f"tangential error {1e3 * np.linalg.norm(tangential):.3f} mm, tau {output.tau} N m")
 

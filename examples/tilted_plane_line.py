@@ -11,8 +11,6 @@ scenario and its gains are ``ur5_tilted_plane`` / ``panda_tilted_plane`` of
     python examples/tilted_plane_line.py --robot panda --json out/panda.json
     python examples/tilted_plane_line.py --meshcat           # live, prints the URL
     python examples/tilted_plane_line.py --html out/ur5.html  # offline recordings
-
-Every other flag of ``hic run --help`` is accepted.
 """
 
 import argparse
@@ -20,8 +18,16 @@ import sys
 
 from hic.cli import main
 
+RUN_FLAGS = (
+    "--law, --mass-scale, --no-rotating-frame-terms, --duration, --substeps, "
+    "--json FILE, --plot FILE, --meshcat, --html FILE, --host (see 'hic run --help')"
+)
+
 if __name__ == "__main__":
-    parser = argparse.ArgumentParser(add_help=False)
-    parser.add_argument("--robot", choices=["ur5", "panda"], default="ur5")
+    parser = argparse.ArgumentParser(
+        description="UR5 or Panda: a line on a tilted plane at 20 N, both laws.",
+        epilog=f"Every flag of 'hic run' is accepted too: {RUN_FLAGS}.",
+    )
+    parser.add_argument("--robot", choices=["ur5", "panda"], default="ur5", help="the arm")
     known, rest = parser.parse_known_args()
     sys.exit(main(["run", f"{known.robot}_tilted_plane", *rest]))

@@ -29,8 +29,10 @@ from hic.exceptions import (
     RedundancyWarning,
     RobotDescriptionError,
     RobotNotFound,
+    ScenarioNotFound,
     SingularConfiguration,
     ViewerError,
+    WorkspaceError,
 )
 from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
@@ -100,6 +102,7 @@ __all__ = [
     "RobotModel",
     "RobotNotFound",
     "RunMetrics",
+    "ScenarioNotFound",
     "Selection",
     "Sensor",
     "SequenceTrajectory",
@@ -114,6 +117,7 @@ __all__ = [
     "Tick",
     "Trajectory",
     "ViewerError",
+    "WorkspaceError",
     "__version__",
     "approach_then",
     "available_robots",

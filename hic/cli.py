@@ -317,7 +317,14 @@ def run_scenario_command(args: argparse.Namespace) -> int:
             print(f"steady force error: over the sliding window {start:.2f}-{end:.2f} s")
         else:
             print("steady force error: over the last 0.5 s (the run ends before the window)")
-        report_results(args, results, prepared.robot.effort_limit.tolist())
+        settings = {
+            "scenario": scenario.name,
+            "rotating_frame_terms": rotating,
+            "substeps": scenario.substeps if args.substeps is None else args.substeps,
+            "duration_s": duration,
+            "steady_interval_s": [start, end] if start < end else None,
+        }
+        report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0
 
 
@@ -332,7 +339,10 @@ def list_scenarios() -> int:
 
 
 def report_results(
-    args: argparse.Namespace, results: list[CaseResult], limits: list[float]
+    args: argparse.Namespace,
+    results: list[CaseResult],
+    limits: list[float],
+    settings: dict[str, object] | None = None,
 ) -> None:
     """Print the metrics table; write ``--json`` and ``--plot`` if asked for.
 
@@ -340,11 +350,15 @@ def report_results(
         args: Parsed arguments with the flags of :func:`add_output_arguments`.
         results: The runs.
         limits: Actuator limits to draw on the torque panels [N m].
+        settings: How the runs were made (scenario, substeps, ...), written
+            to the JSON as ``"settings"``.
     """
     print(format_table(results))
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
-        payload = {"cases": [result.to_dict() for result in results]}
+        payload: dict[str, object] = {"cases": [result.to_dict() for result in results]}
+        if settings:
+            payload["settings"] = settings
         args.json.write_text(json.dumps(payload, indent=2) + "\n")
         print(f"wrote {args.json}")
     if args.plot is not None:
@@ -383,6 +397,11 @@ class RunViews:
         self.last_log: SimulationLog | None = None
 
     def __enter__(self) -> RunViews:
+        if self.html is not None and not self.live:
+            # Fail before the first run, not after it, when MeshCat is missing.
+            from hic.visualization._server import _import_meshcat
+
+            _import_meshcat()
         if self.live:
             from hic.visualization import Viewer
 
@@ -447,6 +466,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as err:  # --json or --plot could not be written
         print(f"hic: error: {err}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:  # the live viewer's server is already closed
+        print("hic: interrupted", file=sys.stderr)
+        return 130
     parser.error(f"unknown command {args.command!r}")
     return 2
 

@@ -227,7 +227,8 @@ class HybridImpedanceController:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf in any input.
             DegenerateSurface: If the surface normal is undefined at x.
-            SingularConfiguration: If W of Eq. (9) does not exist at q.
+            SingularConfiguration: If W of Eq. (9) does not exist at q and the
+                robot's singularity cap is off (``max_task_inertia = inf``).
             NonFiniteResult: If finite inputs still gave a non-finite torque.
         """
         state = self.robot.validate_state(q, v)

@@ -123,8 +123,10 @@ def force_damping_for_ratio(
         B_fd = 2 ζ √(α k_e W_nn).
 
     The paper's B_fd = 100 N s/m on its ≈ 1 kg arm with α = 0.8 and
-    k_e = 10⁵ N/m is ζ ≈ 0.18; the UR5 and the Panda weigh 2–4 kg along the
-    normal, and the DOB on a 0.7× model needs ζ near 1 to stay calm.
+    k_e = 10⁵ N/m is ζ ≈ 0.18; the UR5 and the Panda weigh 3–6 kg along the
+    normal, where B_fd = 100 is ζ ≈ 0.1 and the impact overshoots to
+    30–33 N at λ_d = 20 N (the DOB scenarios of :mod:`hic.scenarios`; 20.2 N
+    at ζ = 1).
 
     Args:
         damping_ratio: ζ, > 0 (1 for critical damping).

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy.typing as npt
 
-from hic.exceptions import RobotNotFound
+from hic.exceptions import InvalidInput, RobotDescriptionError, RobotNotFound
 from hic.robot import RobotModel
 from hic.task_space import TaskAxes
 from hic.urdf import validate_urdf
@@ -104,6 +104,10 @@ def load_robot(
     Raises:
         RobotNotFound: If ``name`` is unknown (the message lists known names).
         FrameNotFound: If the frame is not in the model.
+        RobotDescriptionError: If the robot has a floating base.
+        InvalidInput: If an example-robot-data robot without a default end
+            effector (see :data:`EXAMPLE_ROBOT_DATA_FRAMES`) is loaded
+            without ``end_effector_frame`` (the message lists its frames).
     """
     if name in SHIPPED_ROBOTS:
         spec = SHIPPED_ROBOTS[name]
@@ -126,9 +130,21 @@ def load_robot(
         wrapper = wrapper.buildReducedRobot(ids, wrapper.q0)
     if urdf_path is not None:
         validate_urdf(urdf_path)
+    model = wrapper.model
+    if model.njoints > 1 and model.joints[1].shortname() in _FLOATING_JOINTS:
+        raise RobotDescriptionError(
+            name,
+            f"a floating-base robot (root joint {model.joints[1].shortname()}); hic controls "
+            f"fixed-base arms such as {', '.join(sorted(EXAMPLE_ROBOT_DATA_FRAMES))}",
+        )
     frame = end_effector_frame or EXAMPLE_ROBOT_DATA_FRAMES.get(name)
     if frame is None:
-        frame = wrapper.model.frames[len(wrapper.model.frames) - 1].name
+        raise InvalidInput(
+            "end_effector_frame",
+            f"a frame name for {name!r}, which has no default end effector; its frames: "
+            f"{', '.join(f.name for f in model.frames)}",
+            "None",
+        )
     return RobotModel(
         wrapper.model,
         frame,
@@ -138,6 +154,10 @@ def load_robot(
         name=name,
         visual_model=wrapper.visual_model,
     )
+
+
+_FLOATING_JOINTS = frozenset({"JointModelFreeFlyer", "JointModelPlanar", "JointModelSpherical"})
+"""Root joints of mobile or legged robots, which hic's fixed-base controller cannot drive."""
 
 
 def _example_robot_data_names() -> list[str]:

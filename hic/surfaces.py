@@ -87,8 +87,9 @@ class Surface(abc.ABC):
         :func:`hic.constraint_frame.compute_constraint_rotation_rate`).
 
         The base implementation differentiates :meth:`normal` numerically
-        along ``velocity`` (central difference over 1 µm); the shipped surfaces
-        override it with the closed form.
+        along ``velocity`` (central difference over 1 µm), which
+        :class:`ImplicitSurface` uses; :class:`Plane`, :class:`Sphere` and
+        :class:`Cylinder` override it with the closed form.
 
         Args:
             point: World position, shape (3,) [m].

@@ -147,8 +147,12 @@ def test_run_one_law_of_a_scenario_writes_json(tmp_path, capsys):
     output = tmp_path / "run.json"
     argv = ["run", "ur5_tilted_plane", "--law", "dob", "--duration", "1.6", "--substeps", "10"]
     assert main([*argv, "--json", str(output)]) == 0
-    cases = json.loads(output.read_text())["cases"]
+    payload = json.loads(output.read_text())
+    cases = payload["cases"]
     assert [(c["law"], c["mass_scale"]) for c in cases] == [("dob", 0.7)]
+    assert payload["settings"]["scenario"] == "ur5_tilted_plane"
+    assert payload["settings"]["rotating_frame_terms"] is True
+    assert payload["settings"]["substeps"] == 10
     assert cases[0]["first_contact_time_s"] is not None  # the approach reaches the plane
     assert len(cases[0]["peak_torque_nm"]) == 6
     out = capsys.readouterr().out
@@ -208,3 +212,12 @@ def _meshcat_processes() -> list[str]:
         if "meshcat" in text and "pytest" not in text:
             found.append(text)
     return found
+
+
+def test_html_without_meshcat_fails_before_any_run(monkeypatch, tmp_path, capsys):
+    monkeypatch.setitem(sys.modules, "meshcat", None)  # import meshcat now fails
+    argv = ["run", "panda_sphere_circle", "--law", "dob", "--html", str(tmp_path / "x.html")]
+    assert main(argv) == 2
+    captured = capsys.readouterr()
+    assert "hic[viz]" in captured.err
+    assert "| case |" not in captured.out  # nothing was simulated

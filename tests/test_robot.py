@@ -437,3 +437,15 @@ def test_max_task_inertia_is_validated(planar_robot):
     for bad in (0.0, -1.0, np.nan, "big", True):
         with pytest.raises(InvalidParameter, match=r"^max_task_inertia"):
             RobotModel(planar_robot.model, "ee", "xy", max_task_inertia=bad)
+
+
+def test_floating_base_robots_are_refused_with_the_arms_named():
+    with pytest.raises(RobotDescriptionError, match=r"floating-base.*panda"):
+        load_robot("anymal")
+
+
+def test_robot_without_a_default_end_effector_needs_one_and_lists_its_frames():
+    with pytest.raises(InvalidInput, match=r"^end_effector_frame.*j2s6s200_end_effector"):
+        load_robot("kinova")
+    robot = load_robot("kinova", end_effector_frame="j2s6s200_end_effector")
+    assert robot.nv == 6

@@ -581,3 +581,18 @@ def test_replay_after_record_stops_the_animation(
     offline.replay(contact_log, speed=math.inf)
     (animation,) = [c for c in scene_of(offline) if c["type"] == "set_animation"]
     assert animation["animations"] == [] and animation["options"]["play"] is False
+
+
+def test_display_takes_a_pose_tasks_rotation_as_the_controller_gives_it(ur5_pose_robot):
+    viewer = Viewer(ur5_pose_robot, serve=False, verbose=False)
+    block = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    viewer.display(np.zeros(6), rotation=block)
+    expected = transform(scene_of(viewer), f"{ROOT}/frame/n")
+    full = np.zeros((6, 6))
+    full[:3, :3] = full[3:, 3:] = block
+    viewer.display(np.zeros(6), rotation=np.eye(3))
+    viewer.display(np.zeros(6), rotation=full)
+    np.testing.assert_allclose(transform(scene_of(viewer), f"{ROOT}/frame/n"), expected)
+    with pytest.raises(InvalidShape, match="rotation"):
+        viewer.display(np.zeros(6), rotation=np.eye(4))
+    viewer.close()

@@ -175,7 +175,8 @@ class Viewer:
 
         Args:
             q: Joint configuration, shape (nq,).
-            rotation: R of Eq. (5), shape (k, k), rows t̂1, t̂2, n̂ (or t̂, n̂)
+            rotation: R of Eq. (5), shape (k, k), rows t̂1, t̂2, n̂ (or t̂, n̂),
+                or a pose task's (6, 6) ``ControlOutput.rotation``
                 in the world frame; None hides the constraint frame.
             force: Measured contact force, world frame, shape (k,) [N]; drawn
                 only when ``in_contact`` and non-zero.
@@ -407,8 +408,14 @@ class Viewer:
         frame.visible["frame"] = rotation is not None
         if rotation is not None:
             matrix = np.asarray(rotation, dtype=float)
+            if matrix.shape == (6, 6) and k == 3:  # ControlOutput.rotation of a pose task
+                matrix = matrix[:3, :3]
             if matrix.shape != (k, k) or not np.all(np.isfinite(matrix)):
-                raise InvalidShape("rotation", f"a finite ({k}, {k}) matrix", f"{matrix.shape}")
+                raise InvalidShape(
+                    "rotation",
+                    f"a finite ({k}, {k}) matrix (or (6, 6) for pose)",
+                    f"{matrix.shape}",
+                )
             rows = [_embed(row) for row in matrix]
             axes = rows if k == 3 else [rows[0], np.array([0.0, 0.0, 1.0]), rows[1]]
             for name, axis in zip(("t1", "t2", "n"), axes, strict=True):
