@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
@@ -40,30 +42,14 @@ def solve_position_ik(
     """
     k = robot.task_axes.translation_dimension
     target = as_vector("position", position, k)
-    iterations = check_count("max_iterations", max_iterations)
-    check_positive("tolerance", tolerance)
-    check_positive("damping", damping)
-    model = robot.model
-    data = model.createData()
-    q = (
-        robot.neutral_configuration()
-        if q_initial is None
-        else as_vector("q_initial", q_initial, robot.nq).copy()
+    rows = slice(0, k)
+
+    def error(placement: pin.SE3) -> np.ndarray:
+        return target - placement.translation[:k]
+
+    return _damped_least_squares(
+        robot, error, rows, target, q_initial, tolerance, max_iterations, damping
     )
-    residual = np.inf
-    for _ in range(iterations):
-        pin.forwardKinematics(model, data, q)
-        current = pin.updateFramePlacement(model, data, robot.frame_id).translation[:k]
-        error = target - current
-        residual = float(np.linalg.norm(error))
-        if residual < tolerance:
-            return q
-        jacobian = pin.computeFrameJacobian(
-            model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED
-        )[:k]
-        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(k), error)
-        q = pin.integrate(model, q, step)
-    raise InverseKinematicsFailed(target.tolist(), residual)
 
 
 def solve_pose_ik(
@@ -99,6 +85,32 @@ def solve_pose_ik(
     """
     target = as_vector("position", position, 3)
     target_rotation = check_rotation("rotation", rotation)
+
+    def error(placement: pin.SE3) -> np.ndarray:
+        return np.concatenate(
+            [target - placement.translation, pin.log3(target_rotation @ placement.rotation.T)]
+        )
+
+    return _damped_least_squares(
+        robot, error, slice(0, 6), target, q_initial, tolerance, max_iterations, damping
+    )
+
+
+def _damped_least_squares(
+    robot: RobotModel,
+    error_of: Callable[[pin.SE3], np.ndarray],
+    rows: slice,
+    target: np.ndarray,
+    q_initial: npt.ArrayLike | None,
+    tolerance: float,
+    max_iterations: int,
+    damping: float,
+) -> np.ndarray:
+    """Levenberg-Marquardt on the end-effector frame: ``error_of(placement)`` → 0.
+
+    ``rows`` selects the rows of the ``LOCAL_WORLD_ALIGNED`` frame Jacobian
+    that match the error (linear, then angular).
+    """
     iterations = check_count("max_iterations", max_iterations)
     check_positive("tolerance", tolerance)
     check_positive("damping", damping)
@@ -109,18 +121,18 @@ def solve_pose_ik(
         if q_initial is None
         else as_vector("q_initial", q_initial, robot.nq).copy()
     )
+    size = rows.stop - rows.start
     residual = np.inf
-    error = np.empty(6)
     for _ in range(iterations):
         pin.forwardKinematics(model, data, q)
-        placement = pin.updateFramePlacement(model, data, robot.frame_id)
-        error[:3] = target - placement.translation
-        error[3:] = pin.log3(target_rotation @ placement.rotation.T)
+        error = error_of(pin.updateFramePlacement(model, data, robot.frame_id))
         residual = float(np.linalg.norm(error))
         if residual < tolerance:
             return q
-        jacobian = pin.computeFrameJacobian(model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(6), error)
+        jacobian = pin.computeFrameJacobian(
+            model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )[rows]
+        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + damping * np.eye(size), error)
         q = pin.integrate(model, q, step)
     raise InverseKinematicsFailed(target.tolist(), residual)
 

@@ -7,6 +7,8 @@ import math
 import numbers
 from typing import NamedTuple
 
+import numpy as np
+
 from hic.exceptions import InvalidInput
 from hic.reference import TaskReference
 
@@ -56,3 +58,39 @@ def _check_time(time: float) -> float:
     if not isinstance(time, numbers.Real) or not math.isfinite(time):
         raise InvalidInput("time", "a finite time [s]", repr(time))
     return float(time)
+
+
+def scaling_at(time: float, start_time: float, duration: float) -> TimeScaling:
+    """The quintic scaling at a time: ``(s, ds/dt [1/s], d²s/dt² [1/s²])``.
+
+    At rest (derivatives exactly zero) before ``start_time`` and after
+    ``start_time + duration``.
+
+    Raises:
+        InvalidInput: If ``time`` is not finite.
+    """
+    phase = (_check_time(time) - start_time) / duration
+    s, ds, dds = quintic_time_scaling(phase)
+    if phase < 0.0 or phase > 1.0:
+        return TimeScaling(s, 0.0, 0.0)
+    return TimeScaling(s, ds / duration, dds / duration**2)
+
+
+def make_reference(
+    position: np.ndarray,
+    velocity: np.ndarray,
+    acceleration: np.ndarray,
+    force_normal: float,
+    rotation: np.ndarray | None,
+) -> TaskReference:
+    """A reference with a constant orientation (zero angular rows) when ``rotation`` is given."""
+    if rotation is not None:
+        velocity = np.concatenate([velocity, np.zeros(3)])
+        acceleration = np.concatenate([acceleration, np.zeros(3)])
+    return TaskReference(
+        position=position,
+        velocity=velocity,
+        acceleration=acceleration,
+        force_normal=force_normal,
+        rotation=None if rotation is None else rotation.copy(),
+    )

@@ -10,7 +10,7 @@ import numpy.typing as npt
 from hic._validation import as_vector, check_finite, check_positive, check_rotation
 from hic.exceptions import InvalidParameter
 from hic.reference import TaskReference
-from hic.trajectory.base import Trajectory, _check_time, quintic_time_scaling
+from hic.trajectory.base import Trajectory, make_reference, scaling_at
 
 _PARALLEL_TOL = 1e-9
 """Smallest sine of the angle between ``reference_direction`` and the circle axis."""
@@ -225,29 +225,22 @@ class CircleTrajectory(Trajectory):
         Raises:
             InvalidInput: If ``time`` is not finite.
         """
-        phase = (_check_time(time) - self.start_time) / self.duration
-        s, ds, dds = quintic_time_scaling(phase)
-        if phase < 0.0 or phase > 1.0:
-            ds = dds = 0.0
+        s, ds, dds = scaling_at(time, self.start_time, self.duration)
         sweep = 2.0 * math.pi * self.turns
         angle = self.start_angle + sweep * s
-        rate = sweep * ds / self.duration  # θ̇ [rad/s]
-        angular_acceleration = sweep * dds / self.duration**2  # θ̈ [rad/s²]
+        rate = sweep * ds  # θ̇ [rad/s]
+        angular_acceleration = sweep * dds  # θ̈ [rad/s²]
         cos, sin = math.cos(angle), math.sin(angle)
         radial = cos * self.reference_direction + sin * self.orthogonal_direction
         tangent = cos * self.orthogonal_direction - sin * self.reference_direction
-        position = self.center + self.radius * radial
         velocity = (self.radius * rate) * tangent
         acceleration = (self.radius * angular_acceleration) * tangent - (
             self.radius * rate * rate
         ) * radial
-        if self.rotation is not None:
-            velocity = np.concatenate([velocity, np.zeros(3)])
-            acceleration = np.concatenate([acceleration, np.zeros(3)])
-        return TaskReference(
-            position=position,
-            velocity=velocity,
-            acceleration=acceleration,
-            force_normal=self.force_normal,
-            rotation=None if self.rotation is None else self.rotation.copy(),
+        return make_reference(
+            self.center + self.radius * radial,
+            velocity,
+            acceleration,
+            self.force_normal,
+            self.rotation,
         )

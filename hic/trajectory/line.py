@@ -8,7 +8,7 @@ import numpy.typing as npt
 from hic._validation import as_vector, check_finite, check_positive, check_rotation
 from hic.exceptions import InvalidInput, InvalidShape
 from hic.reference import TaskReference
-from hic.trajectory.base import Trajectory, _check_time, quintic_time_scaling
+from hic.trajectory.base import Trajectory, make_reference, scaling_at
 
 
 class LineTrajectory(Trajectory):
@@ -66,20 +66,11 @@ class LineTrajectory(Trajectory):
         Raises:
             InvalidInput: If ``time`` is not finite.
         """
-        phase = (_check_time(time) - self.start_time) / self.duration
-        s, ds, dds = quintic_time_scaling(phase)
-        if phase < 0.0 or phase > 1.0:
-            ds = dds = 0.0
-        position = self.start + s * self._delta
-        velocity = (ds / self.duration) * self._delta
-        acceleration = (dds / self.duration**2) * self._delta
-        if self.rotation is not None:
-            velocity = np.concatenate([velocity, np.zeros(3)])
-            acceleration = np.concatenate([acceleration, np.zeros(3)])
-        return TaskReference(
-            position=position,
-            velocity=velocity,
-            acceleration=acceleration,
-            force_normal=self.force_normal,
-            rotation=None if self.rotation is None else self.rotation.copy(),
+        s, ds, dds = scaling_at(time, self.start_time, self.duration)
+        return make_reference(
+            self.start + s * self._delta,
+            ds * self._delta,
+            dds * self._delta,
+            self.force_normal,
+            self.rotation,
         )
