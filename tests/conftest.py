@@ -47,3 +47,14 @@ def any_robot(request: pytest.FixtureRequest) -> RobotModel:
 def paper_plane() -> Plane:
     """The environment φ(x) = 5x + y − 2 of Section 4."""
     return Plane((5.0, 1.0, 0.0), -2.0)
+
+
+@pytest.fixture(scope="session")
+def contact_log():
+    """A short run of the paper's study that reaches the plane (contact from ~0.28 s)."""
+    from hic.study import StudyConfig, run_case, single_case
+
+    config = StudyConfig(duration_s=0.6, move_start_s=0.0, move_duration_s=0.5)
+    log = run_case(config, single_case("model_based")).log
+    assert not log.in_contact[0] and log.in_contact[-1]
+    return log

@@ -135,16 +135,6 @@ def page(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Page]:
             os.environ["SE_OFFLINE"] = previous
 
 
-@pytest.fixture(scope="module")
-def contact_log() -> SimulationLog:
-    from hic.study import StudyConfig, run_case, single_case
-
-    config = StudyConfig(duration_s=0.6, move_start_s=0.0, move_duration_s=0.5)
-    log = run_case(config, single_case("model_based")).log
-    assert not log.in_contact[0] and log.in_contact[-1]
-    return log
-
-
 @pytest.fixture
 def live(planar_robot: RobotModel, paper_plane: Plane, page: Page) -> Iterator[Viewer]:
     with Viewer(planar_robot, paper_plane, verbose=False) as viewer:

@@ -118,17 +118,6 @@ def process_gone(pid: int, timeout: float = 10.0) -> bool:
 
 
 # ----------------------------------------------------------------- fixtures
-@pytest.fixture(scope="module")
-def contact_log() -> SimulationLog:
-    """A short run of the paper's study that reaches the plane (contact from ~0.28 s)."""
-    from hic.study import StudyConfig, run_case, single_case
-
-    config = StudyConfig(duration_s=0.6, move_start_s=0.0, move_duration_s=0.5)
-    log = run_case(config, single_case("model_based")).log
-    assert not log.in_contact[0] and log.in_contact[-1]
-    return log
-
-
 @pytest.fixture
 def offline(planar_robot: RobotModel, paper_plane: Plane) -> Viewer:
     with Viewer(planar_robot, paper_plane, serve=False) as viewer:
