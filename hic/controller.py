@@ -21,6 +21,7 @@ drops them to show that.
 
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -29,7 +30,17 @@ import numpy.typing as npt
 
 from hic._validation import as_effort_limit, as_vector, check_positive
 from hic.constraint_frame import ConstraintFrame
-from hic.exceptions import InvalidInput, NonFiniteResult, RedundancyWarning
+from hic.contact import ContactDetection, ContactDetector
+from hic.exceptions import (
+    ContactStabilityWarning,
+    InvalidInput,
+    InvalidParameter,
+    NonFiniteInput,
+    NonFiniteResult,
+    RedundancyWarning,
+    SensorFault,
+    SensorFaultWarning,
+)
 from hic.gains import ImpedanceGains
 from hic.impedance import (
     compute_damping,
@@ -41,7 +52,8 @@ from hic.laws import ControlLaw, LawInputs, make_law
 from hic.posture import NullSpacePosture
 from hic.reference import TaskReference, validate_reference
 from hic.robot import RobotModel
-from hic.selection import Selection, compute_selection, contact_step, desired_force_vector
+from hic.saturation import compute_saturated_torque
+from hic.selection import Selection, compute_selection, desired_force_vector
 from hic.surfaces import Surface
 from hic.task_space import TaskDynamics
 
@@ -56,16 +68,23 @@ class ControlOutput:
         tau_null: The null-space posture torque τ_null included above,
             shape (nv,) [N m] (zero without a posture).
         saturated: True if any joint hit its limit this step.
+        task_scale: Fraction of the task torque applied under saturation
+            (1 without it; :mod:`hic.saturation`).
         task_force_c: Input force f_c^c in Σ^c, shape (m,) [N].
         rotation: R from Σ^0 to Σ^c, shape (m, m).
         rotation_rate: Ṙ, shape (m, m) [1/s] (zero when the rotating-frame
             terms are off).
-        in_contact: σ(λ) of Eq. (11).
-        force_normal: Measured λ along n̂ [N].
+        in_contact: σ(λ) of Eq. (11), from the contact detector
+            (:mod:`hic.contact`).
+        force_normal: Measured λ along n̂, tared [N].
         selection: S and S̃.
         error_world: x_d − x in Σ^0, shape (m,) [m, rad].
         dynamics: Task dynamics of the controller's model at this step.
         disturbance_estimate: DOB estimate Q f_dist in Σ^0 [N], or None.
+        force_held: True if the force sample was missing or not finite and
+            the last valid one was used instead.
+        contact_gated: True if λ was above the threshold but the end
+            effector was farther from the surface than the distance gate.
     """
 
     tau: np.ndarray
@@ -81,6 +100,9 @@ class ControlOutput:
     error_world: np.ndarray
     dynamics: TaskDynamics
     disturbance_estimate: np.ndarray | None
+    task_scale: float = 1.0
+    force_held: bool = False
+    contact_gated: bool = False
 
 
 class HybridImpedanceController:
@@ -106,6 +128,18 @@ class HybridImpedanceController:
         rotating_frame_terms: Include the Ṙ terms of a rotating constraint
             frame (module docstring); False gives the paper's equations as
             printed, exact only when R is constant.
+        contact_detection: How σ(λ) of Eq. (11) is decided, how the force
+            sensor is tared and how sensor outages are bridged
+            (:class:`~hic.contact.ContactDetection`); None uses its robust
+            defaults with the floor ``gains.contact_threshold``.
+            ``ContactDetection.paper()`` is the paper's bare sign test.
+        environment_stiffness: An estimate of k_e [N/m], or a range
+            ``(low, high)``, for the discrete-time contact-stability check
+            (:mod:`hic.stability`): a :class:`ContactStabilityWarning` at
+            construction (when ``normal_inertia`` is given) and at first
+            contact with the W_nn actually met. None: no check.
+        normal_inertia: The expected W_nn at contact [kg] for the check at
+            construction; None checks at first contact only.
 
     Raises:
         InvalidGains: On bad gains.
@@ -124,6 +158,9 @@ class HybridImpedanceController:
         effort_limit: float | npt.ArrayLike | None = None,
         posture: NullSpacePosture | None = None,
         rotating_frame_terms: bool = True,
+        contact_detection: ContactDetection | None = None,
+        environment_stiffness: float | tuple[float, float] | None = None,
+        normal_inertia: float | None = None,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -173,6 +210,27 @@ class HybridImpedanceController:
         )
         self.frame = ConstraintFrame(robot.task_axes)
         self.law.setup(m, self.control_period)
+        if contact_detection is None:
+            floor = self.gains.contact_threshold
+            contact_detection = ContactDetection(on_threshold=floor, off_threshold=floor)
+        elif not isinstance(contact_detection, ContactDetection):
+            raise InvalidInput(
+                "contact_detection",
+                "a hic.ContactDetection or None",
+                type(contact_detection).__name__,
+            )
+        self.contact_detection = contact_detection
+        self.detector = ContactDetector(
+            contact_detection, self.control_period, self.translation_dimension
+        )
+        self._force_last_valid: np.ndarray | None = None
+        self._force_invalid_ticks = 0
+        self.environment_stiffness = _check_stiffness_estimate(environment_stiffness)
+        self._stability_checked_at_contact = False
+        if normal_inertia is not None:
+            inertia = check_positive("normal_inertia", normal_inertia)
+            if self.environment_stiffness is not None:
+                self._check_contact_stability(inertia, "at construction", stacklevel=3)
         self._zero_velocity = np.zeros(m)
         self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
         self._zero_torque = np.zeros(robot.nv)
@@ -186,15 +244,81 @@ class HybridImpedanceController:
             )
 
     def reset(self) -> None:
-        """Reset the law's state and the held constraint-frame tangent."""
+        """Reset the law's state, the held tangent, the contact detector and the tare."""
         self.law.reset()
         self.frame.reset()
+        self.detector.reset()
+        self._force_last_valid = None
+        self._force_invalid_ticks = 0
+        self._stability_checked_at_contact = False
+
+    def tare(self, force_samples: npt.ArrayLike) -> None:
+        """Remove the force sensor's bias: the mean of samples taken off contact.
+
+        Fixes the bias b̂ subtracted from every later force (and the noise σ̂
+        that scales the contact thresholds, from the samples' spread); it
+        replaces the automatic tare until :meth:`reset`.
+
+        Args:
+            force_samples: Forces measured with the end effector free, world
+                frame, shape (N, k) or (k,) [N].
+
+        Raises:
+            InvalidShape: If the samples do not have k columns.
+            NonFiniteInput: If a sample is NaN or Inf.
+        """
+        k = self.translation_dimension
+        samples = np.asarray(force_samples, dtype=float)
+        if samples.ndim == 1:
+            samples = samples[None, :]
+        if samples.ndim != 2 or samples.shape[1] != k or samples.shape[0] == 0:
+            from hic.exceptions import InvalidShape
+
+            raise InvalidShape("force_samples", f"shape (N, {k}) with N >= 1", f"{samples.shape}")
+        if not np.isfinite(samples).all():
+            raise NonFiniteInput("force_samples", np.flatnonzero(~np.isfinite(samples)).tolist())
+        self.detector.tare(samples)
+
+    @property
+    def force_bias(self) -> np.ndarray:
+        """The force bias b̂ being removed, world frame, shape (k,) [N]."""
+        return self.detector.bias
+
+    def _check_contact_stability(self, normal_inertia: float, when: str, stacklevel: int) -> None:
+        """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``."""
+        from hic.stability import check_controller_contact
+
+        message = check_controller_contact(self, normal_inertia)
+        if message is not None:
+            warnings.warn(
+                f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
+                ContactStabilityWarning,
+                stacklevel=stacklevel,
+            )
+
+    def _measured_force(self, force: npt.ArrayLike | None) -> tuple[np.ndarray, bool]:
+        """The force sample to use and whether it bridges an outage (the last valid one)."""
+        k = self.translation_dimension
+        last = self._force_last_valid
+        if force is not None:
+            try:
+                return as_vector("force", force, k), False
+            except NonFiniteInput:
+                if last is None:  # nothing to hold: the sample itself is the error
+                    raise
+        elif last is None:
+            raise InvalidInput("force", f"a force sample of shape ({k},)", "None before any")
+        limit = self.contact_detection.max_force_hold_s
+        outage = (self._force_invalid_ticks + 1) * self.control_period
+        if outage > limit * (1.0 + 1e-9):
+            raise SensorFault("force", outage, limit)
+        return last, True
 
     def compute(
         self,
         q: npt.ArrayLike,
         v: npt.ArrayLike,
-        force: npt.ArrayLike,
+        force: npt.ArrayLike | None,
         reference: TaskReference,
     ) -> ControlOutput:
         """Run one control step and return the joint torque.
@@ -216,7 +340,10 @@ class HybridImpedanceController:
             v: Measured joint velocity, shape (nv,) [rad/s].
             force: Measured contact force that the end effector exerts on the
                 environment, world frame, shape (k,) [N] with k = 2 for planar
-                tasks and 3 otherwise (point contact: no moment).
+                tasks and 3 otherwise (point contact: no moment). A missing
+                (None) or non-finite sample is replaced by the last valid one
+                for up to ``contact_detection.max_force_hold_s``
+                (``output.force_held``; a :class:`SensorFaultWarning`).
             reference: Desired motion and force.
 
         Returns:
@@ -225,7 +352,10 @@ class HybridImpedanceController:
         Raises:
             InvalidInput: On a wrong type (``reference``) or a bad rotation.
             InvalidShape: On a wrong shape.
-            NonFiniteInput: On NaN or Inf in any input.
+            NonFiniteInput: On NaN or Inf in q, v or the reference, or in the
+                force before any valid force sample.
+            SensorFault: If the force has been invalid for longer than
+                ``contact_detection.max_force_hold_s``.
             DegenerateSurface: If the surface normal is undefined at x.
             SingularConfiguration: If W of Eq. (9) does not exist at q and the
                 robot's singularity cap is off (``max_task_inertia = inf``).
@@ -233,7 +363,7 @@ class HybridImpedanceController:
         """
         state = self.robot.validate_state(q, v)
         k, m = self.translation_dimension, self.task_dimension
-        force_translational = as_vector("force", force, k)
+        force_measured, force_held = self._measured_force(force)
         checked = validate_reference(reference, self.robot.task_axes)
 
         # Robot model, Eq. (9).
@@ -259,15 +389,21 @@ class HybridImpedanceController:
         else:
             rotation_rate = np.zeros((m, m))
             frame_rate_velocity = self._zero_velocity
-        # Measured force in Σ^c, Eq. (7), and the selection of Eq. (11).
+        # σ(λ) of Eq. (11) from the tared force, the measured force in Σ^c
+        # (Eq. 7) and the selection.
+        decision = self.detector.propose(
+            force_measured,
+            rotation[self.normal_row, :k],
+            self.surface.signed_distance(dynamics.position),
+        )
+        in_contact = decision.in_contact
         if m == k:
-            force_world = force_translational
+            force_world = decision.force_world
         else:
             force_world = np.zeros(m)
-            force_world[:k] = force_translational
+            force_world[:k] = decision.force_world
         force_c = rotation @ force_world
         force_normal = float(force_c[self.normal_row])
-        in_contact = contact_step(force_normal, self.gains.contact_threshold)
         selection = self._selection[in_contact]
         # Impedance bracket of Eq. (12) with the error of Eq. (13).
         error_world = compute_task_error(
@@ -299,30 +435,54 @@ class HybridImpedanceController:
             frame_rate_velocity=frame_rate_velocity,
         )
         task_force_c = self.law.compute_task_force(inputs)
-        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f (+ posture), then actuator saturation.
+        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f (+ posture), then actuator
+        # saturation that keeps the task force's direction (hic.saturation).
         task_force_world = rotation.T @ task_force_c
-        tau_unsaturated = dynamics.jacobian.T @ task_force_world
+        tau_task = dynamics.jacobian.T @ task_force_world
         if self.posture is not None:
             tau_null = self.posture.compute_torque(dynamics)
-            tau_unsaturated = tau_unsaturated + tau_null
         else:
             tau_null = self._zero_torque
+        tau_unsaturated = tau_task + tau_null
         if not np.isfinite(tau_unsaturated).all():
             raise NonFiniteResult("the joint torque")
+        limited = compute_saturated_torque(tau_task, tau_null, self.effort_limit)
+        tau = limited.tau
+        # Commit the step: nothing above raised.
         self.frame.commit(tangent)
-        limit = self.effort_limit
-        saturated = bool((np.abs(tau_unsaturated) > limit).any())
-        if saturated:
-            tau = np.clip(tau_unsaturated, -limit, limit)
+        first_contact = in_contact and not self.detector.in_contact
+        self.detector.commit()
+        if force_held:
+            self._force_invalid_ticks += 1
+            warnings.warn(
+                "force: invalid sample replaced by the last valid one "
+                "(ContactDetection.max_force_hold_s)",
+                SensorFaultWarning,
+                stacklevel=2,
+            )
+        else:
+            self._force_last_valid = force_measured.copy()
+            self._force_invalid_ticks = 0
+        if limited.saturated:
             self.law.record_applied(dynamics.task_force(tau))
         else:
-            tau = tau_unsaturated
             self.law.record_applied(task_force_world)
+        if (
+            first_contact
+            and self.environment_stiffness is not None
+            and not self._stability_checked_at_contact
+        ):
+            self._stability_checked_at_contact = True
+            self._check_contact_stability(
+                dynamics.inertia_along(rotation[self.normal_row, :k]),
+                "at first contact",
+                stacklevel=3,
+            )
         return ControlOutput(
             tau=tau,
             tau_unsaturated=tau_unsaturated,
             tau_null=tau_null.copy(),
-            saturated=saturated,
+            saturated=limited.saturated,
             task_force_c=task_force_c,
             rotation=rotation,
             rotation_rate=rotation_rate,
@@ -332,7 +492,32 @@ class HybridImpedanceController:
             error_world=error_world,
             dynamics=dynamics,
             disturbance_estimate=self.law.disturbance_estimate,
+            task_scale=limited.task_scale,
+            force_held=force_held,
+            contact_gated=decision.gated,
         )
+
+
+def _check_stiffness_estimate(
+    value: float | tuple[float, float] | None,
+) -> tuple[float, float] | None:
+    """``environment_stiffness`` as a range (low, high) [N/m], or None."""
+    if value is None:
+        return None
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise InvalidParameter(
+                "environment_stiffness", "k_e [N/m] or a range (low, high)", repr(value)
+            )
+        low = check_positive("environment_stiffness", value[0])
+        high = check_positive("environment_stiffness", value[1])
+        if low > high or not math.isfinite(high):
+            raise InvalidParameter(
+                "environment_stiffness", "a finite range (low, high) with low <= high", repr(value)
+            )
+        return (low, high)
+    stiffness = check_positive("environment_stiffness", value)
+    return (stiffness, stiffness)
 
 
 def _read_only(selection: Selection) -> Selection:

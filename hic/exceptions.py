@@ -250,3 +250,92 @@ class ViewerError(HicError, RuntimeError):
 
 class RedundancyWarning(UserWarning):
     """The task has fewer coordinates than the robot has joints (m < nv)."""
+
+
+class UnstableContact(InvalidGains):
+    """Gains that cannot hold a stable contact at the control period.
+
+    Raised by the discrete-time design helpers of :mod:`hic.stability` when
+    no gain in the searched range is stable, and by the command line when a
+    user's fixed gains are predicted unstable before a run.
+
+    Attributes:
+        argument: The gain (or parameter) that breaks the limit.
+        expected: The limit it breaks, in words (with a stable value).
+        got: The value given and the predicted margin.
+    """
+
+
+class SensorFault(HicError, RuntimeError):
+    """A sensor gave no usable sample for longer than the controller may bridge.
+
+    Attributes:
+        sensor: Which measurement failed (``"force"``).
+        duration_s: How long it has been invalid [s].
+        limit_s: The longest outage the controller bridges [s].
+    """
+
+    def __init__(self, sensor: str, duration_s: float, limit_s: float) -> None:
+        self.sensor = sensor
+        self.duration_s = float(duration_s)
+        self.limit_s = float(limit_s)
+        super().__init__(
+            f"{sensor}: no valid sample for {self.duration_s * 1e3:.1f} ms, longer than the "
+            f"{self.limit_s * 1e3:.1f} ms the controller holds the last valid value "
+            "(ContactDetection.max_force_hold_s)"
+        )
+
+
+class PlantDiverged(HicError, ArithmeticError):
+    """The simulated plant left every physical bound (energy, penetration, finiteness).
+
+    Attributes:
+        time_s: Simulated time when it was detected [s].
+        reason: What went out of bounds and the likely cause.
+    """
+
+    def __init__(self, time_s: float, reason: str) -> None:
+        self.time_s = float(time_s)
+        self.reason = reason
+        super().__init__(f"plant diverged at t = {self.time_s:.4f} s: {reason}")
+
+
+class ContactStabilityWarning(UserWarning):
+    """Contact gains predicted unstable (or poorly damped) at the control period."""
+
+
+class SensorFaultWarning(UserWarning):
+    """A sensor sample was invalid and the controller bridged it (held the last value)."""
+
+
+class OutsideJointLimits(InverseKinematicsFailed, WorkspaceError):
+    """The IK target is reachable only with a configuration outside the joint limits.
+
+    Both an :class:`InverseKinematicsFailed` (what the IK callers catch) and a
+    :class:`WorkspaceError` (a task the robot cannot carry out).
+
+    Attributes:
+        target: The target position [m].
+        residual: Smallest error reached within the limits [m, rad].
+        joints: Names of the joints that the unconstrained solution takes
+            outside their limits.
+        what: ``"inverse kinematics target ..."`` (as a :class:`WorkspaceError`).
+        reason: Why it cannot be done.
+    """
+
+    def __init__(
+        self, target: Sequence[float], residual: float, joints: Sequence[str], details: str
+    ) -> None:
+        self.target = np.asarray(target, dtype=float)
+        self.residual = residual
+        self.joints = tuple(joints)
+        self.what = f"inverse kinematics: target {np.round(target, 4).tolist()}"
+        self.reason = (
+            f"not reached within the joint limits (residual {residual:.3g} m); it is reached "
+            f"only outside them: {details}"
+        )
+        Exception.__init__(self, f"{self.what} {self.reason}")
+
+
+class MissingMeshWarning(UserWarning):
+    """A mesh file of a URDF's visual geometry was not found; the robot is shown without it."""

@@ -126,21 +126,26 @@ class Plant:
             saturated=self._saturated,
         )
 
-    def step(self, tau: npt.ArrayLike) -> PlantState:
-        """Hold ``tau`` for one control period and integrate.
+    def step(self, tau: npt.ArrayLike, duration: float | None = None) -> PlantState:
+        """Hold ``tau`` for one control period (or ``duration``) and integrate.
 
         Args:
             tau: Commanded joint torque, shape (nv,) [N m]; saturated here at
                 the actuator limits (reported in the returned state).
+            duration: How long the torque is held [s]; the control period if
+                None (a jittery loop holds it longer or shorter). The same
+                number of substeps spans it.
 
         Returns:
             The state at the next control tick.
         """
         command = as_vector("tau", tau, self.robot.nv)
+        held = self.control_period if duration is None else check_positive("duration", duration)
         limit = self.effort_limit
         self._saturated = bool(np.any(np.abs(command) > limit))
         applied = np.clip(command, -limit, limit) if self._saturated else command
-        model, data, frame_id, dt = self._model, self._data, self._frame_id, self.dt
+        model, data, frame_id = self._model, self._data, self._frame_id
+        dt = self.dt if duration is None else held / self.substeps
         q, v = self._q, self._v
         for _ in range(self.substeps):
             force = self._contact[1]
@@ -154,7 +159,7 @@ class Plant:
             q = pin.integrate(model, q, dt * v)
             self._q, self._v = q, v
             self._update_contact()
-        self._time += self.control_period
+        self._time += held
         return self.state
 
 

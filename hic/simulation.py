@@ -63,6 +63,12 @@ class SimulationLog:
         tau_unsaturated: Commanded torque before saturation, shape (N, nv) [N m].
         saturated: Saturation flags, shape (N,).
         control_period: Control period [s].
+        force_normal_true: The true λ of the plant [N], shape (N,); None for
+            a log of a loop without a simulated plant (the metrics then use
+            the measured ``force_normal``).
+        force_true: The true contact force, world frame, shape (N, k) [N], or None.
+        force_held: Ticks whose force sample was invalid and bridged, shape
+            (N,), or None.
     """
 
     time: np.ndarray
@@ -81,6 +87,9 @@ class SimulationLog:
     tau_unsaturated: np.ndarray
     saturated: np.ndarray
     control_period: float
+    force_normal_true: np.ndarray | None = None
+    force_true: np.ndarray | None = None
+    force_held: np.ndarray | None = None
 
 
 class LogRecorder:
@@ -112,6 +121,7 @@ class LogRecorder:
         "tau",
         "tau_unsaturated",
         "saturated",
+        "force_held",
     )
 
     def __init__(self, controller: HybridImpedanceController) -> None:
@@ -123,6 +133,7 @@ class LogRecorder:
         self._normal_row = controller.normal_row
         self._period = controller.control_period
         self._rows: dict[str, list[object]] = {name: [] for name in self._FIELDS}
+        self._true: dict[str, list[object]] = {"force_normal_true": [], "force_true": []}
 
     def __len__(self) -> int:
         return len(self._rows["time"])
@@ -137,6 +148,8 @@ class LogRecorder:
         q: np.ndarray | None = None,
         v: np.ndarray | None = None,
         position: np.ndarray | None = None,
+        force_true: np.ndarray | None = None,
+        force_normal_true: float | None = None,
     ) -> None:
         """Record one control step.
 
@@ -150,6 +163,9 @@ class LogRecorder:
             v: Joint velocity to log [rad/s]; the measured one if None.
             position: End-effector position to log, shape (3,) [m]; the
                 controller's from the measured q if None.
+            force_true: The true contact force, world, shape (k,) or (3,) [N],
+                when it is known (a simulation); give it at every step or never.
+            force_normal_true: The true λ [N], with ``force_true``.
         """
         k, rows, dynamics = self._k, self._rows, output.dynamics
         rows["time"].append(float(time))
@@ -167,6 +183,10 @@ class LogRecorder:
         rows["tau"].append(output.tau)
         rows["tau_unsaturated"].append(output.tau_unsaturated)
         rows["saturated"].append(output.saturated)
+        rows["force_held"].append(output.force_held)
+        if force_true is not None:
+            self._true["force_true"].append(np.asarray(force_true, dtype=float)[:k])
+            self._true["force_normal_true"].append(float(force_normal_true or 0.0))
 
     def log(self) -> SimulationLog:
         """The steps recorded so far, as arrays (one row per step).
@@ -177,7 +197,11 @@ class LogRecorder:
         if not len(self):
             raise InvalidParameter("LogRecorder", "at least one appended step", "none")
         arrays = {name: np.array(values) for name, values in self._rows.items()}
-        return SimulationLog(control_period=self._period, **arrays)
+        true = {
+            name: np.array(values) if len(values) == len(self) else None
+            for name, values in self._true.items()
+        }
+        return SimulationLog(control_period=self._period, **arrays, **true)
 
 
 def simulate(
@@ -187,11 +211,18 @@ def simulate(
     duration: float,
     sensor: Sensor | None = None,
     on_tick: TickCallback | None = None,
+    *,
+    period_jitter: float = 0.0,
+    seed: int = 0,
 ) -> SimulationLog:
     """Run the loop for ``duration`` seconds and log every control tick.
 
     Each tick: measure the plant, sample the trajectory, compute the torque,
-    hold it on the plant for one control period.
+    hold it on the plant for one control period. If anything raises inside
+    the loop (a sensor fault, a callback, Ctrl-C), the log of the ticks
+    done so far is attached to the exception as ``err.partial_log`` (a
+    :class:`SimulationLog`, or None before the first tick) and the exception
+    propagates: nothing is lost.
 
     Args:
         controller: The controller (its model is the nominal one).
@@ -202,6 +233,10 @@ def simulate(
         on_tick: Called with a :class:`Tick` after each control step, before
             the plant integrates (a live viewer, a logger, a stop condition
             raising an exception).
+        period_jitter: Relative jitter of the control period: each torque
+            is held for T (1 + u), u uniform in [−jitter, jitter], while the
+            controller assumes T (a loop that does not keep time) [1].
+        seed: Seed of the jitter.
 
     Returns:
         The log.
@@ -222,24 +257,42 @@ def simulate(
         raise InvalidParameter(
             "duration", f"at least one control period ({period} s)", f"{duration}"
         )
+    if isinstance(period_jitter, bool) or not 0.0 <= float(period_jitter) < 1.0:
+        raise InvalidParameter("period_jitter", "a fraction in [0, 1)", repr(period_jitter))
+    jitter = np.random.default_rng(seed) if period_jitter > 0.0 else None
     recorder = LogRecorder(controller)
     state = plant.state
-    for index in range(steps):
-        measurement = sensor.measure(state)
-        reference = trajectory.sample(state.time)
-        output = controller.compute(measurement.q, measurement.v, measurement.force, reference)
-        recorder.append(
-            state.time,
-            reference,
-            output,
-            measurement.force,
-            q=state.q,
-            v=state.v,
-            position=state.position,
-        )
-        if on_tick is not None:
-            on_tick(Tick(index, state, reference, output, measurement.force))
-        state = plant.step(output.tau)
+    try:
+        for index in range(steps):
+            measurement = sensor.measure(state)
+            reference = trajectory.sample(state.time)
+            output = controller.compute(measurement.q, measurement.v, measurement.force, reference)
+            recorder.append(
+                state.time,
+                reference,
+                output,
+                measurement.force,
+                q=state.q,
+                v=state.v,
+                position=state.position,
+                force_true=state.contact_force,
+                force_normal_true=state.force_normal,
+            )
+            if on_tick is not None:
+                on_tick(Tick(index, state, reference, output, measurement.force))
+            if jitter is None:
+                state = plant.step(output.tau)
+            else:
+                held = period * (1.0 + period_jitter * jitter.uniform(-1.0, 1.0))
+                state = plant.step(output.tau, duration=held)
+    except BaseException as err:
+        err.partial_log = recorder.log() if len(recorder) else None  # type: ignore[attr-defined]
+        if hasattr(err, "add_note"):
+            err.add_note(
+                f"hic.simulate: stopped after {len(recorder)} ticks; the log so far is "
+                "attached as err.partial_log"
+            )
+        raise
     return recorder.log()
 
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hic._validation import as_vector, check_count, check_positive
+from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
@@ -24,6 +25,7 @@ from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant
 from hic.robots import load_robot
+from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import SimulationLog, TickCallback, simulate
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
@@ -55,6 +57,10 @@ class StudyConfig:
         duration_s: Simulated time [s].
         elbow_guess: Initial guess for the inverse kinematics of ``start``
             [rad], which selects the elbow branch.
+        sensor_faults: Faults of the simulated sensors (none by default:
+            the paper's ideal sensor).
+        contact_detection: The controller's contact detection; None uses
+            hic's robust default (:class:`~hic.contact.ContactDetection`).
     """
 
     alpha: float = 0.8
@@ -73,6 +79,8 @@ class StudyConfig:
     move_duration_s: float = 2.0
     duration_s: float = 3.0
     elbow_guess: tuple[float, float] = field(default=(0.0, 1.5))
+    sensor_faults: SensorFaults = field(default_factory=SensorFaults)
+    contact_detection: ContactDetection | None = None
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -83,6 +91,18 @@ class StudyConfig:
             raise InvalidInput("move_start_s", "a finite time >= 0 [s]", repr(self.move_start_s))
         object.__setattr__(self, "start", tuple(as_vector("start", self.start, 2).tolist()))
         object.__setattr__(self, "end", tuple(as_vector("end", self.end, 2).tolist()))
+        if not isinstance(self.sensor_faults, SensorFaults):
+            raise InvalidInput(
+                "sensor_faults", "a hic.SensorFaults", type(self.sensor_faults).__name__
+            )
+        if self.contact_detection is not None and not isinstance(
+            self.contact_detection, ContactDetection
+        ):
+            raise InvalidInput(
+                "contact_detection",
+                "a hic.ContactDetection or None",
+                type(self.contact_detection).__name__,
+            )
         # Gains are validated by the ImpedanceGains they build.
         self.gains()
 
@@ -190,7 +210,12 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
     solve_position_ik(true_robot, config.end, q0)  # the end must be reachable too
     law = make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz))
     controller = HybridImpedanceController(
-        nominal, PAPER_SURFACE, config.gains(), law, control_period=config.control_period
+        nominal,
+        PAPER_SURFACE,
+        config.gains(),
+        law,
+        control_period=config.control_period,
+        contact_detection=config.contact_detection,
     )
     plant = Plant(
         true_robot,
@@ -199,7 +224,10 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         control_period=config.control_period,
         substeps=config.substeps,
     )
-    log = simulate(controller, plant, config.trajectory(), config.duration_s, on_tick=on_tick)
+    sensor = FaultySensor(config.sensor_faults, 2, config.control_period)
+    log = simulate(
+        controller, plant, config.trajectory(), config.duration_s, sensor, on_tick=on_tick
+    )
     return CaseResult(case=case, metrics=compute_metrics(log), log=log)
 
 

@@ -6,6 +6,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
 from hic.exceptions import (
     DegenerateSurface,
@@ -60,7 +61,16 @@ def test_zero_error_at_rest_gives_gravity_torque(planar, controller):
     np.testing.assert_allclose(output.selection.position, [1.0, 1.0])
 
 
-def test_contact_switches_normal_row_to_force_control(planar, controller):
+@pytest.fixture
+def paper_controller(planar):
+    """The paper's bare sign test σ(λ > 0): these tests check Eq. (14), not detection."""
+    return HybridImpedanceController(
+        planar, PAPER_PLANE, contact_detection=ContactDetection.paper()
+    )
+
+
+def test_contact_switches_normal_row_to_force_control(planar, paper_controller):
+    controller = paper_controller
     position = planar.frame_position(Q_PLANAR)[:2]
     normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
     force = 20.0 * normal
@@ -75,7 +85,8 @@ def test_contact_switches_normal_row_to_force_control(planar, controller):
     np.testing.assert_allclose(output.tau, expected, atol=ATOL)
 
 
-def test_force_error_pushes_along_the_normal(planar, controller):
+def test_force_error_pushes_along_the_normal(planar, paper_controller):
+    controller = paper_controller
     position = planar.frame_position(Q_PLANAR)[:2]
     normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
     force = 10.0 * normal
