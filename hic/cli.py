@@ -21,9 +21,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from hic import __version__
-from hic.exceptions import HicError
+from hic.contact import ContactDetection
+from hic.exceptions import HicError, InvalidParameter
 from hic.laws import LAW_NAMES
 from hic.robot import RobotModel
+from hic.sensing import SensorFaults, bias_along
 from hic.simulation import SimulationLog, TickCallback
 from hic.study import (
     CaseResult,
@@ -139,7 +141,89 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         default=defaults.duration_s,
         help="simulated time [s] (default: %(default)s)",
     )
+    add_sensor_arguments(parser)
     add_output_arguments(parser)
+
+
+def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the sensor-fault and contact-detection flags to ``parser``."""
+    add = parser.add_argument
+    add(
+        "--force-noise",
+        type=float,
+        default=0.0,
+        metavar="SIGMA",
+        help="white noise on each force axis, σ [N] (default: 0, an ideal sensor)",
+    )
+    add(
+        "--force-bias",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="B",
+        help="constant force-sensor bias [N]: one value along the surface normal at the "
+        "first contact point, or one value per force axis (world frame)",
+    )
+    add(
+        "--sensor-delay",
+        type=int,
+        default=0,
+        metavar="TICKS",
+        help="the force arrives this many control ticks late (default: 0)",
+    )
+    add("--seed", type=int, default=0, help="seed of the sensor noise (default: 0)")
+    add(
+        "--paper-contact-test",
+        action="store_true",
+        help="decide contact by the paper's bare sign test σ(λ > 0) instead of hic's "
+        "robust detector (tare, hysteresis, distance gate)",
+    )
+
+
+def sensor_settings(
+    args: argparse.Namespace, normal: np.ndarray, force_dimension: int
+) -> tuple[SensorFaults, ContactDetection | None]:
+    """The sensor faults and contact detection the flags of :func:`add_sensor_arguments` ask for.
+
+    Args:
+        args: Parsed arguments.
+        normal: Surface normal at the first contact point, world frame (for a
+            scalar ``--force-bias``).
+        force_dimension: k.
+
+    Raises:
+        InvalidParameter: Naming the flag, on a bad value.
+    """
+    bias: float | tuple[float, ...] = 0.0
+    if args.force_bias is not None:
+        values = list(args.force_bias)
+        if len(values) == 1:
+            bias = bias_along(normal, values[0], force_dimension)
+        elif len(values) == force_dimension:
+            bias = tuple(values)
+        else:
+            raise InvalidParameter(
+                "--force-bias",
+                f"one value (along the normal) or {force_dimension} values",
+                f"{len(values)} values",
+            )
+    try:
+        faults = SensorFaults(
+            force_noise=args.force_noise,
+            force_bias=bias,
+            force_delay_ticks=args.sensor_delay,
+            seed=args.seed,
+        )
+    except InvalidParameter as err:
+        flag = {
+            "force_noise": "--force-noise",
+            "force_bias": "--force-bias",
+            "force_delay_ticks": "--sensor-delay",
+            "seed": "--seed",
+        }.get(err.argument, err.argument)
+        raise InvalidParameter(flag, err.expected, err.got) from err
+    detection = ContactDetection.paper() if args.paper_contact_test else None
+    return faults, detection
 
 
 def add_output_arguments(parser: argparse.ArgumentParser) -> None:
@@ -207,6 +291,7 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="plant integration steps per control period (default: the scenario's)",
     )
+    add_sensor_arguments(parser)
     add_output_arguments(parser)
 
 
@@ -232,11 +317,17 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_run_arguments(run)
     commands.add_parser("list", help="list the scenarios of 'hic run'")
+    from hic.cli_stability import add_stability_parser
+
+    add_stability_parser(commands)
     return parser
 
 
 def run_paper(args: argparse.Namespace) -> int:
     """``hic paper``: run the study, print the table, write JSON and plot."""
+    from hic.study import PAPER_SURFACE
+
+    faults, detection = sensor_settings(args, PAPER_SURFACE.normal(np.zeros(3)), 2)
     config = StudyConfig(
         alpha=args.alpha,
         damping_position=args.damping_position,
@@ -253,13 +344,14 @@ def run_paper(args: argparse.Namespace) -> int:
         move_start_s=args.move_start,
         move_duration_s=args.move_duration,
         duration_s=args.duration,
+        sensor_faults=faults,
+        contact_detection=detection,
     )
     if args.law is None:
         cases = paper_cases(config.mass_scale)
     else:
         cases = [single_case(args.law, 1.0 if args.mass_scale is None else args.mass_scale)]
     from hic.robots import load_robot
-    from hic.study import PAPER_SURFACE
 
     robot = load_robot("planar_2link")
     trajectory = config.trajectory()
@@ -272,7 +364,12 @@ def run_paper(args: argparse.Namespace) -> int:
             )
             for case in cases
         ]
-        report_results(args, results, robot.effort_limit.tolist())
+        report_results(
+            args,
+            results,
+            robot.effort_limit.tolist(),
+            {"sensor": _sensor_summary(faults, detection)},
+        )
     return 0
 
 
@@ -293,6 +390,8 @@ def run_scenario_command(args: argparse.Namespace) -> int:
             cases[0],
             Case(cases[1].name, "dob", args.mass_scale, f"mass x{args.mass_scale:g}"),
         ]
+    first_point = prepared.path.sample(prepared.steady_interval_s[0]).position
+    faults, detection = sensor_settings(args, scenario.surface.normal(first_point), 3)
     rotating = not args.no_rotating_frame_terms
     if not rotating:
         print("rotating-frame (Ṙ) terms off")
@@ -307,6 +406,8 @@ def run_scenario_command(args: argparse.Namespace) -> int:
                     substeps=args.substeps,
                     duration_s=duration,
                     on_tick=views.start(case.name, prepared.trajectory, duration),
+                    sensor_faults=faults,
+                    contact_detection=detection,
                 )
             )
             for case in cases
@@ -323,9 +424,20 @@ def run_scenario_command(args: argparse.Namespace) -> int:
             "substeps": scenario.substeps if args.substeps is None else args.substeps,
             "duration_s": duration,
             "steady_interval_s": [start, end] if start < end else None,
+            "sensor": _sensor_summary(faults, detection),
         }
         report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0
+
+
+def _sensor_summary(faults: SensorFaults, detection: ContactDetection | None) -> dict[str, object]:
+    return {
+        "force_noise_n": faults.force_noise,
+        "force_bias_n": faults.force_bias,
+        "force_delay_ticks": faults.force_delay_ticks,
+        "seed": faults.seed,
+        "contact_test": "paper" if detection is not None else "hic",
+    }
 
 
 def list_scenarios() -> int:
@@ -460,6 +572,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             return run_scenario_command(args)
         if args.command == "list":
             return list_scenarios()
+        if args.command == "stability":
+            from hic.cli_stability import run_stability_command
+
+            return run_stability_command(args)
     except HicError as err:
         print(f"hic: error: {err}", file=sys.stderr)
         return 2

@@ -68,8 +68,8 @@ class ControlOutput:
         tau_null: The null-space posture torque τ_null included above,
             shape (nv,) [N m] (zero without a posture).
         saturated: True if any joint hit its limit this step.
-        task_scale: Fraction of the task torque applied under saturation
-            (1 without it; :mod:`hic.saturation`).
+        task_scale: The smallest scale applied to a part of the task torque
+            under saturation (1 without it; :mod:`hic.saturation`).
         task_force_c: Input force f_c^c in Σ^c, shape (m,) [N].
         rotation: R from Σ^0 to Σ^c, shape (m, m).
         rotation_rate: Ṙ, shape (m, m) [1/s] (zero when the rotating-frame
@@ -436,7 +436,7 @@ class HybridImpedanceController:
         )
         task_force_c = self.law.compute_task_force(inputs)
         # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f (+ posture), then actuator
-        # saturation that keeps the task force's direction (hic.saturation).
+        # saturation by priority (hic.saturation).
         task_force_world = rotation.T @ task_force_c
         tau_task = dynamics.jacobian.T @ task_force_world
         if self.posture is not None:
@@ -446,7 +446,16 @@ class HybridImpedanceController:
         tau_unsaturated = tau_task + tau_null
         if not np.isfinite(tau_unsaturated).all():
             raise NonFiniteResult("the joint torque")
-        limited = compute_saturated_torque(tau_task, tau_null, self.effort_limit)
+        if in_contact:
+            # Path and orientation rows first, then the posture (it holds the
+            # redundant joints against gravity), then the normal (force) row.
+            tau_normal = (dynamics.jacobian.T @ rotation[self.normal_row]) * task_force_c[
+                self.normal_row
+            ]
+            parts = (tau_task - tau_normal, tau_null, tau_normal)
+        else:
+            parts = (tau_task, tau_null)
+        limited = compute_saturated_torque(parts, self.effort_limit)
         tau = limited.tau
         # Commit the step: nothing above raised.
         self.frame.commit(tangent)
@@ -492,7 +501,7 @@ class HybridImpedanceController:
             error_world=error_world,
             dynamics=dynamics,
             disturbance_estimate=self.law.disturbance_estimate,
-            task_scale=limited.task_scale,
+            task_scale=limited.scales[2] if in_contact else limited.scales[0],
             force_held=force_held,
             contact_gated=decision.gated,
         )

@@ -1,17 +1,23 @@
-"""Actuator saturation that keeps the direction of the task force.
+"""Actuator saturation by priority: the path first, then the contact force, then the posture.
 
 Clipping each joint at its limit turns the task force ``f`` of τ = J_cᵀ f:
 one joint saturates, the others do not, and the end effector is pushed
-sideways off its path. Here the torque is split as ``τ = τ_task + τ_null``
-(the task force's torque and the null-space posture's) and limited by
-priority:
+sideways off its path. Here the torque is a sum of parts in order of
+priority, ``τ = τ_1 + τ_2 + …``, and each part is scaled by the largest
+``s_i`` ∈ [0, 1] that still fits the limits beside the parts before it:
 
-1. if ``τ_task`` alone is within the limits, the null-space torque is
-   scaled by the largest ``s_null`` ∈ [0, 1] that keeps the sum within them
-   (the task is untouched);
-2. otherwise the null-space torque is dropped and ``τ_task`` is scaled by
-   the largest ``s_task`` ∈ [0, 1] that fits: ``τ = s_task Jᵀ Rᵀ f_c^c``, so
-   the applied task force is ``s_task f`` and keeps its direction.
+    |s_1 τ_1 + … + s_i τ_i| ≤ τ_max.
+
+A part is never turned, only shortened, so the force it stands for keeps
+its direction. The controller passes, in contact, the tangential and
+rotational rows of the task force in Σ^c (the path and the orientation),
+then the normal row (the contact force along n̂, which is what a λ_d the
+actuators cannot follow asks too much of), then the null-space posture; in
+free motion, the whole task force then the posture. So when the normal
+force demand exceeds the actuators, the arm presses as hard as it can along
+n̂ and still follows its path. The scales are continuous in the torques: the
+applied torque does not jump when saturation begins or ends. A dynamically
+consistent null-space torque adds no task force.
 
 The controller feeds the DOB the task force the limited torque really
 produces (:meth:`hic.task_space.TaskDynamics.task_force`), so the observer
@@ -20,6 +26,7 @@ does not wind up while the actuators cannot follow.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import NamedTuple
 
 import numpy as np
@@ -30,47 +37,40 @@ class SaturationResult(NamedTuple):
 
     tau: np.ndarray
     """Torque to apply, within the limits, shape (nv,) [N m]."""
-    task_scale: float
-    """s_task: the fraction of the task torque applied (1: all of it)."""
-    null_scale: float
-    """s_null: the fraction of the null-space torque applied."""
+    scales: tuple[float, ...]
+    """s_i of each part, in the order given (1: all of it)."""
     saturated: bool
     """True if the commanded torque exceeded a limit."""
 
 
 def _largest_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
     """Largest s ∈ [0, 1] with |base + s extra| ≤ limit, given |base| ≤ limit."""
-    scale = 1.0
     with np.errstate(divide="ignore", invalid="ignore"):
         upper = np.where(extra > 0.0, (limit - base) / extra, np.inf)
         lower = np.where(extra < 0.0, (-limit - base) / extra, np.inf)
-    scale = min(scale, float(np.min(upper)), float(np.min(lower)))
-    return max(scale, 0.0)
+    return max(min(1.0, float(np.min(upper)), float(np.min(lower))), 0.0)
 
 
-def compute_saturated_torque(
-    tau_task: np.ndarray, tau_null: np.ndarray, limit: np.ndarray
-) -> SaturationResult:
-    """Limit ``τ_task + τ_null`` to ``limit`` keeping the task force's direction.
+def compute_saturated_torque(parts: Sequence[np.ndarray], limit: np.ndarray) -> SaturationResult:
+    """Limit the sum of ``parts`` to ``limit``, scaling the parts in order of priority.
 
     Args:
-        tau_task: Torque of the task force, ``Jᵀ Rᵀ f_c^c``, shape (nv,) [N m].
-        tau_null: Null-space posture torque, shape (nv,) [N m].
+        parts: Torques in order of priority, each shape (nv,) [N m].
         limit: Actuator limits, > 0 (may be inf), shape (nv,) [N m].
 
     Returns:
-        The limited torque and the two scales (see the module docstring).
+        The limited torque and the scale of each part (module docstring).
     """
-    total = tau_task + tau_null
+    total = np.sum(parts, axis=0)
     if (np.abs(total) <= limit).all():
-        return SaturationResult(total, 1.0, 1.0, False)
-    if (np.abs(tau_task) <= limit).all():
-        null_scale = _largest_scale(tau_task, tau_null, limit)
-        tau = np.clip(tau_task + null_scale * tau_null, -limit, limit)  # rounding only
-        return SaturationResult(tau, 1.0, null_scale, True)
-    task_scale = _largest_scale(np.zeros_like(tau_task), tau_task, limit)
-    tau = np.clip(task_scale * tau_task, -limit, limit)  # rounding only
-    return SaturationResult(tau, task_scale, 0.0, True)
+        return SaturationResult(total, (1.0,) * len(parts), False)
+    applied = np.zeros_like(total)
+    scales = []
+    for part in parts:
+        scale = _largest_scale(applied, part, limit)
+        applied = applied + scale * part
+        scales.append(scale)
+    return SaturationResult(np.clip(applied, -limit, limit), tuple(scales), True)  # clip: rounding
 
 
 __all__ = ["SaturationResult", "compute_saturated_torque"]

@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hic._validation import check_count, check_positive
+from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import (
@@ -52,6 +53,7 @@ from hic.plant import Plant
 from hic.posture import NullSpacePosture, PostureGains
 from hic.robot import RobotModel
 from hic.robots import load_robot
+from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import TickCallback, simulate
 from hic.study import Case, CaseResult
 from hic.surfaces import Cylinder, Plane, Sphere, Surface
@@ -319,6 +321,8 @@ def run_scenario(
     substeps: int | None = None,
     duration_s: float | None = None,
     on_tick: TickCallback | None = None,
+    sensor_faults: SensorFaults | None = None,
+    contact_detection: ContactDetection | None = None,
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -329,6 +333,9 @@ def run_scenario(
         substeps: Plant substeps per control period; the scenario's if None.
         duration_s: Simulated time [s]; the scenario's if None.
         on_tick: Per-tick callback of :func:`hic.simulation.simulate`.
+        sensor_faults: Faults of the simulated sensors; ideal if None.
+        contact_detection: The controller's contact detection; hic's
+            robust default if None.
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -347,6 +354,7 @@ def run_scenario(
         make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
         posture=posture,
         rotating_frame_terms=rotating_frame_terms,
+        contact_detection=contact_detection,
     )
     plant = Plant(
         robot,
@@ -356,7 +364,8 @@ def run_scenario(
         substeps=scenario.substeps if substeps is None else substeps,
     )
     duration = prepared.duration_s if duration_s is None else duration_s
-    log = simulate(controller, plant, prepared.trajectory, duration, on_tick=on_tick)
+    sensor = FaultySensor(sensor_faults or SensorFaults(), 3, controller.control_period)
+    log = simulate(controller, plant, prepared.trajectory, duration, sensor, on_tick=on_tick)
     start, end = prepared.steady_interval_s
     interval = (start, min(end, float(log.time[-1])))
     metrics = compute_metrics(
