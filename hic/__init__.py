@@ -11,9 +11,11 @@ close the loop around it::
 from importlib.metadata import PackageNotFoundError, version
 
 from hic.constraint_frame import ConstraintFrame, compute_constraint_rotation
+from hic.contact import ContactDetection, ContactDetector
 from hic.controller import ControlOutput, HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import (
+    ContactStabilityWarning,
     DegenerateSurface,
     FrameNotFound,
     HicError,
@@ -26,11 +28,15 @@ from hic.exceptions import (
     NonFiniteInput,
     NonFiniteResult,
     NotSetUp,
+    PlantDiverged,
     RedundancyWarning,
     RobotDescriptionError,
     RobotNotFound,
     ScenarioNotFound,
+    SensorFault,
+    SensorFaultWarning,
     SingularConfiguration,
+    UnstableContact,
     ViewerError,
     WorkspaceError,
 )
@@ -44,8 +50,9 @@ from hic.qfilter import QFilter
 from hic.reference import TaskReference
 from hic.robot import JointState, RobotModel
 from hic.robots import available_robots, load_robot
+from hic.saturation import compute_saturated_torque
 from hic.selection import Selection, compute_selection
-from hic.sensing import IdealSensor, Measurement, Sensor
+from hic.sensing import FaultySensor, IdealSensor, Measurement, Sensor, SensorFaults, bias_along
 from hic.simulation import LogRecorder, SimulationLog, Tick, simulate
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
@@ -65,11 +72,15 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
 __all__ = [
     "CircleTrajectory",
     "ConstraintFrame",
+    "ContactDetection",
+    "ContactDetector",
+    "ContactStabilityWarning",
     "ControlLaw",
     "ControlOutput",
     "Cylinder",
     "DegenerateSurface",
     "DisturbanceObserverLaw",
+    "FaultySensor",
     "FrameNotFound",
     "HicError",
     "HybridImpedanceController",
@@ -94,6 +105,7 @@ __all__ = [
     "ObserverParams",
     "Plane",
     "Plant",
+    "PlantDiverged",
     "PlantState",
     "PostureGains",
     "QFilter",
@@ -105,6 +117,9 @@ __all__ = [
     "ScenarioNotFound",
     "Selection",
     "Sensor",
+    "SensorFault",
+    "SensorFaultWarning",
+    "SensorFaults",
     "SequenceTrajectory",
     "SimulationLog",
     "SingularConfiguration",
@@ -116,13 +131,16 @@ __all__ = [
     "TaskReference",
     "Tick",
     "Trajectory",
+    "UnstableContact",
     "ViewerError",
     "WorkspaceError",
     "__version__",
     "approach_then",
     "available_robots",
+    "bias_along",
     "compute_constraint_rotation",
     "compute_metrics",
+    "compute_saturated_torque",
     "compute_selection",
     "force_damping_for_ratio",
     "load_robot",

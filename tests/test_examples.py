@@ -15,6 +15,7 @@ CASES = {
     "custom_loop.py": ["--duration", "0.2", "--meshcat", "--html", "{tmp}/loop.html"],
     "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],
     "sphere_circle.py": ["--circle-duration", "0.2", "--substeps", "10"],
+    "noisy_sensor.py": ["--duration", "0.3", "--substeps", "5"],
 }
 
 
