@@ -145,7 +145,7 @@ def test_bad_faults_name_the_field(kwargs, name):
 
 
 def test_bias_of_the_wrong_dimension_and_bad_faults_type():
-    with pytest.raises(InvalidParameter, match="^force_bias"):
+    with pytest.raises(InvalidParameter, match=r"^force_bias"):
         FaultySensor(SensorFaults(force_bias=(1.0, 2.0, 3.0)), 2, PERIOD)
-    with pytest.raises(InvalidInput, match="^faults"):
+    with pytest.raises(InvalidInput, match=r"^faults"):
         FaultySensor({"force_noise": 1.0}, 2, PERIOD)  # type: ignore[arg-type]
