@@ -243,3 +243,53 @@ def test_paper_arm_keeps_contact_when_the_force_demand_saturates(case_index):
     assert result.metrics.contact_losses == 0
     window = (result.log.time >= 2.0) & (result.log.time < 2.6)
     assert np.linalg.norm(tangential_error(result.log), axis=1)[window].max() < 2e-3
+
+
+# ----------------------------------------------------------------- soak
+
+
+def _back_and_forth(duration: float) -> Trajectory:
+    """The paper's line into contact, then 2-s strokes along the surface until ``duration``."""
+    config = StudyConfig()
+    segments = [config.trajectory()]
+    far, near = np.array(config.end), np.array([0.376, 0.12])  # both on or behind φ = 0
+    start, points = config.move_start_s + config.move_duration_s, [far, near]
+    while start + 2.0 <= duration:
+        segments.append(
+            hic.LineTrajectory(points[0], points[1], 2.0, start_time=start, force_normal=20.0)
+        )
+        points.reverse()
+        start += 2.0
+    return hic.SequenceTrajectory(segments)
+
+
+@pytest.mark.parametrize("case", PAPER_CASES, ids=["model-based", "dob"])
+def test_sixty_second_soak_with_a_noisy_biased_sensor(case):
+    duration, noise = 60.0, 0.5
+    robot = hic.load_robot("planar_2link")
+    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    config = StudyConfig()
+    controller = hic.HybridImpedanceController(nominal, PAPER_SURFACE, config.gains(), case.law)
+    q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
+    plant = hic.Plant(robot, SpringEnvironment(PAPER_SURFACE, 1e5), q0, substeps=10)
+    faults = SensorFaults(force_noise=noise, force_bias=bias_along(PAPER_NORMAL, 3.0, 2), seed=5)
+    estimates = []
+
+    def record(tick):
+        estimates.append(tick.output.disturbance_estimate)
+
+    log = hic.simulate(
+        controller, plant, _back_and_forth(duration), duration, FaultySensor(faults, 2), record
+    )
+    metrics = hic.compute_metrics(log, steady_interval_s=(50.0, 60.0))
+    assert metrics.contact_losses == 0
+    assert metrics.false_contact_ticks == 0
+    assert metrics.contact_switches == 1
+    assert metrics.steady_force_rms_error_n <= noise
+    assert metrics.max_tangential_error_contact_m < 2e-3
+    np.testing.assert_allclose(controller.force_bias, bias_along(PAPER_NORMAL, 3.0, 2), atol=0.05)
+    if case.law == "dob":
+        estimate = np.array(estimates)
+        early = np.abs(estimate[(log.time > 5.0) & (log.time < 15.0)]).max()
+        late = np.abs(estimate[log.time > 50.0]).max()
+        assert late < 1.5 * early  # no drift or wind-up of the observer
