@@ -58,6 +58,7 @@ from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
 from hic.trajectory import (
     CircleTrajectory,
+    ForceProfile,
     LineTrajectory,
     SequenceTrajectory,
     Trajectory,
@@ -81,6 +82,7 @@ __all__ = [
     "DegenerateSurface",
     "DisturbanceObserverLaw",
     "FaultySensor",
+    "ForceProfile",
     "FrameNotFound",
     "HicError",
     "HybridImpedanceController",

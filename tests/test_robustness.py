@@ -196,29 +196,15 @@ def test_sensor_delay_of_one_and_two_ticks(case, delay):
 # ----------------------------------------------------------------- saturation
 
 
-class _ForceStep(Trajectory):
-    """A trajectory whose λ_d steps to ``peak`` at ``start`` for 0.3 s, then ramps back."""
-
-    def __init__(self, inner: Trajectory, peak: float, start: float, back: float) -> None:
-        self.inner, self.peak, self.start, self.back = inner, peak, start, back
-
-    def sample(self, time: float) -> hic.TaskReference:
-        reference = self.inner.sample(time)
-        end = self.start + 0.3
-        if self.start <= time < end:
-            return dataclasses.replace(reference, force_normal=self.peak)
-        if self.back > 0.0 and end <= time < end + self.back:
-            level = self.peak + (reference.force_normal - self.peak) * (time - end) / self.back
-            return dataclasses.replace(reference, force_normal=level)
-        return reference
-
-
 @pytest.mark.parametrize("case_index", [0, 1], ids=["model-based", "dob"])
 def test_panda_keeps_its_path_when_the_force_demand_saturates(case_index):
     prepared = prepare_scenario(get_scenario("panda_tilted_plane"))
     start = 2.6
     stepped = dataclasses.replace(
-        prepared, trajectory=_ForceStep(prepared.trajectory, 600.0, start, 0.0)
+        prepared,
+        trajectory=hic.ForceProfile(
+            prepared.trajectory, [(start, 600.0), (start + 0.3, 600.0), (start + 0.3, 20.0)]
+        ),
     )
     case = scenario_cases(prepared.scenario)[case_index]
     log = run_scenario(stepped, case, substeps=SUBSTEPS).log
@@ -236,7 +222,8 @@ def test_panda_keeps_its_path_when_the_force_demand_saturates(case_index):
 def test_paper_arm_keeps_contact_when_the_force_demand_saturates(case_index):
     class Config(StudyConfig):
         def trajectory(self):
-            return _ForceStep(super().trajectory(), 120.0, 2.0, 0.2)
+            # A step to 120 N for 0.3 s, then a 0.2-s ramp back to 20 N.
+            return hic.ForceProfile(super().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)])
 
     result = run_case(Config(substeps=SUBSTEPS), PAPER_CASES[case_index])
     assert result.log.saturated.sum() > 50
