@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_effort_limit, as_vector, check_positive
+from hic._validation import as_effort_limit, as_force_vector, check_positive
 from hic.constraint_frame import ConstraintFrame
 from hic.contact import ContactDetection, ContactDetector
 from hic.exceptions import (
@@ -302,7 +302,7 @@ class HybridImpedanceController:
         last = self._force_last_valid
         if force is not None:
             try:
-                return as_vector("force", force, k), False
+                return as_force_vector("force", force, k), False
             except NonFiniteInput:
                 if last is None:  # nothing to hold: the sample itself is the error
                     raise
@@ -446,6 +446,7 @@ class HybridImpedanceController:
         tau_unsaturated = tau_task + tau_null
         if not np.isfinite(tau_unsaturated).all():
             raise NonFiniteResult("the joint torque")
+        parts: tuple[np.ndarray, ...]
         if in_contact:
             # Path and orientation rows first, then the posture (it holds the
             # redundant joints against gravity), then the normal (force) row.
@@ -482,8 +483,10 @@ class HybridImpedanceController:
             and not self._stability_checked_at_contact
         ):
             self._stability_checked_at_contact = True
+            from hic.stability import effective_normal_inertia
+
             self._check_contact_stability(
-                dynamics.inertia_along(rotation[self.normal_row, :k]),
+                effective_normal_inertia(dynamics.inertia, rotation[self.normal_row, :k]),
                 "at first contact",
                 stacklevel=3,
             )

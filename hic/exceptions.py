@@ -309,17 +309,21 @@ class SensorFaultWarning(UserWarning):
 
 
 class OutsideJointLimits(InverseKinematicsFailed, WorkspaceError):
-    """The IK target is reachable only with a configuration outside the joint limits.
+    """The IK reached its target only by leaving the joint limits.
 
-    Both an :class:`InverseKinematicsFailed` (what the IK callers catch) and a
-    :class:`WorkspaceError` (a task the robot cannot carry out).
+    Raised by :mod:`hic.kinematics` when no attempt within the limits
+    converges but the unconstrained iteration from the same start does: the
+    target is out of reach within the limits, or (when the message says
+    "another branch") reachable within them only on another branch than the
+    start's. Both an :class:`InverseKinematicsFailed` (what the IK callers
+    catch) and a :class:`WorkspaceError` (a task the robot cannot carry out).
 
     Attributes:
         target: The target position [m].
         residual: Smallest error reached within the limits [m, rad].
         joints: Names of the joints that the unconstrained solution takes
             outside their limits.
-        what: ``"inverse kinematics target ..."`` (as a :class:`WorkspaceError`).
+        what: ``"inverse kinematics: target [...]"`` (as a :class:`WorkspaceError`).
         reason: Why it cannot be done.
     """
 
@@ -331,8 +335,8 @@ class OutsideJointLimits(InverseKinematicsFailed, WorkspaceError):
         self.joints = tuple(joints)
         self.what = f"inverse kinematics: target {np.round(target, 4).tolist()}"
         self.reason = (
-            f"not reached within the joint limits (residual {residual:.3g} m); it is reached "
-            f"only outside them: {details}"
+            f"not reached within the joint limits (residual {residual:.3g} m); the "
+            f"unconstrained iteration reaches it with {details}"
         )
         Exception.__init__(self, f"{self.what} {self.reason}")
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from hic._validation import as_vector, check_rotation
+from hic._validation import as_vector, check_force, check_rotation
 from hic.exceptions import InvalidInput
 from hic.task_space import TaskAxes
 
@@ -21,7 +20,10 @@ class TaskReference:
             tasks, else 3.
         velocity: Desired task velocity ẋ_d, shape (m,) [m/s, rad/s].
         acceleration: Desired task acceleration ẍ_d, shape (m,) [m/s², rad/s²].
-        force_normal: Desired contact force λ_d along n̂ [N], Eq. (11).
+        force_normal: Desired contact force λ_d along n̂ [N], Eq. (11); a
+            unilateral contact pushes, so 0 <= λ_d <= ``MAX_FORCE`` (1e6 N,
+            :data:`hic._validation.MAX_FORCE`), checked by
+            :func:`validate_reference`.
         rotation: Desired orientation, shape (3, 3), for pose tasks only.
     """
 
@@ -43,23 +45,18 @@ def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskRef
         A reference whose arrays have the task's shapes.
 
     Raises:
-        InvalidInput: If it is not a :class:`TaskReference`, λ_d is not a
-            finite number, or a pose task's rotation is missing or not a
-            rotation matrix.
+        InvalidInput: If it is not a :class:`TaskReference`, or a pose
+            task's rotation is missing or not a rotation matrix.
+        InvalidParameter: If λ_d is not a number in [0, MAX_FORCE] N
+            (negative: a contact cannot pull; larger: absurd, see
+            :data:`hic._validation.MAX_FORCE`), a boolean or a string.
         InvalidShape: On a wrong shape.
         NonFiniteInput: On NaN or Inf.
     """
     if not isinstance(reference, TaskReference):
         raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
     m, k = task_axes.dimension, task_axes.translation_dimension
-    try:
-        force_normal = float(reference.force_normal)
-    except (TypeError, ValueError, OverflowError):
-        force_normal = math.nan
-    if not math.isfinite(force_normal):
-        raise InvalidInput(
-            "reference.force_normal", "a finite force [N]", repr(reference.force_normal)
-        )
+    force_normal = check_force("reference.force_normal", reference.force_normal)
     rotation = None
     if task_axes is TaskAxes.POSE:
         if reference.rotation is None:

@@ -15,6 +15,7 @@ of the frame origin and angular velocity, both in world coordinates).
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 from typing import NamedTuple
 
@@ -27,11 +28,19 @@ from hic._validation import as_vector, check_positive
 from hic.exceptions import (
     FrameNotFound,
     InvalidInput,
+    InvalidParameter,
+    MissingMeshWarning,
     RobotDescriptionError,
     SingularConfiguration,
 )
 from hic.task_space import TASK_ROWS, TaskAxes, TaskDynamics
-from hic.urdf import validate_urdf
+from hic.urdf import (
+    find_model_problem,
+    generic_configurations,
+    missing_meshes,
+    urdf_without_meshes,
+    validate_urdf,
+)
 
 DEFAULT_MAX_TASK_INERTIA = 100.0
 """Default cap on the eigenvalues of W = (J M⁻¹ Jᵀ)⁻¹ [kg, or kg m² on rotational axes].
@@ -41,6 +50,16 @@ from singularities (the 2-link arm: 1–4 kg along the study's path; the UR5
 and the Panda: 2–10 kg translational), so the cap is inactive there and
 bounds the torque near singular poses (see :meth:`RobotModel._compute_task_dynamics`).
 """
+
+TASK_RANK_RTOL = 1e-8
+"""Singular values of the task Jacobian below this fraction of the largest count as zero."""
+
+TASK_COORDINATE_NAMES: dict[TaskAxes, tuple[str, ...]] = {
+    TaskAxes.XY: ("x", "y"),
+    TaskAxes.XYZ: ("x", "y", "z"),
+    TaskAxes.POSE: ("x", "y", "z", "rotation about x", "rotation about y", "rotation about z"),
+}
+"""Names of the task coordinates, for messages."""
 
 
 class JointState(NamedTuple):
@@ -74,9 +93,21 @@ class RobotModel:
             (the singularity regularisation); ``math.inf`` disables it, and a
             singular pose then raises :class:`~hic.exceptions.SingularConfiguration`.
 
+    The model is checked when the robot is built (see :mod:`hic.urdf` for the
+    policy): fixed base with revolute and prismatic joints, physical masses
+    and inertias, effort limits > 0, finite placements, and a joint-space
+    inertia M(q) that is positive definite at a generic configuration. The
+    task must fit the robot: m <= nv, and the joints must move the end
+    effector along every task coordinate (the task Jacobian has rank m at
+    generic configurations; the planar arm cannot do ``"xyz"``).
+
     Raises:
         FrameNotFound: If ``end_effector_frame`` is not in the model.
-        InvalidInput: If ``task_axes`` is unknown.
+        InvalidInput: If ``task_axes`` is unknown, has more coordinates than
+            the robot has joints, or includes a direction the joints cannot
+            move (naming ``task_axes``).
+        InvalidParameter: If the model breaks a physical check (naming
+            ``model`` and the joint).
     """
 
     def __init__(
@@ -93,6 +124,9 @@ class RobotModel:
     ) -> None:
         if not isinstance(model, pin.Model):
             raise InvalidInput("model", "a pinocchio.Model", type(model).__name__)
+        problem = find_model_problem(model)
+        if problem is not None:
+            raise InvalidParameter("model", problem.expected, f"{problem.got} ({problem.subject})")
         self.task_axes = TaskAxes.parse(task_axes)
         frame_names = [frame.name for frame in model.frames]
         if not isinstance(end_effector_frame, str) or not model.existFrame(end_effector_frame):
@@ -114,6 +148,42 @@ class RobotModel:
         self.max_task_inertia = check_positive("max_task_inertia", max_task_inertia, allow_inf=True)
         self._rows = TASK_ROWS[self.task_axes]
         self._lower = np.tril_indices(model.nv, -1)
+        self._check_task_axes()
+
+    def _check_task_axes(self) -> None:
+        """Refuse a task with m > nv or a task direction the joints cannot move.
+
+        The rank of the task Jacobian is taken at seeded generic
+        configurations (the neutral pose is often singular: a stretched arm),
+        the largest over them.
+
+        Raises:
+            InvalidInput: Naming ``task_axes``.
+        """
+        m, nv, axes = self.task_dimension, self.nv, self.task_axes
+        if m > nv:
+            raise InvalidInput(
+                "task_axes",
+                f"at most nv = {nv} task coordinates for {self.name!r} (m <= nv)",
+                f"{axes.value!r} (m = {m})",
+            )
+        best_rank, lost = -1, np.zeros((m, 0))
+        for q in generic_configurations(self._model):
+            jacobian = pin.computeFrameJacobian(
+                self._model, self._data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+            )[self._rows]
+            left, singular, _ = np.linalg.svd(jacobian)
+            rank = int(np.count_nonzero(singular > TASK_RANK_RTOL * max(singular.max(), 1e-300)))
+            if rank > best_rank:
+                best_rank, lost = rank, left[:, rank:]
+        if best_rank < m:
+            raise InvalidInput(
+                "task_axes",
+                f"task coordinates that the joints of {self.name!r} can move at frame "
+                f"{self.end_effector_frame!r} (a task Jacobian of rank m = {m})",
+                f"{axes.value!r}, rank {best_rank}: the joints cannot move it along "
+                f"{_describe_directions(lost, TASK_COORDINATE_NAMES[axes])}",
+            )
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -142,8 +212,15 @@ class RobotModel:
             The robot model.
 
         Raises:
-            RobotDescriptionError: If the file is missing or invalid.
+            RobotDescriptionError: If the file is missing or invalid, or breaks
+                a physical check of :mod:`hic.urdf` (the message names the
+                link or joint).
             FrameNotFound: If the frame is not in the model.
+            InvalidInput: If the task does not fit the robot (see the class).
+
+        Warns:
+            MissingMeshWarning: Naming the visual mesh files that are not
+                found; the visual model then lacks them.
         """
         if not isinstance(urdf_path, (str, Path)):
             raise InvalidInput("urdf_path", "a path (str or pathlib.Path)", repr(urdf_path))
@@ -155,12 +232,10 @@ class RobotModel:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as err:
             raise RobotDescriptionError(str(path), f"Pinocchio cannot parse it: {err}") from err
-        try:
-            visual_model = pin.buildGeomFromUrdf(
-                model, str(path), pin.GeometryType.VISUAL, package_dirs=[str(path.parent)]
-            )
-        except (RuntimeError, ValueError):  # meshes missing: the robot still works
-            visual_model = None
+        problem = find_model_problem(model)
+        if problem is not None:
+            raise RobotDescriptionError(str(path), problem.reason)
+        visual_model = _load_visual_model(model, path)
         return cls(
             model,
             end_effector_frame,
@@ -366,4 +441,54 @@ class RobotModel:
         )
 
 
-__all__ = ["DEFAULT_MAX_TASK_INERTIA", "JointState", "RobotModel"]
+def _load_visual_model(model: pin.Model, path: Path) -> pin.GeometryModel | None:
+    """The URDF's visual geometry; missing meshes are left out with a :class:`MissingMeshWarning`.
+
+    ``package://`` paths are searched from the URDF's directory and its two
+    parents (a package laid out as ``<package>/urdf/<robot>.urdf``).
+    """
+    package_dirs = [str(directory) for directory in (path.parent, *path.parent.parents[:2])]
+    missing = missing_meshes(path, package_dirs)
+    try:
+        if not missing:
+            return pin.buildGeomFromUrdf(
+                model, str(path), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
+        warnings.warn(
+            f"URDF {str(path)!r}: visual mesh file(s) not found, the robot is shown without "
+            f"them: {', '.join(missing)} (searched {', '.join(package_dirs)})",
+            MissingMeshWarning,
+            stacklevel=3,
+        )
+        return pin.buildGeomFromUrdfString(
+            model,
+            urdf_without_meshes(path, missing),
+            pin.GeometryType.VISUAL,
+            package_dirs=package_dirs,
+        )
+    except (RuntimeError, ValueError) as err:  # a mesh Pinocchio cannot read
+        warnings.warn(
+            f"URDF {str(path)!r}: no visual model ({err})", MissingMeshWarning, stacklevel=3
+        )
+        return None
+
+
+def _describe_directions(directions: np.ndarray, names: tuple[str, ...]) -> str:
+    """Unit task directions (columns) in words: a coordinate's name, or the rounded vector."""
+    words = []
+    for direction in directions.T:
+        index = int(np.argmax(np.abs(direction)))
+        if abs(direction[index]) > 0.999:
+            words.append(names[index])
+        else:
+            words.append(str(np.round(direction, 3).tolist()))
+    return ", ".join(words)
+
+
+__all__ = [
+    "DEFAULT_MAX_TASK_INERTIA",
+    "TASK_COORDINATE_NAMES",
+    "TASK_RANK_RTOL",
+    "JointState",
+    "RobotModel",
+]

@@ -16,7 +16,7 @@ import numpy.typing as npt
 from hic.exceptions import InvalidInput, RobotDescriptionError, RobotNotFound
 from hic.robot import RobotModel
 from hic.task_space import TaskAxes
-from hic.urdf import validate_urdf
+from hic.urdf import FLOATING_JOINTS, find_model_problem, validate_urdf
 
 
 @dataclass(frozen=True)
@@ -74,9 +74,38 @@ def shipped_urdf_path(name: str) -> Path:
     return Path(str(root.joinpath(SHIPPED_ROBOTS[name].urdf)))
 
 
+EXAMPLE_ROBOT_DATA_REFUSED: dict[str, str] = {
+    "alex_psyonic_hands": "hand link inertias break the triangle inequality (by 9 %)",
+    "allegro_left_hand": "finger link inertias break the triangle inequality (by 20 %)",
+    "allegro_right_hand": "finger link inertias break the triangle inequality (by 20 %)",
+    "bravo7_gripper": "its finger joints move no mass (M is singular)",
+    "double_pendulum": "its URDF gives effort limits of 0 N m",
+    "double_pendulum_continuous": "its URDF gives effort limits of 0 N m",
+    "double_pendulum_simple": "its URDF gives effort limits of 0 N m",
+    "tiago": "the antenna link inertias are not positive semi-definite",
+    "tiago_dual": "the antenna link inertias are not positive semi-definite",
+    "tiago_no_hand": "the antenna link inertias are not positive semi-definite",
+}
+"""Fixed-base example-robot-data robots whose descriptions break hic's load-time
+checks (:mod:`hic.urdf`), with the reason; :func:`available_robots` leaves them
+out and :func:`load_robot` refuses them with the precise error. Found by
+loading every fixed-base robot of example-robot-data 4.x."""
+
+
 def available_robots() -> list[str]:
-    """Names accepted by :func:`load_robot`: shipped robots, then example-robot-data."""
-    return sorted(SHIPPED_ROBOTS) + sorted(_example_robot_data_names())
+    """Names that :func:`load_robot` accepts: shipped robots, then example-robot-data.
+
+    The example-robot-data robots listed are the fixed-base ones according to
+    the package's own metadata (its loaders' ``free_flyer``), less those in
+    :data:`EXAMPLE_ROBOT_DATA_REFUSED`; nothing is loaded, so this is fast.
+    Robots without a default end effector (not in
+    :data:`EXAMPLE_ROBOT_DATA_FRAMES`) need ``end_effector_frame``.
+    """
+    return sorted(SHIPPED_ROBOTS) + sorted(
+        name
+        for name, floating in _example_robot_data_bases().items()
+        if not floating and name not in EXAMPLE_ROBOT_DATA_REFUSED
+    )
 
 
 def load_robot(
@@ -102,42 +131,56 @@ def load_robot(
         The robot model.
 
     Raises:
+        InvalidInput: If ``name`` is not a string; if an example-robot-data
+            robot without a default end effector (see
+            :data:`EXAMPLE_ROBOT_DATA_FRAMES`) is loaded without
+            ``end_effector_frame`` (the message lists its frames); or if the
+            task does not fit the robot (``task_axes``, see
+            :class:`~hic.robot.RobotModel`).
         RobotNotFound: If ``name`` is unknown (the message lists known names).
         FrameNotFound: If the frame is not in the model.
-        RobotDescriptionError: If the robot has a floating base.
-        InvalidInput: If an example-robot-data robot without a default end
-            effector (see :data:`EXAMPLE_ROBOT_DATA_FRAMES`) is loaded
-            without ``end_effector_frame`` (the message lists its frames).
+        RobotDescriptionError: If the robot has a floating base (known from
+            example-robot-data's metadata, before anything is loaded) or its
+            description breaks a check of :mod:`hic.urdf`.
     """
+    if not isinstance(name, str):
+        raise InvalidInput("name", "a robot name (str), see hic.available_robots()", repr(name))
     if name in SHIPPED_ROBOTS:
         spec = SHIPPED_ROBOTS[name]
         return RobotModel.from_urdf(
             shipped_urdf_path(name),
-            end_effector_frame or spec.end_effector_frame,
-            task_axes or spec.task_axes,
+            spec.end_effector_frame if end_effector_frame is None else end_effector_frame,
+            spec.task_axes if task_axes is None else task_axes,
             gravity=spec.gravity if gravity is None else gravity,
             name=name,
         )
-    if name not in _example_robot_data_names():
+    bases = _example_robot_data_bases()
+    if name not in bases:
         raise RobotNotFound(name, available_robots())
+    if bases[name]:
+        raise _floating_base_error(name, "JointModelFreeFlyer")
     import example_robot_data
 
-    wrapper = example_robot_data.load(name)
+    try:
+        wrapper = example_robot_data.load(name)
+    except Exception as err:  # the loaders raise whatever Pinocchio or the parser raise
+        raise RobotDescriptionError(name, f"example-robot-data cannot load it: {err}") from err
     urdf_path = getattr(wrapper, "urdf", None)
+    if urdf_path is not None:
+        validate_urdf(urdf_path)
     locked = EXAMPLE_ROBOT_DATA_LOCKED_JOINTS.get(name, ())
     if locked:
         ids = [wrapper.model.getJointId(joint) for joint in locked]
         wrapper = wrapper.buildReducedRobot(ids, wrapper.q0)
-    if urdf_path is not None:
-        validate_urdf(urdf_path)
     model = wrapper.model
-    if model.njoints > 1 and model.joints[1].shortname() in _FLOATING_JOINTS:
-        raise RobotDescriptionError(
-            name,
-            f"a floating-base robot (root joint {model.joints[1].shortname()}); hic controls "
-            f"fixed-base arms such as {', '.join(sorted(EXAMPLE_ROBOT_DATA_FRAMES))}",
-        )
-    frame = end_effector_frame or EXAMPLE_ROBOT_DATA_FRAMES.get(name)
+    if model.njoints > 1 and model.joints[1].shortname() in FLOATING_JOINTS:
+        raise _floating_base_error(name, model.joints[1].shortname())
+    problem = find_model_problem(model)
+    if problem is not None:
+        raise RobotDescriptionError(urdf_path or name, problem.reason)
+    frame = (
+        EXAMPLE_ROBOT_DATA_FRAMES.get(name) if end_effector_frame is None else end_effector_frame
+    )
     if frame is None:
         raise InvalidInput(
             "end_effector_frame",
@@ -148,7 +191,7 @@ def load_robot(
     return RobotModel(
         wrapper.model,
         frame,
-        task_axes or TaskAxes.XYZ,
+        TaskAxes.XYZ if task_axes is None else task_axes,
         gravity=gravity,
         urdf_path=urdf_path,
         name=name,
@@ -156,21 +199,27 @@ def load_robot(
     )
 
 
-_FLOATING_JOINTS = frozenset({"JointModelFreeFlyer", "JointModelPlanar", "JointModelSpherical"})
-"""Root joints of mobile or legged robots, which hic's fixed-base controller cannot drive."""
+def _floating_base_error(name: str, root_joint: str) -> RobotDescriptionError:
+    return RobotDescriptionError(
+        name,
+        f"a floating-base robot (root joint {root_joint}); hic controls fixed-base arms "
+        f"such as {', '.join(sorted(EXAMPLE_ROBOT_DATA_FRAMES))}",
+    )
 
 
-def _example_robot_data_names() -> list[str]:
+def _example_robot_data_bases() -> dict[str, bool]:
+    """Each example-robot-data robot's name and whether its loader adds a floating base."""
     try:
         from example_robot_data.robots_loader import ROBOTS
     except ImportError:  # pragma: no cover - the dependency is declared
-        return []
-    return list(ROBOTS)
+        return {}
+    return {name: bool(getattr(loader, "free_flyer", False)) for name, loader in ROBOTS.items()}
 
 
 __all__ = [
     "EXAMPLE_ROBOT_DATA_FRAMES",
     "EXAMPLE_ROBOT_DATA_LOCKED_JOINTS",
+    "EXAMPLE_ROBOT_DATA_REFUSED",
     "SHIPPED_ROBOTS",
     "ShippedRobot",
     "available_robots",

@@ -197,11 +197,13 @@ class LogRecorder:
         if not len(self):
             raise InvalidParameter("LogRecorder", "at least one appended step", "none")
         arrays = {name: np.array(values) for name, values in self._rows.items()}
-        true = {
-            name: np.array(values) if len(values) == len(self) else None
-            for name, values in self._true.items()
-        }
-        return SimulationLog(control_period=self._period, **arrays, **true)
+        complete = len(self._true["force_true"]) == len(self)
+        return SimulationLog(
+            control_period=self._period,
+            force_normal_true=np.array(self._true["force_normal_true"]) if complete else None,
+            force_true=np.array(self._true["force_true"]) if complete else None,
+            **arrays,
+        )
 
 
 def simulate(

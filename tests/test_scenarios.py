@@ -130,8 +130,9 @@ def test_path_that_misses_the_surface_is_reported_before_the_run():
 
 
 def test_path_beyond_the_joint_limits_is_reported_before_the_run():
-    # A circle around the base: reachable in position, but the first joint
-    # would have to turn further than its ±2.9 rad.
+    # One and a half turns around the base: reachable in position, but the
+    # joints would have to turn further than their limits (one turn the
+    # limit-aware IK follows by combining joints 1, 3 and 5).
     sphere = Sphere((0.0, 0.0, -0.05), 0.55)
 
     def around(rotation):
@@ -141,7 +142,7 @@ def test_path_beyond_the_joint_limits_is_reported_before_the_run():
             math.radians(60),
             6.0,
             depth=0.003,
-            turns=1.0,
+            turns=1.5,
             start_time=1.7,
             rotation=rotation,
         )

@@ -133,7 +133,7 @@ def test_default_cap_and_variants_keep_it(planar_robot):
     assert planar_robot.max_task_inertia == DEFAULT_MAX_TASK_INERTIA
     robot = RobotModel(planar_robot.model, "ee", "xy", max_task_inertia=7.0)
     assert robot.with_mass_scale(0.5).max_task_inertia == 7.0
-    assert robot.with_task_axes("xyz").max_task_inertia == 7.0
+    assert robot.with_task_axes("xy").max_task_inertia == 7.0
     # A tighter cap acts where the default does not.
     q = np.array([0.2, 0.3])
     assert not planar_robot.compute_task_dynamics(q, np.zeros(2)).inertia_regularized

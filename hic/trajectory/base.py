@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import abc
 import math
-import numbers
 from typing import NamedTuple
 
 import numpy as np
 
-from hic.exceptions import InvalidInput
+from hic._validation import check_finite
 from hic.reference import TaskReference
 
 
@@ -53,11 +52,12 @@ def _check_time(time: float) -> float:
     """Return ``time`` [s] after checking it is a finite real number.
 
     Raises:
-        InvalidInput: If ``time`` is not a finite real number.
+        InvalidInput: If ``time`` is not a finite real number (booleans and
+            strings are not times).
     """
-    if not isinstance(time, numbers.Real) or not math.isfinite(time):
-        raise InvalidInput("time", "a finite time [s]", repr(time))
-    return float(time)
+    if type(time) is float and math.isfinite(time):
+        return time  # the per-tick path
+    return check_finite("time", time)
 
 
 def scaling_at(time: float, start_time: float, duration: float) -> TimeScaling:

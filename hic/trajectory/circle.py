@@ -7,7 +7,13 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_finite, check_positive, check_rotation
+from hic._validation import (
+    as_vector,
+    check_finite,
+    check_force,
+    check_positive,
+    check_rotation,
+)
 from hic.exceptions import InvalidParameter
 from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory, make_reference, scaling_at
@@ -79,7 +85,8 @@ class CircleTrajectory(Trajectory):
         start_angle: θ₀, measured from u towards w [rad].
         turns: Number of turns, finite and non-zero; negative runs clockwise.
         start_time: Time the motion begins [s].
-        force_normal: Desired contact force λ_d [N].
+        force_normal: Desired contact force λ_d [N], in [0, 1e6]: a contact
+            pushes, it cannot pull (:data:`hic._validation.MAX_FORCE`).
         rotation: Constant desired orientation, shape (3, 3); with it the
             reference is a pose reference (m = 6), else m = 3.
         reference_direction: Direction of θ = 0, world frame, shape (3,);
@@ -115,7 +122,7 @@ class CircleTrajectory(Trajectory):
         if self.turns == 0.0:
             raise InvalidParameter("turns", "a finite non-zero number of turns", repr(turns))
         self.start_time = check_finite("start_time", start_time)
-        self.force_normal = check_finite("force_normal", force_normal)
+        self.force_normal = check_force("force_normal", force_normal)
         self.rotation = None if rotation is None else check_rotation("rotation", rotation)
         self.reference_direction = _plane_direction(self.axis, reference_direction)
         self.orthogonal_direction = np.cross(self.axis, self.reference_direction)

@@ -5,7 +5,13 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_vector, check_finite, check_positive, check_rotation
+from hic._validation import (
+    as_vector,
+    check_finite,
+    check_force,
+    check_positive,
+    check_rotation,
+)
 from hic.exceptions import InvalidInput, InvalidShape
 from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory, make_reference, scaling_at
@@ -23,7 +29,8 @@ class LineTrajectory(Trajectory):
         end: End point, same shape [m].
         duration: Travel time [s], > 0.
         start_time: Time the motion begins [s].
-        force_normal: Desired contact force λ_d [N].
+        force_normal: Desired contact force λ_d [N], in [0, 1e6]: a contact
+            pushes, it cannot pull (:data:`hic._validation.MAX_FORCE`).
         rotation: Constant desired orientation (pose tasks), shape (3, 3).
     """
 
@@ -44,7 +51,7 @@ class LineTrajectory(Trajectory):
         self.end = as_vector("end", end, size).copy()
         self.duration = check_positive("duration", duration)
         self.start_time = check_finite("start_time", start_time)
-        self.force_normal = check_finite("force_normal", force_normal)
+        self.force_normal = check_force("force_normal", force_normal)
         self.rotation = None if rotation is None else check_rotation("rotation", rotation)
         if self.rotation is not None and size != 3:
             raise InvalidInput("rotation", "None for a planar (2-D) line", "a rotation")
