@@ -5,7 +5,6 @@ Defaults are the values of the paper's Section 4 study.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -19,16 +18,16 @@ Gain = float | tuple[float, ...]
 
 
 def _normalise_gain(name: str, value: object) -> Gain:
+    """A gain as a float > 0 or a tuple of them, under hic's type policy (no bools or strings)."""
     try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as err:
-        raise InvalidGains(name, "a number or a sequence of numbers", repr(value)) from err
-    if array.ndim == 0:
-        return check_positive(name, float(array), InvalidGains)
-    if array.ndim != 1 or array.size == 0:
-        raise InvalidGains(name, "a scalar or a 1-D sequence", f"shape {array.shape}")
-    as_positive_diagonal(name, array, array.size)
-    return tuple(float(x) for x in array)
+        shape = np.shape(value)  # type: ignore[call-overload]
+    except (TypeError, ValueError) as err:  # ragged nested sequences
+        raise InvalidGains(name, "a number or a 1-D sequence of numbers", repr(value)) from err
+    if shape == ():
+        return check_positive(name, value, InvalidGains)  # type: ignore[arg-type]
+    if len(shape) != 1 or shape[0] == 0:
+        raise InvalidGains(name, "a scalar or a 1-D sequence", f"shape {shape}")
+    return tuple(float(x) for x in as_positive_diagonal(name, value, shape[0]))  # type: ignore[arg-type]
 
 
 class GainDiagonals(NamedTuple):
@@ -70,24 +69,16 @@ class ImpedanceGains:
     contact_threshold: float = 0.0
 
     def __post_init__(self) -> None:
-        try:
-            alpha = float(self.alpha)
-        except (TypeError, ValueError, OverflowError) as err:
-            raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha)) from err
-        if not math.isfinite(alpha) or alpha <= 0.0:
-            raise InvalidGains("alpha", "a finite number > 0 (Eq. (10))", repr(self.alpha))
-        object.__setattr__(self, "alpha", alpha)
+        from hic._validation import check_non_negative
+
+        object.__setattr__(self, "alpha", check_positive("alpha", self.alpha, InvalidGains))
         for name in ("damping_position", "damping_force", "stiffness"):
             object.__setattr__(self, name, _normalise_gain(name, getattr(self, name)))
-        try:
-            threshold = float(self.contact_threshold)
-        except (TypeError, ValueError, OverflowError) as err:
-            raise InvalidGains(
-                "contact_threshold", "a finite number >= 0 [N]", repr(self.contact_threshold)
-            ) from err
-        if not math.isfinite(threshold) or threshold < 0.0:
-            raise InvalidGains("contact_threshold", "a finite number >= 0 [N]", repr(threshold))
-        object.__setattr__(self, "contact_threshold", threshold)
+        object.__setattr__(
+            self,
+            "contact_threshold",
+            check_non_negative("contact_threshold", self.contact_threshold, InvalidGains, "[N]"),
+        )
 
     def diagonals(self, task_dimension: int) -> GainDiagonals:
         """The diagonals of B_pd, B_fd and K_d for an m-dimensional task.
@@ -111,41 +102,81 @@ class ImpedanceGains:
 def force_damping_for_ratio(
     damping_ratio: float,
     alpha: float,
-    environment_stiffness: float,
-    normal_inertia: float,
+    environment_stiffness: float | tuple[float, float],
+    normal_inertia: float | tuple[float, float],
+    *,
+    control_period: float = 1.0 / 500.0,
+    law: str = "model_based",
+    nominal_inertia_ratio: float = 1.0,
+    q_cutoff_hz: float = 60.0,
+    delay_ticks: int = 0,
 ) -> float:
-    """B_fd that gives the contact mode of Eq. (10) a damping ratio ζ.
+    """B_fd that gives the sampled contact mode of Eq. (10) a damping ratio ζ.
 
     In contact, along n̂ Eq. (10) with ``M_d = W_c`` and the spring
-    ``λ = k_e δ`` reads ``W_nn δ̈ + B_fd δ̇ + α k_e δ = α λ_d``: a mass–spring–
-    damper with ``ω_n = √(α k_e / W_nn)``. Hence
+    ``λ = k_e δ`` reads ``W_nn δ̈ + B_fd δ̇ + α k_e δ = α λ_d``: in continuous
+    time a mass–spring–damper with ``ω_n = √(α k_e / W_nn)``, hence
+    ``B_fd = 2 ζ √(α k_e W_nn)``. That formula is only the limit T → 0: the
+    controller samples δ̇ and λ every T and holds its force while the wall
+    acts continuously, and once ω_n T is of order one (a stiff wall at the
+    paper's 500 Hz) it is off, up to unstable.
 
-        B_fd = 2 ζ √(α k_e W_nn).
+    This returns the discrete design of
+    :func:`hic.stability.design_force_damping`: the smallest B_fd whose
+    least damped closed-loop mode at T has the discrete damping ratio ζ,
+    worst case over the ranges of k_e and W_nn; if no B_fd reaches ζ, the
+    one with the best worst-case ζ, with a
+    :class:`~hic.exceptions.ContactStabilityWarning`; never an unstable
+    gain. E.g. the paper's 2-link arm at first contact, α = 0.8,
+    k_e = 10⁵ N/m, 500 Hz, model-based law: its contact mode has the inertia
+    ``1/(n̂ᵀ W⁻¹ n̂) = 0.369`` kg (:func:`hic.stability.effective_normal_inertia`;
+    ``n̂ᵀ W n̂`` is 0.494 kg), B_fd is stable below 335 N s/m (the simulated
+    arm loses contact between 330 and 360), ζ = 1 gives 198 N s/m, the
+    continuous formula 344 (398 with ``n̂ᵀ W n̂``): unstable.
 
-    The paper's B_fd = 100 N s/m on its ≈ 1 kg arm with α = 0.8 and
-    k_e = 10⁵ N/m is ζ ≈ 0.18; the UR5 and the Panda weigh 3–6 kg along the
-    normal, where B_fd = 100 is ζ ≈ 0.1 and the impact overshoots to
-    30–33 N at λ_d = 20 N (the DOB scenarios of :mod:`hic.scenarios`; 20.2 N
-    at ζ = 1).
+    W_nn is the inertia the contact mode meets: for a multi-axis arm pass
+    ``1/(n̂ᵀ W⁻¹ n̂)``, not ``TaskDynamics.inertia_along(n̂) = n̂ᵀ W n̂``, which
+    over-estimates it (the tangential axes are soft on the contact's time
+    scale).
 
     Args:
-        damping_ratio: ζ, > 0 (1 for critical damping).
+        damping_ratio: ζ in (0, 1] (1: critical, every mode real and positive).
         alpha: α of Eq. (10), > 0.
-        environment_stiffness: k_e [N/m], > 0 (an estimate is enough).
-        normal_inertia: W_nn = n̂ᵀ W n̂ [kg], > 0, e.g. from
-            ``TaskDynamics.inertia_along(normal)`` at the contact pose.
+        environment_stiffness: k_e [N/m], > 0 (an estimate), or a range
+            ``(low, high)``.
+        normal_inertia: W_nn, the inertia of the contact mode [kg], > 0:
+            ``effective_normal_inertia(dynamics.inertia, normal)`` at the
+            contact pose, or a range ``(low, high)``.
+        control_period: Control period T [s].
+        law: ``"model_based"`` (Eq. (14)) or ``"dob"`` (Eqs. (15)-(19)).
+        nominal_inertia_ratio: Ŵ/W of the DOB's nominal model.
+        q_cutoff_hz: Q-filter cut-off of the DOB, Eq. (19) [Hz].
+        delay_ticks: Force-sample delay [control periods].
 
     Returns:
         B_fd [N s/m].
 
     Raises:
-        InvalidGains: If an argument is not a finite number > 0.
+        InvalidGains: If ζ, α, k_e or W_nn is not a finite number > 0 (and ζ ≤ 1).
+        InvalidParameter: On a bad period, law, ratio or delay.
+        UnstableContact: If no B_fd gives a stable contact (the message says
+            which α or T would).
     """
-    zeta = check_positive("damping_ratio", damping_ratio, InvalidGains)
-    scale = check_positive("alpha", alpha, InvalidGains)
-    stiffness = check_positive("environment_stiffness", environment_stiffness, InvalidGains)
-    inertia = check_positive("normal_inertia", normal_inertia, InvalidGains)
-    return 2.0 * zeta * math.sqrt(scale * stiffness * inertia)
+    from hic.stability import _design  # hic.stability builds on hic.qfilter, not on gains
+
+    return _design(
+        damping_ratio,
+        alpha,
+        environment_stiffness,
+        normal_inertia,
+        control_period,
+        law,
+        nominal_inertia_ratio,
+        q_cutoff_hz,
+        delay_ticks,
+        True,
+        stacklevel=3,
+    ).damping_force
 
 
 @dataclass(frozen=True)
