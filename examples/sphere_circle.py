@@ -53,9 +53,11 @@ def main() -> None:
     trajectory = hic.approach_then(circle, approach_from, 1.5, start_time=0.2)
     q_start = hic.solve_position_ik(robot, approach_from, READY)
 
-    # Gains for this arm: W_nn ≈ 3 kg along the normal (the paper's arm: ≈ 1 kg).
-    normal_inertia = robot.compute_task_dynamics(q_start, np.zeros(robot.nv)).inertia_along(
-        sphere.normal(first_contact)
+    # Gains for this arm: the contact mode's inertia W_nn = 1 / (n̂ᵀ W⁻¹ n̂) ≈ 1.6 kg
+    # at first contact (the paper's arm: 0.37 kg); B_fd designed at the 500 Hz rate.
+    normal_inertia = hic.effective_normal_inertia(
+        robot.compute_task_dynamics(q_start, np.zeros(robot.nv)).inertia,
+        sphere.normal(first_contact),
     )
     gains = hic.ImpedanceGains(
         alpha=0.8,

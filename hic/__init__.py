@@ -25,9 +25,11 @@ from hic.exceptions import (
     InvalidShape,
     InverseKinematicsFailed,
     MissingDependency,
+    MissingMeshWarning,
     NonFiniteInput,
     NonFiniteResult,
     NotSetUp,
+    OutsideJointLimits,
     PlantDiverged,
     RedundancyWarning,
     RobotDescriptionError,
@@ -54,6 +56,13 @@ from hic.saturation import compute_saturated_torque
 from hic.selection import Selection, compute_selection
 from hic.sensing import FaultySensor, IdealSensor, Measurement, Sensor, SensorFaults, bias_along
 from hic.simulation import LogRecorder, SimulationLog, Tick, simulate
+from hic.stability import (
+    ContactLoop,
+    ContactStability,
+    contact_stability,
+    design_force_damping,
+    effective_normal_inertia,
+)
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
 from hic.trajectory import (
@@ -75,6 +84,8 @@ __all__ = [
     "ConstraintFrame",
     "ContactDetection",
     "ContactDetector",
+    "ContactLoop",
+    "ContactStability",
     "ContactStabilityWarning",
     "ControlLaw",
     "ControlOutput",
@@ -99,12 +110,14 @@ __all__ = [
     "LogRecorder",
     "Measurement",
     "MissingDependency",
+    "MissingMeshWarning",
     "ModelBasedLaw",
     "NonFiniteInput",
     "NonFiniteResult",
     "NotSetUp",
     "NullSpacePosture",
     "ObserverParams",
+    "OutsideJointLimits",
     "Plane",
     "Plant",
     "PlantDiverged",
@@ -144,6 +157,9 @@ __all__ = [
     "compute_metrics",
     "compute_saturated_torque",
     "compute_selection",
+    "contact_stability",
+    "design_force_damping",
+    "effective_normal_inertia",
     "force_damping_for_ratio",
     "load_robot",
     "simulate",

@@ -14,6 +14,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import warnings
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -22,12 +23,13 @@ import numpy as np
 
 from hic import __version__
 from hic.contact import ContactDetection
-from hic.exceptions import HicError, InvalidParameter
+from hic.exceptions import ContactStabilityWarning, HicError, InvalidParameter, UnstableContact
 from hic.laws import LAW_NAMES
 from hic.robot import RobotModel
 from hic.sensing import SensorFaults, bias_along
 from hic.simulation import SimulationLog, TickCallback
 from hic.study import (
+    Case,
     CaseResult,
     StudyConfig,
     format_table,
@@ -77,12 +79,16 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         help="nominal-model masses and inertias as a multiple of the true ones "
         "(default: 0.5 for the model-error cases, 1.0 with --law)",
     )
+    _add_environment_stiffness(parser, defaults.environment_stiffness)
     add(
-        "--stiffness",
+        "--damping-ratio",
         type=float,
-        default=defaults.environment_stiffness,
-        help="environment stiffness k_e [N/m] (default: %(default)g = 100 N/mm)",
+        default=None,
+        metavar="ZETA",
+        help="design B_fd per case in discrete time for this damping ratio of the contact "
+        "mode (hic.force_damping_for_ratio) instead of --damping-force",
     )
+    _add_allow_unstable(parser)
     add(
         "--force-desired",
         type=float,
@@ -143,6 +149,49 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_sensor_arguments(parser)
     add_output_arguments(parser)
+
+
+class _DeprecatedAlias(argparse.Action):
+    """Store the value and warn that ``--stiffness`` is now ``--environment-stiffness``."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: object,
+        option_string: str | None = None,
+    ) -> None:
+        if option_string == "--stiffness":
+            print(
+                "hic: warning: --stiffness is deprecated (it is the wall's k_e, not the "
+                "impedance K_d): use --environment-stiffness",
+                file=sys.stderr,
+            )
+        setattr(namespace, self.dest, values)
+
+
+def _add_environment_stiffness(parser: argparse.ArgumentParser, default: float | None) -> None:
+    shown = "the scenario's" if default is None else f"{default:g} = 100 N/mm"
+    parser.add_argument(
+        "--environment-stiffness",
+        "--stiffness",
+        dest="stiffness",
+        type=float,
+        default=default,
+        action=_DeprecatedAlias,
+        metavar="K_E",
+        help=f"the wall's stiffness k_e [N/m] (default: {shown}); --stiffness is a "
+        "deprecated alias",
+    )
+
+
+def _add_allow_unstable(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--allow-unstable",
+        action="store_true",
+        help="run even when hic.stability predicts an unstable contact for these gains "
+        "(the run is refused otherwise)",
+    )
 
 
 def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
@@ -291,6 +340,9 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="plant integration steps per control period (default: the scenario's)",
     )
+    _add_environment_stiffness(parser, None)
+    add("--alpha", type=float, default=None, help="α of Eq. (10) (default: the scenario's)")
+    _add_allow_unstable(parser)
     add_sensor_arguments(parser)
     add_output_arguments(parser)
 
@@ -346,11 +398,13 @@ def run_paper(args: argparse.Namespace) -> int:
         duration_s=args.duration,
         sensor_faults=faults,
         contact_detection=detection,
+        damping_ratio=args.damping_ratio,
     )
     if args.law is None:
         cases = paper_cases(config.mass_scale)
     else:
         cases = [single_case(args.law, 1.0 if args.mass_scale is None else args.mass_scale)]
+    _check_paper_contact(config, cases, args.allow_unstable)
     from hic.robots import load_robot
 
     robot = load_robot("planar_2link")
@@ -373,13 +427,64 @@ def run_paper(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_paper_contact(config: StudyConfig, cases: list[Case], allow_unstable: bool) -> None:
+    """Refuse, before any run, a case whose contact :mod:`hic.stability` predicts unstable."""
+    from hic.stability import describe_impact_limit
+    from hic.study import case_gains, check_case_contact, first_contact_inertia
+
+    inertia = first_contact_inertia(config)
+    impact = describe_impact_limit(config.environment_stiffness, inertia, config.control_period)
+    if impact is not None and not allow_unstable:
+        raise UnstableContact(
+            "--environment-stiffness",
+            f"a first impact the loop can catch: {impact}; use a faster --control-rate "
+            "or --allow-unstable to run anyway",
+            f"k_e = {config.environment_stiffness:g} N/m",
+        )
+    for case in cases:
+        try:
+            message = check_case_contact(config, case, inertia)
+        except UnstableContact as err:  # --damping-ratio: no stable B_fd exists
+            raise UnstableContact("--damping-ratio", err.expected, err.got) from err
+        if message is None:
+            continue
+        if allow_unstable:
+            print(f"hic: warning: {case.name}: {message} (running anyway: --allow-unstable)")
+            continue
+        damping = float(np.max(case_gains(config, case, inertia).damping_force))
+        raise UnstableContact(
+            "--damping-force" if config.damping_ratio is None else "--damping-ratio",
+            f"gains that hold contact: {message}; choose a stable --damping-force, "
+            "--damping-ratio 1 to design it, or --allow-unstable to run anyway",
+            f"B_fd = {damping:.4g} N s/m for {case.name} at W_nn = {inertia:.3g} kg",
+        )
+
+
 def run_scenario_command(args: argparse.Namespace) -> int:
     """``hic run``: prepare the scenario, run its cases, report."""
+    import dataclasses
+
     from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
     from hic.study import Case
 
     scenario = get_scenario(args.scenario)
-    prepared = prepare_scenario(scenario)  # reports an unreachable task before any run
+    if args.stiffness is not None:
+        scenario = dataclasses.replace(scenario, environment_stiffness=args.stiffness)
+    if args.alpha is not None:
+        scenario = dataclasses.replace(scenario, alpha=args.alpha)
+    # Reports an unreachable task, and gains that cannot hold contact, before any run.
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ContactStabilityWarning)
+        prepared = prepare_scenario(scenario)
+    if prepared.contact_limit is not None:
+        if not args.allow_unstable:
+            raise UnstableContact(
+                "--environment-stiffness" if args.stiffness is not None else "scenario",
+                f"a contact the gains can hold: {prepared.contact_limit}; "
+                "or --allow-unstable to run anyway",
+                f"k_e = {scenario.environment_stiffness:g} N/m, α = {scenario.alpha:g}",
+            )
+        print(f"hic: warning: {prepared.contact_limit} (running anyway: --allow-unstable)")
     cases = scenario_cases(scenario)
     if args.law is not None:
         default = cases[0] if args.law == "model_based" else cases[1]

@@ -29,6 +29,7 @@ otherwise).
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -39,13 +40,15 @@ from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import (
+    ContactStabilityWarning,
     InvalidInput,
     InvalidParameter,
     InverseKinematicsFailed,
+    OutsideJointLimits,
     ScenarioNotFound,
     WorkspaceError,
 )
-from hic.gains import Gain, ImpedanceGains, ObserverParams, force_damping_for_ratio
+from hic.gains import Gain, ImpedanceGains, ObserverParams
 from hic.kinematics import solve_pose_ik, solve_position_ik
 from hic.laws import make_law
 from hic.metrics import compute_metrics
@@ -55,6 +58,12 @@ from hic.robot import RobotModel
 from hic.robots import load_robot
 from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import TickCallback, simulate
+from hic.stability import (
+    ForceDampingDesign,
+    describe_impact_limit,
+    design_force_damping,
+    effective_normal_inertia,
+)
 from hic.study import Case, CaseResult
 from hic.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.task_space import TaskAxes
@@ -68,6 +77,16 @@ PATH_SURFACE_TOLERANCE_M = 0.02
 
 PATH_SAMPLES = 24
 """Path points checked for reachability before a run."""
+
+CONTROL_PERIOD_S = 1.0 / 500.0
+"""Control period of the scenarios [s]."""
+
+MIN_DESIGN_DAMPING_RATIO = 0.15
+"""A scenario whose best B_fd leaves the contact mode less damped than this is refused.
+
+The linear analysis says such a loop is stable, but a first impact excites
+it and the one-sided contact then chatters (the Panda on the sphere at
+k_e = 1e6 N/m, α = 1: ζ = 0.09, three contact losses)."""
 
 
 @dataclass(frozen=True)
@@ -168,7 +187,15 @@ class PreparedScenario:
         trajectory: Approach, then the contact path.
         path: The contact path alone.
         gains: Target impedance, with B_fd from the damping ratio.
-        normal_inertia: W_nn at the first contact point [kg].
+        normal_inertia: W_nn at the first contact point [kg], the contact
+            mode's inertia 1 / (n̂ᵀ W⁻¹ n̂) (:func:`hic.stability.effective_normal_inertia`).
+        normal_inertia_range: The smallest and largest W_nn along the path
+            [kg]; B_fd is designed over this range (:mod:`hic.stability`).
+        contact_limit: Why contact cannot be held at the control period
+            (the first impact rebounds faster than the loop, or the best
+            B_fd leaves the contact mode with ζ below
+            :data:`MIN_DESIGN_DAMPING_RATIO`), or None. ``hic run`` refuses
+            such a scenario; :func:`prepare_scenario` warns.
         steady_interval_s: The sliding window ``(start, end)`` [s].
         duration_s: Simulated time [s].
     """
@@ -180,6 +207,8 @@ class PreparedScenario:
     path: Trajectory
     gains: ImpedanceGains
     normal_inertia: float
+    normal_inertia_range: tuple[float, float]
+    contact_limit: str | None
     steady_interval_s: tuple[float, float]
     duration_s: float
 
@@ -212,25 +241,38 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
     q_start = _reach(robot, approach_from, np.asarray(scenario.q_guess, dtype=float), "start")
     rotation = robot.frame_placement(q_start).rotation if scenario.task_axes == "pose" else None
     path = scenario.make_path(rotation)
-    _check_path(robot, surface, path, q_start, start_time, end_time)
+    inertias = _check_path(robot, surface, path, q_start, start_time, end_time)
     trajectory = approach_then(
         path, approach_from, scenario.approach_duration_s, start_time=scenario.approach_start_s
     )
     q_contact = _reach(robot, contact_point, q_start, "first contact point")
-    normal_inertia = robot.compute_task_dynamics(q_contact, np.zeros(robot.nv)).inertia_along(
-        normal
+    normal_inertia = effective_normal_inertia(
+        robot.compute_task_dynamics(q_contact, np.zeros(robot.nv)).inertia, normal
     )
-    gains = ImpedanceGains(
-        alpha=scenario.alpha,
-        damping_position=scenario.damping_position,
-        damping_force=force_damping_for_ratio(
-            scenario.force_damping_ratio,
-            scenario.alpha,
-            scenario.environment_stiffness,
-            normal_inertia,
-        ),
-        stiffness=scenario.stiffness,
+    inertia_range = (min(*inertias, normal_inertia), max(*inertias, normal_inertia))
+    gains, design = _scenario_gains(scenario, inertia_range, "model_based", 1.0)
+    _, dob_design = _scenario_gains(scenario, inertia_range, "dob", scenario.dob_mass_scale)
+    contact_limit = describe_impact_limit(
+        scenario.environment_stiffness, inertia_range[0], CONTROL_PERIOD_S
     )
+    for law, result in (("model_based", design), ("dob", dob_design)):
+        if contact_limit is None and result.damping_ratio < MIN_DESIGN_DAMPING_RATIO:
+            contact_limit = (
+                f"the best B_fd for the {law} law, {result.damping_force:.4g} N s/m, leaves the "
+                f"contact mode with ζ = {result.damping_ratio:.3g} < "
+                f"{MIN_DESIGN_DAMPING_RATIO} at k_e = {scenario.environment_stiffness:g} N/m, "
+                f"α = {scenario.alpha:g}, W_nn = {inertia_range[0]:.3g}–{inertia_range[1]:.3g} kg"
+            )
+        elif not result.achieved:
+            warnings.warn(
+                f"{scenario.name}: ζ = {scenario.force_damping_ratio:g} is out of reach for the "
+                f"{law} law; B_fd = {result.damping_force:.4g} N s/m gives ζ = "
+                f"{result.damping_ratio:.3g}",
+                ContactStabilityWarning,
+                stacklevel=2,
+            )
+    if contact_limit is not None:
+        warnings.warn(contact_limit, ContactStabilityWarning, stacklevel=2)
     return PreparedScenario(
         scenario=scenario,
         robot=robot,
@@ -239,9 +281,40 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
         path=path,
         gains=gains,
         normal_inertia=normal_inertia,
+        normal_inertia_range=inertia_range,
+        contact_limit=contact_limit,
         steady_interval_s=(start_time + scenario.settle_s, end_time),
         duration_s=end_time + scenario.hold_s,
     )
+
+
+def _scenario_gains(
+    scenario: Scenario, inertia_range: tuple[float, float], law: str, mass_scale: float
+) -> tuple[ImpedanceGains, ForceDampingDesign]:
+    """The scenario's gains, B_fd designed in discrete time for the law over the W_nn range.
+
+    Raises:
+        UnstableContact: If no B_fd is stable (:func:`hic.stability.design_force_damping`).
+    """
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ContactStabilityWarning)  # reported by the caller
+        design = design_force_damping(
+            scenario.force_damping_ratio,
+            scenario.alpha,
+            scenario.environment_stiffness,
+            inertia_range,
+            CONTROL_PERIOD_S,
+            law=law,
+            nominal_inertia_ratio=mass_scale,
+            q_cutoff_hz=scenario.q_cutoff_hz,
+        )
+    gains = ImpedanceGains(
+        alpha=scenario.alpha,
+        damping_position=scenario.damping_position,
+        damping_force=design.damping_force,
+        stiffness=scenario.stiffness,
+    )
+    return gains, design
 
 
 def _reach(
@@ -261,6 +334,11 @@ def _reach(
             q = solve_position_ik(robot, point, q_guess, tolerance=1e-7)
         else:
             q = solve_pose_ik(robot, point, rotation, q_guess, tolerance=1e-7)
+    except OutsideJointLimits as err:
+        raise WorkspaceError(
+            f"{what} {np.round(point, 4).tolist()} m",
+            f"reachable only outside the joint limits of {', '.join(err.joints)}",
+        ) from err
     except InverseKinematicsFailed as err:
         unit = "mm" if rotation is None else "mm and mrad"
         raise WorkspaceError(
@@ -287,9 +365,10 @@ def _check_path(
     q_start: np.ndarray,
     start_time: float,
     end_time: float,
-) -> None:
-    """Every sampled path point lies on the surface and is reachable."""
+) -> list[float]:
+    """Every sampled path point lies on the surface and is reachable; W_nn at each."""
     q = q_start
+    inertias = []
     for time in np.linspace(start_time, end_time, PATH_SAMPLES):
         sample = path.sample(float(time))
         point = sample.position
@@ -302,6 +381,9 @@ def _check_path(
                 "does not follow the surface it is to press on",
             )
         q = _reach(robot, point, q, f"path point at t = {time:.2f} s", sample.rotation)
+        dynamics = robot.compute_task_dynamics(q, np.zeros(robot.nv))
+        inertias.append(effective_normal_inertia(dynamics.inertia, surface.normal(point)))
+    return inertias
 
 
 def scenario_cases(scenario: Scenario) -> list[Case]:
@@ -347,11 +429,17 @@ def run_scenario(
     posture = None
     if robot.task_dimension < robot.nv:
         posture = NullSpacePosture(nominal, prepared.q_start, scenario.posture)
+    gains = prepared.gains
+    if case.law != "model_based" or case.mass_scale != 1.0:
+        gains, _ = _scenario_gains(
+            scenario, prepared.normal_inertia_range, case.law, case.mass_scale
+        )
     controller = HybridImpedanceController(
         nominal,
         scenario.surface,
-        prepared.gains,
+        gains,
         make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
+        control_period=CONTROL_PERIOD_S,
         posture=posture,
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
@@ -492,6 +580,9 @@ SCENARIOS: dict[str, Scenario] = {
             surface=_PANDA_SPHERE,
             make_path=_sphere_circle,
             q_guess=_PANDA_READY,
+            # W_nn falls from 2.4 to 1.2 kg along the circle: ζ = 1 is out of
+            # reach at 500 Hz over that range (hic.stability), 0.8 is not.
+            force_damping_ratio=0.8,
         ),
         Scenario(
             name="panda_cylinder_arc",

@@ -10,6 +10,7 @@ Three cases (the paper's two, plus the one it calls unacceptable):
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -19,7 +20,7 @@ from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
-from hic.gains import ImpedanceGains, ObserverParams
+from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
 from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
@@ -27,6 +28,13 @@ from hic.plant import Plant
 from hic.robots import load_robot
 from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import SimulationLog, TickCallback, simulate
+from hic.stability import (
+    ContactLoop,
+    contact_stability,
+    describe_impact_limit,
+    describe_instability,
+    effective_normal_inertia,
+)
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
 
@@ -61,6 +69,11 @@ class StudyConfig:
             the paper's ideal sensor).
         contact_detection: The controller's contact detection; None uses
             hic's robust default (:class:`~hic.contact.ContactDetection`).
+        damping_ratio: If given, B_fd is designed per case in discrete time
+            for this damping ratio ζ of the contact mode
+            (:func:`hic.gains.force_damping_for_ratio`, with the case's law
+            and model error and W_nn at the first contact point) instead of
+            ``damping_force``.
     """
 
     alpha: float = 0.8
@@ -81,6 +94,7 @@ class StudyConfig:
     elbow_guess: tuple[float, float] = field(default=(0.0, 1.5))
     sensor_faults: SensorFaults = field(default_factory=SensorFaults)
     contact_detection: ContactDetection | None = None
+    damping_ratio: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -103,6 +117,8 @@ class StudyConfig:
                 "a hic.ContactDetection or None",
                 type(self.contact_detection).__name__,
             )
+        if self.damping_ratio is not None:
+            check_positive("damping_ratio", self.damping_ratio)
         # Gains are validated by the ImpedanceGains they build.
         self.gains()
 
@@ -192,6 +208,85 @@ def single_case(law: str, mass_scale: float = 1.0) -> Case:
     return Case(f"{law}-mass-{mass_scale:g}", law, mass_scale, f"mass x{mass_scale:g}, {label}")
 
 
+def first_contact_inertia(config: StudyConfig) -> float:
+    """W_nn of the contact mode where the path first meets the surface [kg].
+
+    The effective inertia ``1 / (n̂ᵀ W⁻¹ n̂)`` of the true arm
+    (:func:`hic.stability.effective_normal_inertia`) at the point where the
+    straight path crosses φ = 0 (the path's end if it does not).
+    """
+    robot = load_robot("planar_2link")
+    start, end = np.array([*config.start, 0.0]), np.array([*config.end, 0.0])
+    phi_start, phi_end = PAPER_SURFACE.phi(start), PAPER_SURFACE.phi(end)
+    fraction = phi_start / (phi_start - phi_end) if phi_start < 0.0 < phi_end else 1.0
+    point = start + fraction * (end - start)
+    q0 = solve_position_ik(robot, config.start, config.elbow_guess)
+    q = solve_position_ik(robot, point[:2], q0)
+    dynamics = robot.compute_task_dynamics(q, np.zeros(robot.nv))
+    return effective_normal_inertia(dynamics.inertia, PAPER_SURFACE.normal(point)[:2])
+
+
+def case_gains(
+    config: StudyConfig, case: Case, normal_inertia: float | None = None
+) -> ImpedanceGains:
+    """The gains of one case: ``config.gains()``, or B_fd designed for ``damping_ratio``.
+
+    Args:
+        config: The study's parameters.
+        case: Law and nominal mass scale (the design depends on both).
+        normal_inertia: W_nn at first contact [kg]; computed if None.
+
+    Raises:
+        UnstableContact: If no B_fd is stable for the case (``damping_ratio`` set).
+    """
+    gains = config.gains()
+    if config.damping_ratio is None:
+        return gains
+    inertia = first_contact_inertia(config) if normal_inertia is None else normal_inertia
+    damping = force_damping_for_ratio(
+        config.damping_ratio,
+        config.alpha,
+        config.environment_stiffness,
+        inertia,
+        control_period=config.control_period,
+        law=case.law,
+        nominal_inertia_ratio=case.mass_scale,
+        q_cutoff_hz=config.q_cutoff_hz,
+        delay_ticks=config.sensor_faults.force_delay_ticks,
+    )
+    return dataclasses.replace(gains, damping_force=damping)
+
+
+def check_case_contact(
+    config: StudyConfig, case: Case, normal_inertia: float | None = None
+) -> str | None:
+    """Why the case's contact would be unstable at the control period, or None.
+
+    The discrete-time analysis of :mod:`hic.stability` with the case's law,
+    gains, model error, sensor delay and W_nn at first contact, and the
+    impact limit (:func:`hic.stability.describe_impact_limit`).
+    """
+    inertia = first_contact_inertia(config) if normal_inertia is None else normal_inertia
+    impact = describe_impact_limit(config.environment_stiffness, inertia, config.control_period)
+    if impact is not None:
+        return impact
+    gains = case_gains(config, case, inertia)
+    stability = contact_stability(
+        ContactLoop(
+            config.control_period,
+            config.environment_stiffness,
+            gains.alpha,
+            float(np.max(gains.damping_force)),
+            inertia,
+            law=case.law,
+            nominal_inertia_ratio=case.mass_scale,
+            q_cutoff_hz=config.q_cutoff_hz,
+            delay_ticks=config.sensor_faults.force_delay_ticks,
+        )
+    )
+    return None if stability.stable else describe_instability(stability)
+
+
 def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = None) -> CaseResult:
     """Simulate one case of the study.
 
@@ -212,7 +307,7 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
     controller = HybridImpedanceController(
         nominal,
         PAPER_SURFACE,
-        config.gains(),
+        case_gains(config, case),
         law,
         control_period=config.control_period,
         contact_detection=config.contact_detection,
@@ -269,6 +364,9 @@ __all__ = [
     "Case",
     "CaseResult",
     "StudyConfig",
+    "case_gains",
+    "check_case_contact",
+    "first_contact_inertia",
     "format_table",
     "paper_cases",
     "run_case",

@@ -18,6 +18,7 @@ from hic.reference import TaskReference
 from hic.robot import RobotModel
 from hic.sensing import IdealSensor
 from hic.simulation import SimulationLog, simulate
+from hic.stability import effective_normal_inertia
 from hic.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
 
@@ -222,8 +223,8 @@ def run_circle(panda: RobotModel, rotating_frame_terms: bool) -> tuple[Simulatio
     approach_from = start - 0.04 * SPHERE.normal(start)
     q0 = solve_position_ik(panda, approach_from, Q_READY)
     trajectory = approach_then(circle, approach_from, 1.5, start_time=0.2)
-    normal_inertia = panda.compute_task_dynamics(q0, np.zeros(panda.nv)).inertia_along(
-        SPHERE.normal(start)
+    normal_inertia = effective_normal_inertia(
+        panda.compute_task_dynamics(q0, np.zeros(panda.nv)).inertia, SPHERE.normal(start)
     )
     gains = ImpedanceGains(
         alpha=ALPHA,

@@ -14,6 +14,7 @@ from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
 from hic.plant import Plant
 from hic.simulation import simulate
+from hic.stability import effective_normal_inertia
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
 
@@ -126,18 +127,17 @@ def test_observer_rejects_bad_cutoff(cutoff):
 
 
 # ------------------------------------------------ B_fd for a contact damping ratio
-def test_force_damping_for_ratio_values():
-    # B_fd = 2 ζ √(α k_e W_nn).
-    assert force_damping_for_ratio(1.0, 0.8, 1e5, 1.0) == pytest.approx(2.0 * np.sqrt(8e4))
-    assert force_damping_for_ratio(0.5, 2.0, 50.0, 4.0) == pytest.approx(20.0)
-    # The paper's B_fd = 100 N s/m at α = 0.8, k_e = 1e5 N/m, W_nn = 1 kg is ζ ≈ 0.177.
-    zeta = 100.0 / force_damping_for_ratio(1.0, 0.8, 1e5, 1.0)
-    assert zeta == pytest.approx(0.177, abs=5e-4)
-    assert force_damping_for_ratio(zeta, 0.8, 1e5, 1.0) == pytest.approx(100.0)
-    # Linear in ζ, square root in the rest.
-    assert force_damping_for_ratio(3.0, 0.8, 1e5, 2.0) == pytest.approx(
-        3.0 * np.sqrt(2.0) * force_damping_for_ratio(1.0, 0.8, 1e5, 1.0)
+def test_force_damping_for_ratio_tends_to_the_continuous_formula():
+    # B_fd = 2 ζ √(α k_e W_nn) is the T → 0 limit of the discrete design.
+    fast = 1e-6  # [s]
+    assert force_damping_for_ratio(1.0, 0.8, 1e5, 1.0, control_period=fast) == pytest.approx(
+        2.0 * np.sqrt(8e4), rel=0.02
     )
+    assert force_damping_for_ratio(0.5, 2.0, 50.0, 4.0, control_period=fast) == pytest.approx(
+        20.0, rel=0.02
+    )
+    # At the paper's 500 Hz the same ζ needs less damping (B_fd T / W_nn is not small).
+    assert force_damping_for_ratio(1.0, 0.8, 1e5, 1.0) < 0.8 * 2.0 * np.sqrt(8e4)
 
 
 @pytest.mark.parametrize(
@@ -182,8 +182,12 @@ def force_step(planar_robot, damping_ratio: float) -> np.ndarray:
     normal = CONTACT_PLANE.normal(np.zeros(3))[:2]
     start = CONTACT_POINT + FORCE_START / CONTACT_STIFFNESS * normal  # at rest, λ = 5 N
     q0 = solve_position_ik(planar_robot, start, [0.0, 1.5])
-    normal_inertia = planar_robot.compute_task_dynamics(q0, np.zeros(2)).inertia_along(normal)
-    damping = force_damping_for_ratio(damping_ratio, 0.8, CONTACT_STIFFNESS, normal_inertia)
+    normal_inertia = effective_normal_inertia(
+        planar_robot.compute_task_dynamics(q0, np.zeros(2)).inertia, normal
+    )
+    damping = force_damping_for_ratio(
+        damping_ratio, 0.8, CONTACT_STIFFNESS, normal_inertia, control_period=FAST_PERIOD
+    )
     controller = HybridImpedanceController(
         planar_robot,
         CONTACT_PLANE,

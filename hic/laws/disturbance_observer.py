@@ -143,7 +143,7 @@ class DisturbanceObserverLaw(ControlLaw):
             if not np.isfinite(disturbance).all():
                 raise NonFiniteResult("the disturbance f_dist of Eq. (16)")
             estimate = self._filter.output(disturbance)
-        self._pending = (velocity, disturbance, estimate)
+        self._pending = (velocity.copy(), disturbance, estimate)  # the caller may edit it
         rotation = inputs.rotation
         inertia_nominal_c = rotation @ dynamics.inertia @ rotation.T
         reference = compute_dob_reference_force(
