@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
 
 from hic.exceptions import InvalidInput, InverseKinematicsFailed
@@ -13,8 +12,9 @@ from hic.kinematics import solve_pose_ik, solve_position_ik
 def test_pose_ik_reaches_poses_of_random_configurations(ur5_pose_robot):
     robot = ur5_pose_robot
     rng = np.random.default_rng(2)
+    model = robot.model
     for _ in range(5):
-        q_target = pin.randomConfiguration(robot.model)
+        q_target = rng.uniform(model.lowerPositionLimit, model.upperPositionLimit)
         target = robot.frame_placement(q_target)
         q = solve_pose_ik(
             robot, target.translation, target.rotation, q_target + 0.1 * rng.normal(size=6)
