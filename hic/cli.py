@@ -530,6 +530,7 @@ def run_scenario_command(args: argparse.Namespace) -> int:
             "duration_s": duration,
             "steady_interval_s": [start, end] if start < end else None,
             "sensor": _sensor_summary(faults, detection),
+            "damping_ratios": prepared.damping_ratios,
         }
         report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0

@@ -196,6 +196,9 @@ class PreparedScenario:
             B_fd leaves the contact mode with ζ below
             :data:`MIN_DESIGN_DAMPING_RATIO`), or None. ``hic run`` refuses
             such a scenario; :func:`prepare_scenario` warns.
+        damping_ratios: The worst discrete ζ of the contact mode that each
+            law's designed B_fd reaches over the W_nn range (the DOB's is
+            often below the requested ζ: its best, which is what it gets).
         steady_interval_s: The sliding window ``(start, end)`` [s].
         duration_s: Simulated time [s].
     """
@@ -209,6 +212,7 @@ class PreparedScenario:
     normal_inertia: float
     normal_inertia_range: tuple[float, float]
     contact_limit: str | None
+    damping_ratios: dict[str, float]
     steady_interval_s: tuple[float, float]
     duration_s: float
 
@@ -263,14 +267,6 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
                 f"{MIN_DESIGN_DAMPING_RATIO} at k_e = {scenario.environment_stiffness:g} N/m, "
                 f"α = {scenario.alpha:g}, W_nn = {inertia_range[0]:.3g}–{inertia_range[1]:.3g} kg"
             )
-        elif not result.achieved:
-            warnings.warn(
-                f"{scenario.name}: ζ = {scenario.force_damping_ratio:g} is out of reach for the "
-                f"{law} law; B_fd = {result.damping_force:.4g} N s/m gives ζ = "
-                f"{result.damping_ratio:.3g}",
-                ContactStabilityWarning,
-                stacklevel=2,
-            )
     if contact_limit is not None:
         warnings.warn(contact_limit, ContactStabilityWarning, stacklevel=2)
     return PreparedScenario(
@@ -283,6 +279,7 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
         normal_inertia=normal_inertia,
         normal_inertia_range=inertia_range,
         contact_limit=contact_limit,
+        damping_ratios={"model_based": design.damping_ratio, "dob": dob_design.damping_ratio},
         steady_interval_s=(start_time + scenario.settle_s, end_time),
         duration_s=end_time + scenario.hold_s,
     )

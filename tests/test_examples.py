@@ -16,6 +16,7 @@ CASES = {
     "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],
     "sphere_circle.py": ["--circle-duration", "0.2", "--substeps", "10"],
     "noisy_sensor.py": ["--duration", "0.3", "--substeps", "5"],
+    "design_gains.py": ["--duration", "0.1"],
 }
 
 

@@ -280,3 +280,41 @@ def test_sixty_second_soak_with_a_noisy_biased_sensor(case):
         early = np.abs(estimate[(log.time > 5.0) & (log.time < 15.0)]).max()
         late = np.abs(estimate[log.time > 50.0]).max()
         assert late < 1.5 * early  # no drift or wind-up of the observer
+
+
+@pytest.mark.parametrize("case", PAPER_CASES, ids=["model-based", "dob"])
+def test_wall_stiffness_step_with_gains_designed_for_the_range(case):
+    # At 500 Hz no B_fd damps a 1e6 N/m wall on the 0.5 kg arm: the helper says so.
+    with pytest.warns(hic.ContactStabilityWarning, match="not reachable"):
+        hic.force_damping_for_ratio(
+            1.0, 0.8, (1e5, 1e6), 0.494, law=case.law, nominal_inertia_ratio=case.mass_scale
+        )
+    period = 1.0 / 2000.0
+    damping = hic.force_damping_for_ratio(
+        1.0,
+        0.8,
+        (1e5, 1e6),
+        0.494,
+        control_period=period,
+        law=case.law,
+        nominal_inertia_ratio=case.mass_scale,
+    )
+    config = StudyConfig(control_rate_hz=2000.0, damping_force=damping)
+    robot = hic.load_robot("planar_2link")
+    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
+    controller = hic.HybridImpedanceController(
+        nominal, PAPER_SURFACE, config.gains(), case.law, control_period=period
+    )
+    plant = hic.Plant(
+        robot, SpringEnvironment(PAPER_SURFACE, 1e5), q0, control_period=period, substeps=10
+    )
+
+    def stiffen(tick):
+        if abs(tick.state.time - 2.0) < 0.5 * period:
+            plant.environment = SpringEnvironment(PAPER_SURFACE, 1e6)
+
+    log = hic.simulate(controller, plant, config.trajectory(), 3.0, on_tick=stiffen)
+    metrics = hic.compute_metrics(log)
+    assert metrics.contact_losses <= 1  # the 180 N force step at constant depth: one bounce
+    assert metrics.steady_force_error_n < 0.1  # settled over the last 0.5 s

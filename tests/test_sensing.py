@@ -70,7 +70,7 @@ def test_bias_is_added_per_axis_and_along_a_normal():
     np.testing.assert_allclose(scalar.measure(_state(0.0)).force, [0.5, 0.5, 0.5])
     along = bias_along((5.0, 1.0, 0.0), 3.0, 2)
     np.testing.assert_allclose(np.linalg.norm(along), 3.0)
-    np.testing.assert_allclose(np.cross([5.0, 1.0], along), 0.0, atol=1e-12)
+    np.testing.assert_allclose(5.0 * along[1] - 1.0 * along[0], 0.0, atol=1e-12)  # parallel
 
 
 def test_delay_returns_the_force_of_earlier_ticks():

@@ -1,0 +1,208 @@
+"""Figures and figures of merit of the README's "Faults and robustness" section.
+
+    python docs/make_robustness_figures.py      # about two minutes
+
+Runs the paper's 2-link study (both laws: the model-based Eq. (14) on a
+perfect model, the DOB on a 0.5x model) under each fault, before this
+work's defaults and after, and writes ``docs/robustness.png`` (one panel per
+fault: the true contact force λ over time) and ``docs/robustness.json`` (the
+metrics of every run). "Before" means: the paper's bare sign test
+(``ContactDetection.paper()``), per-joint clipping of saturated torques, the
+paper's gains at 500 Hz. For the wall-stiffness step, "after" is B_fd from
+``hic.force_damping_for_ratio`` over k_e ∈ [1e5, 1e6] N/m at the 2 kHz it
+asks for (at 500 Hz no B_fd damps a 1e6 N/m wall on this 0.5 kg arm: the
+helper warns that ζ ≤ 0.09 there).
+Needs matplotlib (``pip install 'hic[plot]'``).
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+import hic
+import hic.controller
+from hic.saturation import SaturationResult
+from hic.study import PAPER_SURFACE, StudyConfig, paper_cases
+
+DOCS = Path(__file__).resolve().parent
+SUBSTEPS = 40
+NORMAL = PAPER_SURFACE.normal(np.zeros(3))
+CASES = paper_cases()[:2]
+
+
+def _clip(parts, limit):  # hic 0.1's per-joint clipping, for the "before" runs
+    total = np.sum(parts, axis=0)
+    saturated = bool((np.abs(total) > limit).any())
+    return SaturationResult(np.clip(total, -limit, limit), (1.0,) * len(parts), saturated)
+
+
+def run(
+    case: hic.study.Case,
+    *,
+    faults: hic.SensorFaults | None = None,
+    detection: hic.ContactDetection | None = None,
+    damping_force: float = 100.0,
+    trajectory: hic.Trajectory | None = None,
+    on_tick: Callable[[hic.Plant, hic.Tick], None] | None = None,
+    jitter: float = 0.0,
+    duration: float = 3.0,
+    control_rate_hz: float = 500.0,
+) -> tuple[hic.SimulationLog, hic.RunMetrics]:
+    """One run of the paper's setup with the given fault and settings."""
+    config = StudyConfig(
+        substeps=SUBSTEPS, damping_force=damping_force, control_rate_hz=control_rate_hz
+    )
+    robot = hic.load_robot("planar_2link")
+    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
+    law = hic.laws.make_law(case.law, hic.ObserverParams(cutoff_hz=config.q_cutoff_hz))
+    controller = hic.HybridImpedanceController(
+        nominal,
+        PAPER_SURFACE,
+        config.gains(),
+        law,
+        control_period=config.control_period,
+        contact_detection=detection,
+    )
+    plant = hic.Plant(
+        robot,
+        hic.SpringEnvironment(PAPER_SURFACE, 1e5),
+        q0,
+        control_period=config.control_period,
+        substeps=SUBSTEPS,
+    )
+    sensor = hic.FaultySensor(faults or hic.SensorFaults(), 2, config.control_period)
+
+    def tick(state: hic.Tick) -> None:
+        if on_tick is not None:
+            on_tick(plant, state)
+
+    log = hic.simulate(
+        controller,
+        plant,
+        trajectory or config.trajectory(),
+        duration,
+        sensor,
+        tick,
+        period_jitter=jitter,
+    )
+    return log, hic.compute_metrics(log)
+
+
+def _swap_at(time: float, environment: hic.SpringEnvironment):
+    def swap(plant: hic.Plant, tick: hic.Tick) -> None:
+        if abs(tick.state.time - time) < 0.5 * plant.control_period:
+            plant.environment = environment
+
+    return swap
+
+
+def main() -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paper = hic.ContactDetection.paper()
+    moved = hic.Plane((5.0, 1.0, 0.0), -2.0 - 0.05 * np.sqrt(26.0))
+    step = hic.ForceProfile(StudyConfig().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)])
+    faults: list[tuple[str, dict, dict]] = [
+        (
+            "noise σ = 0.5 N",
+            {"faults": hic.SensorFaults(force_noise=0.5, seed=1), "detection": paper},
+            {"faults": hic.SensorFaults(force_noise=0.5, seed=1)},
+        ),
+        (
+            "noise σ = 2 N",
+            {"faults": hic.SensorFaults(force_noise=2.0, seed=1), "detection": paper},
+            {"faults": hic.SensorFaults(force_noise=2.0, seed=1)},
+        ),
+        (
+            "bias +3 N along n̂",
+            {
+                "faults": hic.SensorFaults(force_bias=hic.bias_along(NORMAL, 3.0, 2)),
+                "detection": paper,
+            },
+            {"faults": hic.SensorFaults(force_bias=hic.bias_along(NORMAL, 3.0, 2))},
+        ),
+        (
+            "wall 1e5 → 1e6 N/m at 2 s",
+            {"on_tick": _swap_at(2.0, hic.SpringEnvironment(PAPER_SURFACE, 1e6))},
+            {
+                "on_tick": _swap_at(2.0, hic.SpringEnvironment(PAPER_SURFACE, 1e6)),
+                "design": True,
+                "control_rate_hz": 2000.0,
+            },
+        ),
+        (
+            "λ_d step to 120 N (saturates)",
+            {"trajectory": step, "clip": True},
+            {"trajectory": step},
+        ),
+        (
+            "wall moves 5 cm away at 2 s",
+            {"on_tick": _swap_at(2.0, hic.SpringEnvironment(moved, 1e5)), "detection": paper},
+            {"on_tick": _swap_at(2.0, hic.SpringEnvironment(moved, 1e5))},
+        ),
+        (
+            "period jitter ±20 %",
+            {"jitter": 0.2, "detection": paper},
+            {"jitter": 0.2},
+        ),
+        (
+            "sensor delay 2 ticks",
+            {"faults": hic.SensorFaults(force_delay_ticks=2), "detection": paper},
+            {"faults": hic.SensorFaults(force_delay_ticks=2)},
+        ),
+    ]
+    inertia = 0.494  # W_nn of the paper's arm at first contact [kg] (hic.stability)
+    figure, axes = plt.subplots(len(faults), 2, figsize=(12, 2.2 * len(faults)), sharex=True)
+    results: dict[str, dict[str, object]] = {}
+    original = hic.controller.compute_saturated_torque
+    for row, (name, before, after) in enumerate(faults):
+        results[name] = {}
+        for column, case in enumerate(CASES):
+            for label, settings in (("before", before), ("after", after)):
+                settings = dict(settings)
+                if settings.pop("clip", False):
+                    hic.controller.compute_saturated_torque = _clip
+                if settings.pop("design", False):
+                    settings["damping_force"] = hic.force_damping_for_ratio(
+                        1.0,
+                        0.8,
+                        (1e5, 1e6),
+                        inertia,
+                        control_period=1.0 / settings["control_rate_hz"],
+                        law=case.law,
+                        nominal_inertia_ratio=case.mass_scale,
+                    )
+                try:
+                    log, metrics = run(case, **settings)
+                finally:
+                    hic.controller.compute_saturated_torque = original
+                results[name][f"{case.name}/{label}"] = {
+                    "damping_force": settings.get("damping_force", 100.0),
+                    **metrics.to_dict(),
+                }
+                axis = axes[row, column]
+                axis.plot(log.time, log.force_normal_true, lw=0.8, label=label)
+            axis.plot(log.time, log.force_desired, "k--", lw=0.6, label="λ_d")
+            axis.set_title(f"{name}: {case.name}", fontsize=9)
+            axis.set_ylabel("true λ [N]")
+            axis.set_ylim(-2, 60 if "step" not in name else 160)
+        print(f"{name}: done")
+    axes[0, 0].legend(loc="upper left", fontsize=8)
+    for axis in axes[-1]:
+        axis.set_xlabel("time [s]")
+    figure.tight_layout()
+    figure.savefig(DOCS / "robustness.png", dpi=90)
+    (DOCS / "robustness.json").write_text(json.dumps(results, indent=2) + "\n")
+    print("wrote docs/robustness.png, docs/robustness.json")
+
+
+if __name__ == "__main__":
+    main()
