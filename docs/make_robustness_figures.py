@@ -7,7 +7,8 @@ perfect model, the DOB on a 0.5x model) under each fault, before this
 work's defaults and after, and writes ``docs/robustness.png`` (one panel per
 fault: the true contact force λ over time) and ``docs/robustness.json`` (the
 metrics of every run). "Before" means: the paper's bare sign test
-(``ContactDetection.paper()``), per-joint clipping of saturated torques, the
+(``ContactDetection.paper()``), per-joint clipping of saturated torques, a
+step that raises on the first NaN sample (``max_force_hold_s=0``), the
 paper's gains at 500 Hz. For the wall-stiffness step, "after" is B_fd from
 ``hic.force_damping_for_ratio`` over k_e ∈ [1e5, 1e6] N/m at the 2 kHz it
 asks for (at 500 Hz no B_fd damps a 1e6 N/m wall on this 0.5 kg arm: the
@@ -32,6 +33,9 @@ DOCS = Path(__file__).resolve().parent
 SUBSTEPS = 40
 NORMAL = PAPER_SURFACE.normal(np.zeros(3))
 CASES = paper_cases()[:2]
+DROPOUTS = hic.SensorFaults(
+    dropout_windows_s=tuple((1.6 + 0.2 * i, 0.006) for i in range(5)), dropout_nan=True
+)
 
 
 def _clip(parts, limit):  # hic 0.1's per-joint clipping, for the "before" runs
@@ -130,6 +134,11 @@ def main() -> None:
             {"faults": hic.SensorFaults(force_bias=hic.bias_along(NORMAL, 3.0, 2))},
         ),
         (
+            "NaN dropouts, 5 × 6 ms in contact",
+            {"faults": DROPOUTS, "detection": hic.ContactDetection(max_force_hold_s=0.0)},
+            {"faults": DROPOUTS},
+        ),
+        (
             "wall 1e5 → 1e6 N/m at 2 s",
             {"on_tick": _swap_at(2.0, hic.SpringEnvironment(PAPER_SURFACE, 1e6))},
             {
@@ -182,9 +191,13 @@ def main() -> None:
                     )
                 try:
                     log, metrics = run(case, **settings)
+                except hic.HicError as err:  # the strict policy stops at the first NaN
+                    log = err.partial_log  # type: ignore[attr-defined]
+                    metrics = hic.compute_metrics(log)
+                    label += f" (stopped at {log.time[-1]:.2f} s: {type(err).__name__})"
                 finally:
                     hic.controller.compute_saturated_torque = original
-                results[name][f"{case.name}/{label}"] = {
+                results[name][f"{case.name}/{label.split(' (')[0]}"] = {
                     "damping_force": settings.get("damping_force", 100.0),
                     **metrics.to_dict(),
                 }

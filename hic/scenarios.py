@@ -52,7 +52,7 @@ from hic.gains import Gain, ImpedanceGains, ObserverParams
 from hic.kinematics import solve_pose_ik, solve_position_ik
 from hic.laws import make_law
 from hic.metrics import compute_metrics
-from hic.plant import Plant
+from hic.plants import make_plant
 from hic.posture import NullSpacePosture, PostureGains
 from hic.robot import RobotModel
 from hic.robots import load_robot
@@ -402,6 +402,7 @@ def run_scenario(
     on_tick: TickCallback | None = None,
     sensor_faults: SensorFaults | None = None,
     contact_detection: ContactDetection | None = None,
+    plant: str = "hic",
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -415,6 +416,8 @@ def run_scenario(
         sensor_faults: Faults of the simulated sensors; ideal if None.
         contact_detection: The controller's contact detection; hic's
             robust default if None.
+        plant: The simulated plant, ``"hic"`` or ``"mujoco"``
+            (:func:`hic.plants.make_plant`).
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -441,7 +444,8 @@ def run_scenario(
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
     )
-    plant = Plant(
+    simulated = make_plant(
+        plant,
         robot,
         SpringEnvironment(scenario.surface, scenario.environment_stiffness),
         prepared.q_start,
@@ -450,7 +454,7 @@ def run_scenario(
     )
     duration = prepared.duration_s if duration_s is None else duration_s
     sensor = FaultySensor(sensor_faults or SensorFaults(), 3, controller.control_period)
-    log = simulate(controller, plant, prepared.trajectory, duration, sensor, on_tick=on_tick)
+    log = simulate(controller, simulated, prepared.trajectory, duration, sensor, on_tick=on_tick)
     start, end = prepared.steady_interval_s
     interval = (start, min(end, float(log.time[-1])))
     metrics = compute_metrics(

@@ -24,7 +24,7 @@ from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
 from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
-from hic.plant import Plant
+from hic.plants import PLANTS, make_plant
 from hic.robots import load_robot
 from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import SimulationLog, TickCallback, simulate
@@ -74,6 +74,8 @@ class StudyConfig:
             (:func:`hic.gains.force_damping_for_ratio`, with the case's law
             and model error and W_nn at the first contact point) instead of
             ``damping_force``.
+        plant: The simulated plant, ``"hic"`` or ``"mujoco"``
+            (:func:`hic.plants.make_plant`).
     """
 
     alpha: float = 0.8
@@ -95,6 +97,7 @@ class StudyConfig:
     sensor_faults: SensorFaults = field(default_factory=SensorFaults)
     contact_detection: ContactDetection | None = None
     damping_ratio: float | None = None
+    plant: str = "hic"
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -119,6 +122,8 @@ class StudyConfig:
             )
         if self.damping_ratio is not None:
             check_positive("damping_ratio", self.damping_ratio)
+        if self.plant not in PLANTS:
+            raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(self.plant))
         # Gains are validated by the ImpedanceGains they build.
         self.gains()
 
@@ -312,7 +317,8 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         control_period=config.control_period,
         contact_detection=config.contact_detection,
     )
-    plant = Plant(
+    plant = make_plant(
+        config.plant,
         true_robot,
         SpringEnvironment(PAPER_SURFACE, config.environment_stiffness),
         q0,
