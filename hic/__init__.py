@@ -45,8 +45,10 @@ from hic.exceptions import (
 from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
 from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
+from hic.log_io import load_log, save_log
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plant import Plant, PlantState
+from hic.plotting import figure_for_log, plot_log
 from hic.posture import NullSpacePosture, PostureGains
 from hic.qfilter import QFilter
 from hic.reference import TaskReference
@@ -160,8 +162,12 @@ __all__ = [
     "contact_stability",
     "design_force_damping",
     "effective_normal_inertia",
+    "figure_for_log",
     "force_damping_for_ratio",
+    "load_log",
     "load_robot",
+    "plot_log",
+    "save_log",
     "simulate",
     "solve_position_ik",
 ]

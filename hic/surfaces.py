@@ -8,6 +8,15 @@ positive when pushing. :meth:`Surface.signed_distance` follows the same
 sign: it is the penetration depth δ when positive and minus the distance to
 the surface in free space.
 
+This is the opposite of the outward normal one usually gives for a table or
+a wall. To write a plane the natural way, use :meth:`Plane.table` or
+:meth:`Plane.from_point_normal`, which take the *outward* normal (out of
+the material, towards the robot) and flip it::
+
+    Plane.table(0.4)                                  # table top at z = 0.4 m
+    Plane.from_point_normal((0.5, 0, 0.4), (0, 0, 1))  # the same plane
+    # both: n̂ = (0, 0, −1), signed_distance < 0 above the table
+
 All surfaces live in the 3-D world frame [m]; planar tasks use the x-y
 components.
 """
@@ -113,6 +122,11 @@ class Surface(abc.ABC):
 class Plane(Surface):
     """The plane φ(x) = a·x + b, e.g. the paper's φ = 5x + y − 2.
 
+    The constructor takes hic's convention: ``a`` points *into* the
+    environment (φ > 0 inside). A plane known by a point on it and its
+    outward normal (a table top, a wall facing the robot) is easier to write
+    with :meth:`from_point_normal` or :meth:`table`.
+
     Args:
         normal: The coefficient vector a, shape (3,); need not be unit. It
             points into the environment.
@@ -121,6 +135,57 @@ class Plane(Surface):
     Raises:
         InvalidInput: If ``normal`` is zero or ``offset`` is not finite.
     """
+
+    @classmethod
+    def from_point_normal(cls, point: npt.ArrayLike, outward_normal: npt.ArrayLike) -> Plane:
+        """The plane through ``point`` whose material lies opposite ``outward_normal``.
+
+        ``outward_normal`` is the normal as one usually states it: pointing
+        *out of* the material, towards the robot (up for a table top). hic's
+        normal n̂ of Eq. (2) is its opposite, so the plane built is
+        ``φ(x) = −û·(x − p)`` with û the unit outward normal: φ is the exact
+        signed distance [m], negative on the side ``outward_normal`` points
+        to (free space) and positive in the material.
+
+        Args:
+            point: A point on the surface, world frame, shape (3,) [m].
+            outward_normal: Direction out of the material, shape (3,); need not be unit.
+
+        Returns:
+            The plane, with unit coefficients ``a = −û``.
+
+        Raises:
+            InvalidInput: If ``outward_normal`` is zero, or either argument
+                is not a finite 3-vector.
+        """
+        on_plane = as_vector("point", point, 3)
+        outward = as_vector("outward_normal", outward_normal, 3)
+        norm = float(np.linalg.norm(outward))
+        if norm < _GRADIENT_EPS:
+            raise InvalidInput("outward_normal", "a non-zero direction", str(outward.tolist()))
+        unit = outward / norm
+        # + 0.0 turns the −0.0 of negated zeros into 0.0 (a clean repr).
+        return cls(-unit + 0.0, float(unit @ on_plane) + 0.0)
+
+    @classmethod
+    def table(cls, height: float) -> Plane:
+        """A horizontal table top at z = ``height``, the material below it.
+
+        The robot works above the table: ``signed_distance`` < 0 for z > height,
+        > 0 below, and hic's normal n̂ = (0, 0, −1) points down into the
+        table (the direction of pushing). Same as
+        ``Plane.from_point_normal((0, 0, height), (0, 0, 1))``: φ = height − z.
+
+        Args:
+            height: Height of the table top in the world frame [m].
+
+        Returns:
+            The plane.
+
+        Raises:
+            InvalidInput: If ``height`` is not a finite number.
+        """
+        return cls.from_point_normal((0.0, 0.0, check_finite("height", height)), (0.0, 0.0, 1.0))
 
     def __init__(self, normal: npt.ArrayLike, offset: float) -> None:
         coefficients = as_vector("normal", normal, 3).copy()

@@ -8,8 +8,18 @@ desired path, the constraint frame Σ^c of Eq. (5) at the end effector (t̂1
 red, t̂2 green, n̂ blue; for planar tasks t̂ red, world z green, n̂ blue), the
 desired position as a dot and the measured contact force as an arrow
 (``force_scale`` [m/N]), hidden out of contact. Positions are world-frame
-[m]; the scene is shifted so that the workspace is at the origin, where the
-camera looks.
+[m].
+
+The camera frames the scene at the start, instead of MeshCat's default view
+from about 3 m off the world origin: it looks at the centre of the bounding
+box of the robot (the origins of all its frames, at the first state of a
+run), the desired path and the point of the surface nearest to them, from
+where that box fits MeshCat's 75° field of view, and the mouse orbits about
+that centre. This happens live (when the viewer is made, on ``show_path``
+and at the first tick) and in the recordings; ``Viewer.look_at`` overrides
+it. As MeshCat's camera always faces the origin of its scene, the
+``/meshcat`` tree, grid and axes are translated by −target (what you draw
+through ``Viewer.meshcat`` in world coordinates moves with the robot).
 
 MeshCat is imported only when a :class:`Viewer` is made (selenium only by
 the screenshot helpers), so ``import hic.visualization`` works without them.

@@ -92,6 +92,60 @@ def _sample_surface(
     return np.concatenate(found)
 
 
+CAMERA_FOV_DEG = 75.0
+"""Vertical field of view of MeshCat's default perspective camera [deg]."""
+_FRAMING_MARGIN = 1.15
+"""The camera's distance is this multiple of the distance that just fits the scene."""
+_MIN_SCENE_RADIUS = 0.2
+"""Smallest radius of the framed scene [m]."""
+
+
+def surface_points_near(surface: Surface, center: np.ndarray, radius: float) -> np.ndarray:
+    """The point of ``surface`` nearest to ``center`` when within ``2 radius``, shape (≤1, 3) [m].
+
+    Newton steps ``x ← x − d(x) n̂(x)`` (d the signed distance) from
+    ``center``: exact in one step for planes, spheres and cylinders, a
+    projection for other surfaces. No point if it fails or lands far away
+    (a distant surface must not zoom the camera out).
+    """
+    point = np.asarray(center, dtype=float).copy()
+    try:
+        for _ in range(5):
+            step = surface.signed_distance(point) * surface.normal(point)
+            point = point - step
+            if float(np.linalg.norm(step)) < 1e-9:
+                break
+    except (HicError, ArithmeticError, TypeError, ValueError):
+        return np.empty((0, 3))
+    if not np.all(np.isfinite(point)) or np.linalg.norm(point - center) > 2.0 * radius:
+        return np.empty((0, 3))
+    return point[None, :]
+
+
+def frame_scene(
+    points: np.ndarray, view: np.ndarray, fov_deg: float = CAMERA_FOV_DEG
+) -> tuple[np.ndarray, float, np.ndarray]:
+    """Camera target and position that show every point, looking along ``-view``.
+
+    Args:
+        points: What must be seen, world frame, shape (N, 3) [m].
+        view: Direction from the target to the camera, world frame, shape (3,).
+        fov_deg: The camera's vertical field of view [deg].
+
+    Returns:
+        The centre of the points' bounding box (the camera target) [m], the
+        radius of the sphere around it holding the box (at least 0.2 m) [m],
+        and the camera position, at the distance where that sphere fits the
+        field of view with a margin [m].
+    """
+    low, high = points.min(axis=0), points.max(axis=0)
+    center = (low + high) / 2.0
+    radius = max(0.5 * float(np.linalg.norm(high - low)), _MIN_SCENE_RADIUS)
+    distance = _FRAMING_MARGIN * radius / math.sin(math.radians(fov_deg) / 2.0)
+    eye = center + distance * view / float(np.linalg.norm(view))
+    return center, radius, eye
+
+
 class _Frame:
     """One drawn state: node transforms (rigid), scales and visibility, paths under /hic."""
 

@@ -110,7 +110,7 @@ def start_chromium(
         from selenium.common.exceptions import WebDriverException
         from selenium.webdriver.chrome.service import Service
     except ImportError as err:
-        raise MissingDependency("selenium", "dev") from err
+        raise MissingDependency("selenium", "viz") from err
     names = ("chromium", "chromium-browser", "google-chrome", "chrome")
     browser = browser or next(filter(None, map(shutil.which, names)), None)
     driver = driver or shutil.which("chromedriver")

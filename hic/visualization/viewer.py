@@ -30,6 +30,8 @@ from hic.visualization._scene import (
     _rotation_y_to,
     _transform,
     draw_surface,
+    frame_scene,
+    surface_points_near,
 )
 from hic.visualization._server import _import_meshcat, _OfflineWindow, _ServerWindow
 
@@ -96,6 +98,7 @@ class Viewer:
         self._visual_data: Any = None if self._visual is None else self._visual.createData()
         self._shown: dict[str, bool] = {}
         self._center, self._radius = np.zeros(3), 0.5
+        self._camera_target, self._camera_position = np.zeros(3), np.zeros(3)
         self._path: np.ndarray | None = None
         self._animated = False
         self._trail: list[np.ndarray] = []
@@ -150,7 +153,57 @@ class Viewer:
     def __exit__(self, *exc_info: object) -> None:
         self.close()
 
+    @property
+    def camera_target(self) -> np.ndarray:
+        """Point the camera looks at and orbits about, world frame, shape (3,) [m]."""
+        return self._camera_target.copy()
+
+    @property
+    def camera_position(self) -> np.ndarray:
+        """Position of the camera, world frame, shape (3,) [m]."""
+        return self._camera_position.copy()
+
     # ------------------------------------------------------------------ drawing
+    def look_at(self, target: npt.ArrayLike, position: npt.ArrayLike) -> None:
+        """Place the camera at ``position``, looking at ``target``; the mouse orbits ``target``.
+
+        The viewer frames the robot, the path and the surface itself (when
+        made, on :meth:`show_path`, at the first tick of a live run, and in
+        :meth:`record` and :meth:`replay`); this overrides it until the next
+        of these. Sent live to an open page and kept in :meth:`save_html`.
+
+        MeshCat's viewer (0.3.2) always aims its camera at the origin of the
+        three.js scene: a transform of ``/Cameras/default`` moves the point
+        the mouse orbits but not the one the camera faces (meshcat-python
+        issue 133). So the drawn world is moved instead: the ``/meshcat``
+        tree (:attr:`meshcat`, the robot and everything drawn through it),
+        the grid and the axes are translated by −``target``, and the camera
+        is placed at ``position`` − ``target``. Objects drawn through
+        :attr:`meshcat` in world coordinates stay in place relative to the robot.
+
+        Args:
+            target: Point looked at, world frame, shape (3,) [m].
+            position: Camera position, world frame, shape (3,) [m], not ``target``.
+
+        Raises:
+            InvalidShape: If an argument is not a 3-vector.
+            NonFiniteInput: On NaN or Inf.
+            InvalidInput: If ``position`` equals ``target``.
+        """
+        center = as_vector("target", target, 3)
+        eye = as_vector("position", position, 3)
+        offset = eye - center
+        if float(np.linalg.norm(offset)) < 1e-9:
+            raise InvalidInput("position", "a point other than target", str(eye.tolist()))
+        shift = _transform(None, -center)
+        for node in (self._vis, self._vis["/Grid"], self._vis["/Axes"]):
+            node.set_transform(shift)
+        # The camera lives in MeshCat's y-up frame: world (x, y, z) is (x, z, -y) there.
+        self._vis["/Cameras/default/rotated/<object>"].set_property(
+            "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
+        )
+        self._camera_target, self._camera_position = center.copy(), eye.copy()
+
     def show_path(self, points: npt.ArrayLike) -> None:
         """Draw the desired path as a line and frame the camera around it and the robot.
 
@@ -223,6 +276,8 @@ class Viewer:
             in_contact=tick.output.in_contact,
             desired=tick.reference.position,
         )
+        if tick.index == 0:  # frame the run's start, not the neutral configuration
+            self._layout()
         if self._path is None:
             self._trail.append(_embed(np.asarray(tick.reference.position, dtype=float)))
             if now >= self._trail_next and len(self._trail) > 1:
@@ -252,7 +307,8 @@ class Viewer:
         if self._animated:  # a playing animation would override the frames drawn here
             self._vis.set_animation(self._animation.Animation(), play=False)
             self._animated = False
-        self.show_path(log.position_desired)
+        self.display(**self._row(log, indices[0]))
+        self.show_path(log.position_desired)  # framed at the first state
         wall_start, time_start = time.monotonic(), float(log.time[indices[0]])
         for index in indices:
             if math.isfinite(speed):
@@ -279,8 +335,8 @@ class Viewer:
             InvalidInput: If ``log`` is not a run of this robot or ``fps`` is not > 0.
         """
         indices = self._indices(log, fps)
-        self.show_path(log.position_desired)
         self.display(**self._row(log, indices[0]))
+        self.show_path(log.position_desired)  # framed at the first state
         animation = self._animation.Animation(default_framerate=fps)
         for number, index in enumerate(indices):
             state = self._compute_frame(**self._row(log, index))
@@ -448,24 +504,25 @@ class Viewer:
         self._root["path"].set_object(mg.Line(geometry, mg.LineBasicMaterial(color=_PATH_COLOR)))
 
     def _layout(self) -> None:
-        """Centre the scene on the robot and the path; place the camera and the surface."""
-        data = self._data  # at the configuration last drawn
+        """Frame the camera on the robot, the path and the surface near them; draw the surface.
+
+        The robot is taken at the configuration last drawn (every frame of the
+        model, so tools and fingers count), the path if one is shown, and the
+        point of the surface nearest to them.
+        """
+        model, data = self._model, self._data
+        pin.updateFramePlacements(model, data)  # at the configuration last drawn
         points = [np.asarray(placement.translation) for placement in data.oMi]
-        points.append(np.asarray(data.oMf[self.robot.frame_id].translation))
+        points.extend(np.asarray(placement.translation) for placement in data.oMf)
         if self._path is not None:
             points.extend(self._path)
         cloud = np.array(points)
-        low, high = cloud.min(axis=0), cloud.max(axis=0)
-        self._center = (low + high) / 2.0
-        self._radius = max(0.5 * float(np.linalg.norm(high - low)), 0.2)
-        shift = _transform(None, -self._center)
-        for node in (self._root, self._vis["/Grid"], self._vis["/Axes"]):
-            node.set_transform(shift)
         view = np.array([0.0, -0.35, 1.0]) if self._k == 2 else np.array([1.0, -1.3, 0.8])
-        eye = 2.0 * self._radius * view / np.linalg.norm(view)
-        # The camera lives in MeshCat's y-up frame: world (x, y, z) is (x, z, -y) there.
-        camera = self._vis["/Cameras/default/rotated/<object>"]
-        camera.set_property("position", [float(eye[0]), float(eye[2]), float(-eye[1])])
+        if self.surface is not None:
+            center, radius, _ = frame_scene(cloud, view)
+            cloud = np.vstack([cloud, surface_points_near(self.surface, center, radius)])
+        self._center, self._radius, eye = frame_scene(cloud, view)
+        self.look_at(self._center, eye)
         if self.surface is not None:
             draw_surface(
                 self._root["surface"],
