@@ -8,19 +8,17 @@ posture for the 4 redundant joints (m = 3 on 7 joints), and both laws.
 
     python examples/sphere_circle.py                    # both laws, metrics table
     python examples/sphere_circle.py --no-rotating-frame-terms   # see λ sag
-    python examples/sphere_circle.py --plot out/sphere.png --json out/sphere.json
-    python examples/sphere_circle.py --meshcat          # live view, prints the URL
-    python examples/sphere_circle.py --html out/sphere.html
+    python examples/sphere_circle.py --plot out/sphere.png --log out/sphere.npz
+    python examples/sphere_circle.py --html out/sphere.html   # needs hic[viz]
 """
 
 import argparse
 import math
+from pathlib import Path
 
 import numpy as np
 
 import hic
-from hic.cli import RunViews, add_output_arguments, report_results
-from hic.study import Case, CaseResult
 
 READY = np.array([0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398])  # [rad]
 
@@ -33,7 +31,9 @@ def main() -> None:
     parser.add_argument("--damping-ratio", type=float, default=1.0, help="ζ of the contact mode")
     parser.add_argument("--no-rotating-frame-terms", action="store_true", help="drop Ṙ terms")
     parser.add_argument("--substeps", type=int, default=50, help="plant steps per 2 ms")
-    add_output_arguments(parser)
+    parser.add_argument("--plot", type=Path, default=None, help="a figure per law (PNG)")
+    parser.add_argument("--log", type=Path, default=None, help="the log of each law")
+    parser.add_argument("--html", type=Path, default=None, help="a recording per law")
     args = parser.parse_args()
 
     robot = hic.load_robot("panda", "xyz")  # 7 joints, position task m = 3
@@ -67,33 +67,40 @@ def main() -> None:
     )
     duration = circle.end_time + 0.5
     cases = [
-        Case("sphere/model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
-        Case("sphere/dob", "dob", args.mass_scale, f"mass x{args.mass_scale:g}, DOB Eq. (18)"),
+        hic.Case("sphere-model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
+        hic.Case("sphere-dob", "dob", args.mass_scale, f"mass x{args.mass_scale:g}, DOB"),
     ]
     results = []
-    with RunViews(args, robot, sphere, len(cases)) as views:
-        for case in cases:
-            nominal = robot.with_mass_scale(case.mass_scale)  # what the controller believes
-            controller = hic.HybridImpedanceController(
-                nominal,
-                sphere,
-                gains,
-                case.law,
-                posture=hic.NullSpacePosture(nominal, q_start),  # keeps the elbow in place
-                rotating_frame_terms=not args.no_rotating_frame_terms,
-            )
-            plant = hic.Plant(
-                robot, hic.SpringEnvironment(sphere, 1e5), q_start, substeps=args.substeps
-            )
-            on_tick = views.start(case.name, trajectory, duration)
-            log = hic.simulate(controller, plant, trajectory, duration, on_tick=on_tick)
-            sliding = (circle.start_time + 0.3, circle.end_time)  # steady window [s]
-            metrics = hic.compute_metrics(
-                log, steady_interval_s=sliding if sliding[0] < sliding[1] else None
-            )
-            results.append(views.finish(CaseResult(case, metrics, log)))
-        print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
-        report_results(args, results, robot.effort_limit.tolist())
+    for case in cases:
+        nominal = robot.with_mass_scale(case.mass_scale)  # what the controller believes
+        controller = hic.HybridImpedanceController(
+            nominal,
+            sphere,
+            gains,
+            case.law,
+            posture=hic.NullSpacePosture(nominal, q_start),  # keeps the elbow in place
+            rotating_frame_terms=not args.no_rotating_frame_terms,
+        )
+        plant = hic.Plant(
+            robot, hic.SpringEnvironment(sphere, 1e5), q_start, substeps=args.substeps
+        )
+        log = hic.simulate(controller, plant, trajectory, duration)
+        sliding = (circle.start_time + 0.3, circle.end_time)  # steady window [s]
+        metrics = hic.compute_metrics(
+            log, steady_interval_s=sliding if sliding[0] < sliding[1] else None
+        )
+        results.append(hic.CaseResult(case, metrics, log))
+        for option, write in ((args.plot, hic.plot_log), (args.log, hic.save_log)):
+            if option is not None:
+                path = option.with_name(f"{option.stem}-{case.name}{option.suffix}")
+                print(f"wrote {write(log, path)}")
+        if args.html is not None:
+            from hic.visualization import export_html  # the viz extra
+
+            path = args.html.with_name(f"{args.html.stem}-{case.name}.html")
+            print(f"wrote {export_html(robot, sphere, log, path)}")
+    print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
+    print(hic.format_table(results))
 
 
 if __name__ == "__main__":

@@ -55,6 +55,14 @@ from hic.reference import TaskReference
 from hic.robot import JointState, RobotModel
 from hic.robots import available_robots, load_robot
 from hic.saturation import compute_saturated_torque
+from hic.scenarios import (
+    PreparedScenario,
+    Scenario,
+    get_scenario,
+    prepare_scenario,
+    run_scenario,
+    scenario_cases,
+)
 from hic.selection import Selection, compute_selection
 from hic.sensing import FaultySensor, IdealSensor, Measurement, Sensor, SensorFaults, bias_along
 from hic.simulation import LogRecorder, SimulationLog, Tick, simulate
@@ -64,6 +72,15 @@ from hic.stability import (
     contact_stability,
     design_force_damping,
     effective_normal_inertia,
+)
+from hic.study import (
+    Case,
+    CaseResult,
+    StudyConfig,
+    format_table,
+    paper_cases,
+    run_case,
+    single_case,
 )
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.task_space import TaskAxes, TaskDynamics
@@ -82,6 +99,8 @@ except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
 __all__ = [
+    "Case",
+    "CaseResult",
     "CircleTrajectory",
     "ConstraintFrame",
     "ContactDetection",
@@ -125,12 +144,14 @@ __all__ = [
     "PlantDiverged",
     "PlantState",
     "PostureGains",
+    "PreparedScenario",
     "QFilter",
     "RedundancyWarning",
     "RobotDescriptionError",
     "RobotModel",
     "RobotNotFound",
     "RunMetrics",
+    "Scenario",
     "ScenarioNotFound",
     "Selection",
     "Sensor",
@@ -142,6 +163,7 @@ __all__ = [
     "SingularConfiguration",
     "Sphere",
     "SpringEnvironment",
+    "StudyConfig",
     "Surface",
     "TaskAxes",
     "TaskDynamics",
@@ -164,10 +186,18 @@ __all__ = [
     "effective_normal_inertia",
     "figure_for_log",
     "force_damping_for_ratio",
+    "format_table",
+    "get_scenario",
     "load_log",
     "load_robot",
+    "paper_cases",
     "plot_log",
+    "prepare_scenario",
+    "run_case",
+    "run_scenario",
     "save_log",
+    "scenario_cases",
     "simulate",
+    "single_case",
     "solve_position_ik",
 ]
