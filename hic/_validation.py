@@ -357,3 +357,71 @@ def check_rotation(name: str, value: npt.ArrayLike) -> np.ndarray:
     if gram_error > ROTATION_ATOL or handed_error > ROTATION_ATOL:
         raise InvalidInput(name, "a rotation matrix (R Rᵀ = I, det R = +1)", str(matrix.tolist()))
     return matrix
+
+
+JOINT_LIMIT_TOLERANCE = 1e-9
+"""How far a start configuration may lie outside a joint limit [rad or m] (round-off)."""
+
+
+def joint_limit_violation(model: object, q: np.ndarray) -> str | None:
+    """The first joint of ``q`` outside ``model``'s position limits, in words, or None.
+
+    Uses :func:`hic.urdf.joint_limits`, so continuous joints (two
+    coordinates cos θ, sin θ, nq ≠ nv) and revolute joints with limits
+    beyond ±:data:`hic.urdf.UNBOUNDED_ANGLE` count as unbounded. A bounded
+    angle outside its limits that has an equivalent θ ± 2πk inside them is
+    reported as such (the hint says so). Not for a hot path: it reads the
+    model's joints each call.
+
+    Args:
+        model: Pinocchio model.
+        q: Configuration, shape (nq,), already checked finite.
+
+    Returns:
+        E.g. ``"joint 'elbow' at 3.5 rad, outside [-3.14, 3.14] rad"``, or None.
+    """
+    from hic.kinematics import wrap_to_limits
+    from hic.urdf import joint_limits
+
+    limits = joint_limits(model)
+    below = q < limits.lower - JOINT_LIMIT_TOLERANCE
+    above = q > limits.upper + JOINT_LIMIT_TOLERANCE
+    outside = np.flatnonzero(below | above)
+    if outside.size == 0:
+        return None
+    index = int(outside[0])
+    unit = "rad" if limits.angle[index] else "m"
+    text = (
+        f"joint {limits.names[index]!r} at {q[index]:.6g} {unit}, outside "
+        f"[{limits.lower[index]:.6g}, {limits.upper[index]:.6g}] {unit}"
+    )
+    if limits.angle[index]:
+        wrapped = float(wrap_to_limits(q, limits)[index])
+        if limits.lower[index] <= wrapped <= limits.upper[index]:
+            text += f" (the same angle {wrapped:.6g} rad is inside: wrap it by a multiple of 2π)"
+    if outside.size > 1:
+        others = ", ".join(repr(limits.names[int(i)]) for i in outside[1:])
+        text += f"; also {others}"
+    return text
+
+
+def warn_outside_joint_limits(model: object, q: np.ndarray, what: str, stacklevel: int) -> None:
+    """Warn (:class:`~hic.exceptions.StartStateWarning`) if ``q`` is outside the joint limits.
+
+    Args:
+        model: Pinocchio model.
+        q: Configuration, shape (nq,), already checked finite.
+        what: Who sees it, for the message (e.g. ``"the controller's first step"``).
+        stacklevel: Passed to :func:`warnings.warn`.
+    """
+    violation = joint_limit_violation(model, q)
+    if violation is not None:
+        import warnings
+
+        from hic.exceptions import StartStateWarning
+
+        warnings.warn(
+            f"{what}: q is outside the model's joint limits: {violation}",
+            StartStateWarning,
+            stacklevel=stacklevel + 1,
+        )

@@ -7,27 +7,58 @@
 Every run command takes ``--json FILE``, ``--plot FILE``, ``--meshcat``
 (live view in the browser; the URL is printed) and ``--html FILE`` (a
 self-contained recording of each run).
+
+Bad input is refused before the first simulation, with exit status 2 and
+a message that starts with the flag (``hic: error: --q-cutoff: expected
+...``): every parameter and combination (the Q cut-off below the control
+rate's Nyquist frequency, a path that starts in free space and is reachable,
+a run within the resource limits of :mod:`hic.simulation`, which
+``--no-resource-limits`` lifts), every output path (see
+:func:`check_outputs`) and ``--host``. Outputs are written atomically: a
+temporary file in the same directory, then :func:`os.replace`, so a failed
+write leaves no half-written file and a symlink is replaced, not followed.
 """
 
 from __future__ import annotations
 
 import argparse
+import ipaddress
 import json
+import os
+import re
+import shutil
+import socket
 import sys
+import tempfile
+import threading
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from hic import __version__
+from hic._validation import check_count, check_force, check_positive
 from hic.contact import ContactDetection
-from hic.exceptions import ContactStabilityWarning, HicError, InvalidParameter, UnstableContact
+from hic.exceptions import (
+    ContactStabilityWarning,
+    HicError,
+    InvalidGains,
+    InvalidInput,
+    InvalidParameter,
+    InverseKinematicsFailed,
+    OutputPathError,
+    PlantDiverged,
+    ResourceLimitExceeded,
+    UnstableContact,
+)
 from hic.laws import LAW_NAMES
+from hic.plant import MAX_SUBSTEPS_PER_PERIOD, resource_limits
 from hic.robot import RobotModel
 from hic.sensing import SensorFaults, bias_along
-from hic.simulation import SimulationLog, TickCallback
+from hic.simulation import SimulationLog, TickCallback, check_run_size, log_bytes_per_tick
 from hic.study import (
     Case,
     CaseResult,
@@ -41,6 +72,7 @@ from hic.surfaces import Surface
 from hic.trajectory import Trajectory
 
 if TYPE_CHECKING:
+    from hic.scenarios import Scenario
     from hic.visualization import Viewer
 
 
@@ -89,6 +121,7 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         "mode (hic.force_damping_for_ratio) instead of --damping-force",
     )
     _add_allow_unstable(parser)
+    _add_no_resource_limits(parser)
     add(
         "--force-desired",
         type=float,
@@ -194,6 +227,16 @@ def _add_allow_unstable(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_no_resource_limits(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--no-resource-limits",
+        action="store_true",
+        help="run even when the run is estimated to exceed hic's resource limits "
+        f"(plant substeps in total, log memory, {MAX_SUBSTEPS_PER_PERIOD:,} substeps per "
+        "control period: see hic.simulation); the run is refused before it starts otherwise",
+    )
+
+
 def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the sensor-fault and contact-detection flags to ``parser``."""
     add = parser.add_argument
@@ -279,16 +322,26 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
     """Add ``--json``, ``--plot``, ``--meshcat``, ``--html`` and ``--host`` to ``parser``.
 
     Public so that scripts (``examples/``) offer the same flags as ``hic``;
-    use with :class:`RunViews` and :func:`report_results`.
+    use with :func:`check_outputs` (before the runs), :class:`RunViews` and
+    :func:`report_results`. Missing parent directories of an output are
+    created when it is written; an existing file or symlink is replaced.
     """
     add = parser.add_argument
-    add("--json", type=Path, default=None, metavar="FILE", help="write the metrics as JSON")
+    add(
+        "--json",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the metrics as JSON (missing parent directories are created; an "
+        "existing file or symlink is replaced, never followed)",
+    )
     add(
         "--plot",
         type=Path,
         default=None,
         metavar="FILE",
-        help="draw the panels of Figs. 5 and 6 (needs matplotlib: pip install 'hic[plot]')",
+        help="draw the panels of Figs. 5 and 6; the extension chooses the format (.png, "
+        ".pdf, .svg, ...; needs matplotlib: pip install 'hic[plot]')",
     )
     add(
         "--meshcat",
@@ -306,7 +359,8 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
     add(
         "--host",
         default="127.0.0.1",
-        help="interface the MeshCat server binds to (default: %(default)s, this machine only)",
+        help="interface the MeshCat server binds to: an IP address or host name of this "
+        "machine, 0.0.0.0 for every interface (default: %(default)s, this machine only)",
     )
 
 
@@ -343,6 +397,7 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
     _add_environment_stiffness(parser, None)
     add("--alpha", type=float, default=None, help="α of Eq. (10) (default: the scenario's)")
     _add_allow_unstable(parser)
+    _add_no_resource_limits(parser)
     add_sensor_arguments(parser)
     add_output_arguments(parser)
 
@@ -375,11 +430,454 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def run_paper(args: argparse.Namespace) -> int:
-    """``hic paper``: run the study, print the table, write JSON and plot."""
+# ----------------------------------------------------------- flags in errors
+_SENSOR_FLAGS = {
+    "force_noise": "--force-noise",
+    "force_bias": "--force-bias",
+    "force_delay_ticks": "--sensor-delay",
+    "seed": "--seed",
+}
+
+PAPER_FLAGS: Mapping[str, str] = {
+    **_SENSOR_FLAGS,
+    "alpha": "--alpha",
+    "damping_position": "--damping-position",
+    "damping_force": "--damping-force",
+    "stiffness": "--impedance-stiffness",  # StudyConfig's K_d; k_e is checked by name
+    "impedance_stiffness": "--impedance-stiffness",
+    "environment_stiffness": "--environment-stiffness",
+    "force_desired": "--force-desired",
+    "force_normal": "--force-desired",
+    "control_rate_hz": "--control-rate",
+    "control_period": "--control-rate",
+    "substeps": "--substeps",
+    "q_cutoff_hz": "--q-cutoff",
+    "cutoff_hz": "--q-cutoff",
+    "mass_scale": "--mass-scale",
+    "start": "--start",
+    "end": "--end",
+    "move_start_s": "--move-start",
+    "start_time": "--move-start",
+    "move_duration_s": "--move-duration",
+    "duration_s": "--duration",
+    "duration": "--duration",
+    "damping_ratio": "--damping-ratio",
+}
+"""The library's argument names and the ``hic paper`` flag each comes from."""
+
+RUN_FLAGS: Mapping[str, str] = {
+    **_SENSOR_FLAGS,
+    "alpha": "--alpha",
+    "environment_stiffness": "--environment-stiffness",
+    "mass_scale": "--mass-scale",
+    "substeps": "--substeps",
+    "duration_s": "--duration",
+    "duration": "--duration",
+}
+"""The library's argument names and the ``hic run`` flag each comes from."""
+
+
+def _with_argument(err: InvalidInput, flag: str) -> InvalidInput:
+    """A copy of ``err`` (same class and fields) whose argument, and message, is ``flag``."""
+    renamed = type(err).__new__(type(err))
+    renamed.__dict__.update(err.__dict__)
+    renamed.argument = flag
+    Exception.__init__(renamed, f"{flag}: expected {err.expected}, got {err.got}")
+    return renamed
+
+
+def _with_flag_prefix(err: HicError, flag: str) -> HicError:
+    """``err`` with its message prefixed by ``flag`` (for errors without an argument)."""
+    if not str(err).startswith(flag):
+        message = f"{flag}: {err}"
+        err.args = (message, *err.args[1:])
+        if isinstance(err, ImportError):  # its str() is its msg
+            err.msg = message
+    return err
+
+
+@contextmanager
+def flag_names(flags: Mapping[str, str]) -> Iterator[None]:
+    """Re-raise an :class:`~hic.exceptions.InvalidInput` naming the flag of its argument.
+
+    The library names its arguments (``force_normal``); inside this block an
+    error whose ``argument`` is a key of ``flags`` is raised again, same class
+    and fields, naming the flag instead (``--force-desired``).
+    """
+    try:
+        yield
+    except InvalidInput as err:
+        flag = flags.get(err.argument)
+        if flag is None:
+            raise
+        raise _with_argument(err, flag) from err
+
+
+# ------------------------------------------------------------- output files
+OUTPUT_MIN_FREE_BYTES: Mapping[str, int] = {
+    "--json": 1 << 20,
+    "--plot": 4 << 20,
+    "--html": 16 << 20,
+}
+"""Free space an output's filesystem must have before the runs start [bytes].
+
+A floor, not a size: the metrics JSON is a few kB, a figure some 100 kB, a
+recording about 1 MB for the 2-link arm and a few MB with meshes, plus
+:data:`HTML_BYTES_PER_SECOND` per simulated second. A write that fails
+anyway is reported naming the flag, and leaves no file.
+"""
+
+HTML_BYTES_PER_SECOND = 128 << 10
+"""Extra free space asked for per simulated second of an ``--html`` recording [bytes]."""
+
+HOST_RESOLVE_TIMEOUT_S = 2.0
+"""Longest wait for a ``--host`` name to resolve before it is refused [s]."""
+
+_HOST_LABEL = re.compile(r"(?!-)[A-Za-z0-9-]{1,63}(?<!-)")
+
+
+def _html_path(html: Path, case_name: str, case_count: int) -> Path:
+    """The ``--html`` file of one run: ``FILE`` for a single run, ``FILE-<case>.html`` else."""
+    if case_count == 1:
+        return html
+    slug = case_name.replace("/", "-")
+    return html.with_name(f"{html.stem}-{slug}{html.suffix or '.html'}")
+
+
+def _kind_of(path: Path) -> str:
+    """What a path that is not a regular file or symlink is, in words."""
+    import stat
+
+    mode = path.lstat().st_mode
+    for test, name in (
+        (stat.S_ISCHR, "a character device"),
+        (stat.S_ISBLK, "a block device"),
+        (stat.S_ISFIFO, "a named pipe"),
+        (stat.S_ISSOCK, "a socket"),
+    ):
+        if test(mode):
+            return name
+    return "not a regular file"
+
+
+def _check_output_path(flag: str, path: Path, free_bytes: int) -> None:
+    """Refuse an output path that cannot be written atomically (see :func:`check_outputs`)."""
+    expected = "a writable file path"
+    if path.is_symlink():
+        pass  # replaced by the write, never followed
+    elif path.is_dir():
+        raise OutputPathError(flag, "a file path, not a directory", f"{str(path)!r}, a directory")
+    elif os.path.lexists(path) and not path.is_file():
+        raise OutputPathError(
+            flag,
+            "a regular file or a new path (the output replaces it)",
+            f"{str(path)!r}, {_kind_of(path)}",
+        )
+    # The nearest directory that exists: the missing ones are created at the write.
+    ancestor = path.parent
+    while not os.path.lexists(ancestor) and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise OutputPathError(
+            flag,
+            f"{expected} (its parent directories are created)",
+            f"{str(path)!r}: {str(ancestor)!r} is a file, not a directory",
+        )
+    try:
+        handle, probe = tempfile.mkstemp(dir=ancestor, prefix=".hic-probe-")
+        os.close(handle)
+        os.unlink(probe)
+    except OSError as err:
+        raise OutputPathError(
+            flag,
+            expected,
+            f"{str(path)!r}: cannot create a file in {str(ancestor)!r} ({err.strerror or err})",
+        ) from err
+    free = shutil.disk_usage(ancestor).free
+    if free < free_bytes:
+        raise OutputPathError(
+            flag,
+            f"at least {free_bytes / 2**20:.3g} MiB free on the output's filesystem "
+            "(hic.cli.OUTPUT_MIN_FREE_BYTES)",
+            f"{free / 2**20:.3g} MiB free in {str(ancestor)!r}",
+        )
+
+
+def _check_plot_format(path: Path) -> None:
+    """``--plot``'s extension names a format matplotlib writes (matplotlib installed)."""
+    try:
+        from matplotlib.backend_bases import FigureCanvasBase
+    except ImportError as err:
+        from hic.exceptions import MissingDependency
+
+        raise _with_flag_prefix(MissingDependency("matplotlib", "plot"), "--plot") from err
+    formats = sorted(FigureCanvasBase.get_supported_filetypes())
+    extension = path.suffix.lstrip(".").lower()
+    if extension not in formats:
+        raise OutputPathError(
+            "--plot",
+            f"a file name whose extension is an image format: one of {', '.join(formats)}",
+            repr(str(path)),
+        )
+
+
+def _check_meshcat(flag: str) -> None:
+    from hic.visualization._server import _import_meshcat
+
+    try:
+        _import_meshcat()
+    except HicError as err:
+        raise _with_flag_prefix(err, flag) from err
+
+
+def _resolve(host: str) -> list[tuple[int, tuple[object, ...]]] | None:
+    """``host``'s (family, socket address) pairs, or None if it does not resolve in time."""
+    found: list[list[tuple[int, tuple[object, ...]]]] = []
+
+    def lookup() -> None:
+        try:
+            infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM)
+        except (OSError, UnicodeError):
+            return
+        found.append([(int(info[0]), tuple(info[4])) for info in infos])
+
+    worker = threading.Thread(target=lookup, daemon=True)  # a slow resolver is left behind
+    worker.start()
+    worker.join(HOST_RESOLVE_TIMEOUT_S)
+    return found[0] if found and found[0] else None
+
+
+def check_host(host: str, flag: str = "--host") -> None:
+    """Refuse a MeshCat ``--host`` that is not an address of this machine, at once.
+
+    Accepted: an IP address (IPv4 or IPv6, ``0.0.0.0`` or ``""`` for every
+    interface) or a host name (letters, digits, ``-``, ``.``) that resolves
+    within :data:`HOST_RESOLVE_TIMEOUT_S`, and to which a socket can be
+    bound here. Without this, a bad address shows only after the server's
+    start-up timeout, as a busy port.
+
+    Raises:
+        InvalidParameter: Naming ``flag``.
+    """
+    expected = (
+        "an IP address or host name of this machine (127.0.0.1, localhost, 0.0.0.0 for "
+        "every interface)"
+    )
+    if host == "":
+        host = "0.0.0.0"
+    try:
+        ipaddress.ip_address(host.split("%", 1)[0])
+    except ValueError:
+        if re.fullmatch(r"[0-9.]+", host):
+            raise InvalidParameter(
+                flag, expected, f"{host!r}, not an IPv4 address (four numbers 0-255)"
+            ) from None
+        labels = host[:-1].split(".") if host.endswith(".") else host.split(".")
+        if len(host) > 253 or not all(_HOST_LABEL.fullmatch(label) for label in labels):
+            raise InvalidParameter(
+                flag, expected, f"{host!r}, neither an IP address nor a valid host name"
+            ) from None
+        addresses = _resolve(host)
+        if addresses is None:
+            raise InvalidParameter(
+                flag,
+                expected,
+                f"{host!r}, which does not resolve (within {HOST_RESOLVE_TIMEOUT_S:g} s)",
+            ) from None
+    else:
+        infos = socket.getaddrinfo(host, 0, type=socket.SOCK_STREAM, flags=socket.AI_NUMERICHOST)
+        addresses = [(int(info[0]), tuple(info[4])) for info in infos]
+    reason = "no address"
+    for family, address in addresses:
+        try:
+            with socket.socket(family, socket.SOCK_STREAM) as probe:
+                probe.bind(address)
+            return
+        except OSError as err:
+            reason = err.strerror or str(err)
+    raise InvalidParameter(
+        flag, expected, f"{host!r}, not an address of this machine (bind: {reason})"
+    )
+
+
+def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration: float) -> None:
+    """Check every output of :func:`add_output_arguments`'s flags before the first run.
+
+    Each output path (``--json``, ``--plot``, each ``--html`` file) must not
+    be a directory or another output's path; an existing file must be a
+    regular file (or a symlink, which the write replaces, never follows);
+    its nearest existing ancestor must be a directory where a file can be
+    created (missing parents are created at the write) with
+    :data:`OUTPUT_MIN_FREE_BYTES` free. ``--plot`` needs matplotlib and an
+    image extension, ``--html`` and ``--meshcat`` need meshcat, and
+    ``--host`` must be an address of this machine (:func:`check_host`).
+    Nothing is created.
+
+    Args:
+        args: Parsed arguments with the flags of :func:`add_output_arguments`.
+        case_names: Names of the runs (several runs write ``FILE-<case>.html``).
+        duration: Simulated time of each run [s] (sizes the recordings).
+
+    Raises:
+        OutputPathError: Naming the flag, for a path.
+        InvalidParameter: ``--host``.
+        MissingDependency: Prefixed with the flag, for a missing extra.
+    """
+    outputs: list[tuple[str, Path, int]] = []
+    if args.json is not None:
+        outputs.append(("--json", args.json, OUTPUT_MIN_FREE_BYTES["--json"]))
+    if args.plot is not None:
+        outputs.append(("--plot", args.plot, OUTPUT_MIN_FREE_BYTES["--plot"]))
+    if args.html is not None:
+        size = OUTPUT_MIN_FREE_BYTES["--html"] + int(HTML_BYTES_PER_SECOND * max(duration, 0.0))
+        outputs += [
+            ("--html", _html_path(args.html, name, len(case_names)), size) for name in case_names
+        ]
+    seen: dict[str, str] = {}
+    for flag, path, free_bytes in outputs:
+        key = os.path.normcase(os.path.abspath(path))
+        if key in seen:
+            raise OutputPathError(
+                flag, "a file no other output writes", f"{str(path)!r}, also {seen[key]}'s"
+            )
+        seen[key] = flag
+        _check_output_path(flag, path, free_bytes)
+    if args.plot is not None:
+        _check_plot_format(args.plot)
+    if args.html is not None:
+        _check_meshcat("--html")
+    if args.meshcat:
+        _check_meshcat("--meshcat")
+    check_host(args.host)
+
+
+def _file_mode() -> int:
+    """Permissions of a new file under the current umask."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def write_atomically(flag: str, target: Path, write: Callable[[Path], object]) -> Path:
+    """Write ``target`` through a temporary file in its directory, then rename it.
+
+    ``write(temporary)`` writes the content; the temporary file keeps the
+    target's extension (matplotlib chooses the format by it). Missing parent
+    directories are created. :func:`os.replace` then puts the file in place
+    in one step: a symlink at ``target`` is replaced, not followed, and a
+    write that fails (a full disk) leaves no file behind.
+
+    Raises:
+        OutputPathError: Naming ``flag``, if the file cannot be written.
+    """
+    temporary: Path | None = None
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        handle, name = tempfile.mkstemp(
+            dir=target.parent, prefix=f".{target.name}.", suffix=f".tmp{target.suffix}"
+        )
+        os.close(handle)
+        temporary = Path(name)
+        write(temporary)
+        os.chmod(temporary, _file_mode())
+        os.replace(temporary, target)
+        temporary = None
+    except OSError as err:
+        raise OutputPathError(
+            flag,
+            "a file that can be written",
+            f"{str(target)!r}: {err.strerror or err} (nothing was written)",
+        ) from err
+    finally:
+        if temporary is not None:
+            temporary.unlink(missing_ok=True)
+    return target
+
+
+# ------------------------------------------------------- run size and paths
+def _blame(factors: Mapping[str, float]) -> str:
+    """The flag that grew the run most over its default (the first on a tie)."""
+    return max(factors, key=lambda flag: factors[flag])
+
+
+def _check_substeps(flag: str, substeps: int) -> None:
+    if substeps > MAX_SUBSTEPS_PER_PERIOD:
+        raise ResourceLimitExceeded(
+            flag,
+            f"at most {MAX_SUBSTEPS_PER_PERIOD:,} substeps per control period "
+            "(hic.plant.MAX_SUBSTEPS_PER_PERIOD; --no-resource-limits to go past it)",
+            f"{substeps:,}",
+        )
+
+
+def _count_ticks(duration: float, period: float, rate_flag: str) -> int:
+    ticks = round(duration / period)
+    if ticks < 1:
+        raise InvalidParameter(
+            "--duration",
+            f"at least one control period ({period:g} s{rate_flag})",
+            f"{duration:g} s",
+        )
+    return ticks
+
+
+def _check_paper_size(args: argparse.Namespace, config: StudyConfig, case_count: int) -> None:
+    """Refuse, before any work, a study too large for the resource limits."""
+    ticks = _count_ticks(config.duration_s, config.control_period, ", 1 / --control-rate")
+    if args.no_resource_limits:
+        return
+    _check_substeps("--substeps", config.substeps)
+    defaults = StudyConfig()
+    rate = config.control_rate_hz / defaults.control_rate_hz
+    duration = config.duration_s / defaults.duration_s
+    substeps = config.substeps / defaults.substeps
+    check_run_size(
+        _blame({"--duration": duration, "--control-rate": rate, "--substeps": substeps}),
+        ticks * case_count,
+        config.substeps,
+        log_bytes_per_tick(2, 2, 2, 2),
+        memory_argument=_blame({"--duration": duration, "--control-rate": rate}),
+        override="--no-resource-limits",
+        detail=f"{case_count} runs × {config.duration_s:g} s at {config.control_rate_hz:g} Hz",
+    )
+
+
+def _check_paper_path(config: StudyConfig) -> None:
+    """``--start`` in free space and reachable within the joint limits, ``--end`` reachable."""
+    from hic.kinematics import solve_position_ik
+    from hic.robots import load_robot
     from hic.study import PAPER_SURFACE
 
-    faults, detection = sensor_settings(args, PAPER_SURFACE.normal(np.zeros(3)), 2)
+    start = [float(x) for x in config.start]
+    distance = PAPER_SURFACE.signed_distance(np.array([*start, 0.0]))
+    if distance >= 0.0:
+        raise InvalidParameter(
+            "--start",
+            "a start in free space, off the surface 5x + y - 2 = 0 (φ < 0)",
+            f"{start}, {distance * 1e3:.4g} mm inside it",
+        )
+    robot = load_robot("planar_2link")
+    try:
+        q_start = solve_position_ik(robot, config.start, config.elbow_guess)
+    except InverseKinematicsFailed as err:
+        raise InvalidParameter(
+            "--start", "a point the 2-link arm reaches within its joint limits", f"{start}: {err}"
+        ) from err
+    try:
+        solve_position_ik(robot, config.end, q_start)
+    except InverseKinematicsFailed as err:
+        end = [float(x) for x in config.end]
+        raise InvalidParameter(
+            "--end", "a point the 2-link arm reaches within its joint limits", f"{end}: {err}"
+        ) from err
+
+
+def _paper_config(
+    args: argparse.Namespace, faults: SensorFaults, detection: ContactDetection | None
+) -> tuple[StudyConfig, list[Case]]:
+    """The study and its cases from the flags, every value checked (call in ``flag_names``)."""
+    check_force("--force-desired", args.force_desired)
+    check_positive("--environment-stiffness", args.stiffness)
     config = StudyConfig(
         alpha=args.alpha,
         damping_position=args.damping_position,
@@ -400,30 +898,54 @@ def run_paper(args: argparse.Namespace) -> int:
         contact_detection=detection,
         damping_ratio=args.damping_ratio,
     )
+    nyquist = 0.5 * config.control_rate_hz
+    if config.q_cutoff_hz >= nyquist:
+        raise InvalidGains(
+            "--q-cutoff",
+            f"a Q-filter cut-off below the Nyquist frequency {nyquist:g} Hz of --control-rate "
+            f"{config.control_rate_hz:g} Hz",
+            f"{config.q_cutoff_hz:g} Hz",
+        )
+    config.trajectory()  # λ_d, the path and its timing, as the runs will build them
     if args.law is None:
         cases = paper_cases(config.mass_scale)
     else:
         cases = [single_case(args.law, 1.0 if args.mass_scale is None else args.mass_scale)]
-    _check_paper_contact(config, cases, args.allow_unstable)
-    from hic.robots import load_robot
+    return config, cases
 
-    robot = load_robot("planar_2link")
-    trajectory = config.trajectory()
-    with RunViews(args, robot, PAPER_SURFACE, len(cases)) as views:
-        results = [
-            views.finish(
-                run_case(
-                    config, case, on_tick=views.start(case.name, trajectory, config.duration_s)
+
+def run_paper(args: argparse.Namespace) -> int:
+    """``hic paper``: check every flag and output, run the study, print the table, write files."""
+    from hic.robots import load_robot
+    from hic.study import PAPER_SURFACE
+
+    with flag_names(PAPER_FLAGS):
+        faults, detection = sensor_settings(args, PAPER_SURFACE.normal(np.zeros(3)), 2)
+        config, cases = _paper_config(args, faults, detection)
+        check_outputs(args, [case.name for case in cases], config.duration_s)
+        _check_paper_size(args, config, len(cases))
+        _check_paper_path(config)
+        _check_paper_contact(config, cases, args.allow_unstable)
+        robot = load_robot("planar_2link")
+        trajectory = config.trajectory()
+        with (
+            resource_limits(not args.no_resource_limits),
+            RunViews(args, robot, PAPER_SURFACE, len(cases)) as views,
+        ):
+            results = [
+                views.finish(
+                    run_case(
+                        config, case, on_tick=views.start(case.name, trajectory, config.duration_s)
+                    )
                 )
+                for case in cases
+            ]
+            report_results(
+                args,
+                results,
+                robot.effort_limit.tolist(),
+                {"sensor": _sensor_summary(faults, detection)},
             )
-            for case in cases
-        ]
-        report_results(
-            args,
-            results,
-            robot.effort_limit.tolist(),
-            {"sensor": _sensor_summary(faults, detection)},
-        )
     return 0
 
 
@@ -461,21 +983,93 @@ def _check_paper_contact(config: StudyConfig, cases: list[Case], allow_unstable:
 
 
 def run_scenario_command(args: argparse.Namespace) -> int:
-    """``hic run``: prepare the scenario, run its cases, report."""
+    """``hic run``: check every flag and output, prepare the scenario, run its cases, report."""
+    with flag_names(RUN_FLAGS):
+        return _run_scenario(args)
+
+
+def _scenario_runs(args: argparse.Namespace, scenario: Scenario) -> list[Case]:
+    """The cases ``--law`` and ``--mass-scale`` ask for."""
+    from hic.scenarios import scenario_cases
+
+    cases = scenario_cases(scenario)
+    if args.law is not None:
+        default = cases[0] if args.law == "model_based" else cases[1]
+        scale = default.mass_scale if args.mass_scale is None else args.mass_scale
+        return [Case(f"{scenario.name}/{args.law}-mass-{scale:g}", args.law, scale)]
+    if args.mass_scale is not None:
+        return [
+            cases[0],
+            Case(cases[1].name, "dob", args.mass_scale, f"mass x{args.mass_scale:g}"),
+        ]
+    return cases
+
+
+def _check_scenario_size(
+    args: argparse.Namespace,
+    scenario: Scenario,
+    duration: float,
+    default_duration: float,
+    case_count: int,
+    robot: RobotModel | None,
+) -> None:
+    """Refuse a run too large for the resource limits (the log's size once ``robot`` is known)."""
+    from hic.scenarios import CONTROL_PERIOD_S
+
+    ticks = _count_ticks(duration, CONTROL_PERIOD_S, ", the scenarios' control period")
+    if args.no_resource_limits:
+        return
+    substeps = scenario.substeps if args.substeps is None else args.substeps
+    _check_substeps("--substeps", substeps)
+    factors = {
+        "--duration": duration / default_duration,
+        "--substeps": substeps / scenario.substeps,
+    }
+    bytes_per_tick = 0
+    if robot is not None:
+        bytes_per_tick = log_bytes_per_tick(
+            robot.nq, robot.nv, robot.task_axes.translation_dimension, robot.task_dimension
+        )
+    check_run_size(
+        _blame(factors),
+        ticks * case_count,
+        substeps,
+        bytes_per_tick,
+        memory_argument="--duration",
+        override="--no-resource-limits",
+        detail=f"{case_count} runs × {duration:g} s at {1.0 / CONTROL_PERIOD_S:g} Hz",
+    )
+
+
+def _run_scenario(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-    from hic.study import Case
+    from hic.scenarios import get_scenario, prepare_scenario, run_scenario
 
     scenario = get_scenario(args.scenario)
     if args.stiffness is not None:
+        check_positive("--environment-stiffness", args.stiffness)
         scenario = dataclasses.replace(scenario, environment_stiffness=args.stiffness)
     if args.alpha is not None:
         scenario = dataclasses.replace(scenario, alpha=args.alpha)
+    if args.substeps is not None:
+        check_count("--substeps", args.substeps)
+    if args.duration is not None:
+        check_positive("--duration", args.duration)
+    sensor_settings(args, np.array([0.0, 0.0, 1.0]), 3)  # the flags' values, before any work
+    cases = _scenario_runs(args, scenario)
+    path = scenario.make_path(None)  # no IK: its timing gives the default duration
+    default_duration = float(getattr(path, "end_time", 0.0)) + scenario.hold_s
+    duration = default_duration if args.duration is None else args.duration
+    check_outputs(args, [case.name for case in cases], duration)
+    # The plant's work now; the log's size once the robot is loaded.
+    _check_scenario_size(args, scenario, duration, default_duration, len(cases), None)
     # Reports an unreachable task, and gains that cannot hold contact, before any run.
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", ContactStabilityWarning)
         prepared = prepare_scenario(scenario)
+    duration = prepared.duration_s if args.duration is None else args.duration
+    _check_scenario_size(args, scenario, duration, prepared.duration_s, len(cases), prepared.robot)
     if prepared.contact_limit is not None:
         if not args.allow_unstable:
             raise UnstableContact(
@@ -485,23 +1079,15 @@ def run_scenario_command(args: argparse.Namespace) -> int:
                 f"k_e = {scenario.environment_stiffness:g} N/m, α = {scenario.alpha:g}",
             )
         print(f"hic: warning: {prepared.contact_limit} (running anyway: --allow-unstable)")
-    cases = scenario_cases(scenario)
-    if args.law is not None:
-        default = cases[0] if args.law == "model_based" else cases[1]
-        scale = default.mass_scale if args.mass_scale is None else args.mass_scale
-        cases = [Case(f"{scenario.name}/{args.law}-mass-{scale:g}", args.law, scale)]
-    elif args.mass_scale is not None:
-        cases = [
-            cases[0],
-            Case(cases[1].name, "dob", args.mass_scale, f"mass x{args.mass_scale:g}"),
-        ]
     first_point = prepared.path.sample(prepared.steady_interval_s[0]).position
     faults, detection = sensor_settings(args, scenario.surface.normal(first_point), 3)
     rotating = not args.no_rotating_frame_terms
     if not rotating:
         print("rotating-frame (Ṙ) terms off")
-    duration = prepared.duration_s if args.duration is None else args.duration
-    with RunViews(args, prepared.robot, scenario.surface, len(cases)) as views:
+    with (
+        resource_limits(not args.no_resource_limits),
+        RunViews(args, prepared.robot, scenario.surface, len(cases)) as views,
+    ):
         results = [
             views.finish(
                 run_scenario(
@@ -564,6 +1150,9 @@ def report_results(
 ) -> None:
     """Print the metrics table; write ``--json`` and ``--plot`` if asked for.
 
+    Each file is written atomically (:func:`write_atomically`); check the
+    paths before the runs with :func:`check_outputs`.
+
     Args:
         args: Parsed arguments with the flags of :func:`add_output_arguments`.
         results: The runs.
@@ -573,16 +1162,19 @@ def report_results(
     """
     print(format_table(results))
     if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
         payload: dict[str, object] = {"cases": [result.to_dict() for result in results]}
         if settings:
             payload["settings"] = settings
-        args.json.write_text(json.dumps(payload, indent=2) + "\n")
+        text = json.dumps(payload, indent=2) + "\n"
+        write_atomically("--json", args.json, lambda path: path.write_text(text))
         print(f"wrote {args.json}")
     if args.plot is not None:
         from hic.plotting import plot_study
 
-        print(f"wrote {plot_study(results, args.plot, effort_limit=limits)}")
+        write_atomically(
+            "--plot", args.plot, lambda path: plot_study(results, path, effort_limit=limits)
+        )
+        print(f"wrote {args.plot}")
 
 
 class RunViews:
@@ -653,17 +1245,17 @@ class RunViews:
         return self.viewer.on_tick
 
     def finish(self, result: CaseResult) -> CaseResult:
-        """Write the run's ``--html`` recording, if asked for."""
+        """Write the run's ``--html`` recording (atomically), if asked for."""
         self.last_log = result.log
         if self.html is not None:
             from hic.visualization import export_html
 
-            path = self.html
-            if self.case_count > 1:
-                slug = result.case.name.replace("/", "-")
-                path = path.with_name(f"{path.stem}-{slug}{path.suffix or '.html'}")
-            path.parent.mkdir(parents=True, exist_ok=True)
-            print(f"wrote {export_html(self.robot, self.surface, result.log, path)}")
+            path = _html_path(self.html, result.case.name, self.case_count)
+            log = result.log
+            write_atomically(
+                "--html", path, lambda target: export_html(self.robot, self.surface, log, target)
+            )
+            print(f"wrote {path}")
         return result
 
 
@@ -682,10 +1274,17 @@ def main(argv: Sequence[str] | None = None) -> int:
             from hic.cli_stability import run_stability_command
 
             return run_stability_command(args)
+    except PlantDiverged as err:
+        print(
+            f"hic: error: {err} (on the command line: more --substeps, or a softer "
+            "--environment-stiffness)",
+            file=sys.stderr,
+        )
+        return 2
     except HicError as err:
         print(f"hic: error: {err}", file=sys.stderr)
         return 2
-    except OSError as err:  # --json or --plot could not be written
+    except OSError as err:  # e.g. a robot file that cannot be read
         print(f"hic: error: {err}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:  # the live viewer's server is already closed
@@ -695,7 +1294,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 2
 
 
-__all__ = ["RunViews", "add_output_arguments", "build_parser", "main", "report_results"]
+__all__ = [
+    "HOST_RESOLVE_TIMEOUT_S",
+    "HTML_BYTES_PER_SECOND",
+    "OUTPUT_MIN_FREE_BYTES",
+    "PAPER_FLAGS",
+    "RUN_FLAGS",
+    "RunViews",
+    "add_output_arguments",
+    "build_parser",
+    "check_host",
+    "check_outputs",
+    "flag_names",
+    "main",
+    "report_results",
+    "write_atomically",
+]
 
 
 if __name__ == "__main__":

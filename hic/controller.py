@@ -28,7 +28,12 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import as_effort_limit, as_force_vector, check_positive
+from hic._validation import (
+    as_effort_limit,
+    as_force_vector,
+    check_positive,
+    warn_outside_joint_limits,
+)
 from hic.constraint_frame import ConstraintFrame
 from hic.contact import ContactDetection, ContactDetector
 from hic.exceptions import (
@@ -227,6 +232,7 @@ class HybridImpedanceController:
         self._force_invalid_ticks = 0
         self.environment_stiffness = _check_stiffness_estimate(environment_stiffness)
         self._stability_checked_at_contact = False
+        self._first_compute = True  # the first compute checks q against the joint limits
         if normal_inertia is not None:
             inertia = check_positive("normal_inertia", normal_inertia)
             if self.environment_stiffness is not None:
@@ -334,6 +340,8 @@ class HybridImpedanceController:
         step that raises changes nothing; the DOB's next backward difference
         then spans two periods while dividing by one, a small one-step error
         (call :meth:`reset` after a long outage).
+        The first call warns once (:class:`~hic.exceptions.StartStateWarning`)
+        if q is outside the model's joint limits.
 
         Args:
             q: Measured joint configuration, shape (nq,).
@@ -362,6 +370,9 @@ class HybridImpedanceController:
             NonFiniteResult: If finite inputs still gave a non-finite torque.
         """
         state = self.robot.validate_state(q, v)
+        if self._first_compute:  # once: a StartStateWarning if q is outside the joint limits
+            self._first_compute = False
+            warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
         k, m = self.translation_dimension, self.task_dimension
         force_measured, force_held = self._measured_force(force)
         checked = validate_reference(reference, self.robot.task_axes)

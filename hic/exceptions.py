@@ -343,3 +343,40 @@ class OutsideJointLimits(InverseKinematicsFailed, WorkspaceError):
 
 class MissingMeshWarning(UserWarning):
     """A mesh file of a URDF's visual geometry was not found; the robot is shown without it."""
+
+
+class ResourceLimitExceeded(InvalidParameter):
+    """A run would take more time or memory than hic's resource limits allow.
+
+    Raised before any work: by :class:`hic.Plant` (substeps per control
+    period above :data:`hic.plant.MAX_SUBSTEPS_PER_PERIOD`), by
+    :func:`hic.simulate` (plant substeps in total above
+    :data:`hic.simulation.MAX_PLANT_SUBSTEPS`, or a log larger than
+    :data:`hic.simulation.MAX_LOG_BYTES`) and by the command line, which
+    names the flag. Pass ``resource_limits=False`` (``--no-resource-limits``
+    on the command line, or ``with hic.simulation.resource_limits(False):``)
+    to go past a limit on purpose.
+
+    Attributes:
+        argument: The argument (or flag) that makes the run too large.
+        expected: The limit, in words, with the constant that sets it.
+        got: The estimated size of the run.
+    """
+
+
+class OutputPathError(InvalidInput):
+    """An output file (``--json``, ``--plot``, ``--html``) cannot be written.
+
+    The command line checks every output path before the first simulation
+    and reports a write that still fails (a full disk) with the same class;
+    either way nothing is left half-written.
+
+    Attributes:
+        argument: The flag.
+        expected: What a usable output path is.
+        got: The path and why it is not usable.
+    """
+
+
+class StartStateWarning(UserWarning):
+    """A controller's first step sees a configuration outside the model's joint limits."""

@@ -6,20 +6,135 @@ ABA (the paper: 500 Hz control, integration 100 times faster). The plant
 applies actuator saturation and computes the contact force of the
 :class:`~hic.environment.SpringEnvironment`. It knows nothing of the
 controller; sensing is separate (:mod:`hic.sensing`).
+
+Bad input and runaway physics are reported, not simulated:
+
+* a start outside the joint limits, or deeper in the environment than the
+  spring model holds (:data:`MAX_PENETRATION_M`), is refused when the plant
+  is built (``check_start=False`` to start there on purpose);
+* more than :data:`MAX_SUBSTEPS_PER_PERIOD` substeps per control period is
+  refused (:class:`~hic.exceptions.ResourceLimitExceeded`;
+  ``resource_limits=False`` or :func:`resource_limits` to go past it);
+* once per control period, after the substeps, the plant checks that it has
+  not diverged: a finite state, kinetic energy at most
+  :data:`MAX_KINETIC_ENERGY_J`, penetration at most :data:`MAX_PENETRATION_M`
+  and λ at most :data:`~hic._validation.MAX_FORCE`; otherwise
+  :class:`~hic.exceptions.PlantDiverged` names the likely cause (usually a
+  wall too stiff for the substep, ω dt = √(k_e / W_nn) dt too large).
 """
 
 from __future__ import annotations
 
+import contextvars
+import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_effort_limit, as_vector, check_count, check_positive
+from hic._validation import (
+    MAX_FORCE,
+    as_effort_limit,
+    as_vector,
+    check_count,
+    check_positive,
+    describe,
+    joint_limit_violation,
+)
 from hic.environment import SpringEnvironment
-from hic.exceptions import InvalidInput
+from hic.exceptions import (
+    HicError,
+    InvalidInput,
+    InvalidParameter,
+    PlantDiverged,
+    ResourceLimitExceeded,
+)
 from hic.robot import RobotModel
+
+MAX_SUBSTEPS_PER_PERIOD = 100_000
+"""Most integration substeps per control period a :class:`Plant` accepts by default.
+
+The paper uses 100; stiff walls need a few thousand (ω dt = √(k_e / W_nn) dt
+small, see :class:`~hic.exceptions.PlantDiverged`). At about 6 µs per
+substep (measured, 2-link arm and Panda), 1e5 substeps make one control
+period last 0.6 s of wall time: a 3 s run at 500 Hz would take 15 minutes.
+Beyond that a value is a typo (``--substeps 1000000000`` would take hours
+per control period). ``resource_limits=False`` goes past it.
+"""
+
+MAX_PENETRATION_M = 0.1
+"""Deepest penetration of the spring environment before the plant is said to diverge [m].
+
+The spring λ = k_e δ models a stiff environment deflecting a little; an end
+effector 10 cm inside the surface is a simulation that has left its model
+(the paper's 20 N on 1e5 N/m is 0.2 mm). Also the deepest start accepted.
+"""
+
+MAX_KINETIC_ENERGY_J = 1.0e6
+"""Largest kinetic energy ½ vᵀ M(q) v before the plant is said to diverge [J].
+
+A megajoule is a tonne at 160 km/h, far beyond any arm hic drives (the
+Panda at full speed has tens of joules); the state is also checked finite.
+"""
+
+STABLE_OMEGA_DT = 2.0
+"""Semi-implicit Euler is stable on an undamped spring only for ω dt below this."""
+
+SUGGESTED_OMEGA_DT = 0.5
+"""The ω dt the divergence message suggests (a 4× margin to :data:`STABLE_OMEGA_DT`)."""
+
+_RESOURCE_LIMITS: contextvars.ContextVar[bool] = contextvars.ContextVar(
+    "hic_resource_limits", default=True
+)
+
+
+@contextmanager
+def resource_limits(enabled: bool) -> Iterator[None]:
+    """Turn hic's resource limits on or off inside a ``with`` block.
+
+    The limits (:data:`MAX_SUBSTEPS_PER_PERIOD`,
+    :data:`hic.simulation.MAX_PLANT_SUBSTEPS`,
+    :data:`hic.simulation.MAX_LOG_BYTES`) apply to every :class:`Plant` built
+    and every :func:`hic.simulate` run in the block that does not pass
+    ``resource_limits=`` itself; code that builds them for you
+    (:func:`hic.study.run_case`, :func:`hic.scenarios.run_scenario`) thus
+    follows the block. ``hic --no-resource-limits`` runs inside
+    ``resource_limits(False)``. The setting is per thread and per asyncio
+    task (a :class:`contextvars.ContextVar`).
+
+    Args:
+        enabled: False to go past the limits on purpose.
+
+    Raises:
+        InvalidInput: If ``enabled`` is not a bool.
+    """
+    if not isinstance(enabled, bool):
+        raise InvalidInput("enabled", "True or False", describe(enabled))
+    token = _RESOURCE_LIMITS.set(enabled)
+    try:
+        yield
+    finally:
+        _RESOURCE_LIMITS.reset(token)
+
+
+def resource_limits_enabled(resource_limits: bool | None = None) -> bool:
+    """Whether the resource limits apply: ``resource_limits`` if given, else the block's.
+
+    Args:
+        resource_limits: A caller's explicit choice, or None for the setting
+            of the enclosing :func:`resource_limits` block (on by default).
+
+    Raises:
+        InvalidInput: If ``resource_limits`` is neither None nor a bool.
+    """
+    if resource_limits is None:
+        return _RESOURCE_LIMITS.get()
+    if not isinstance(resource_limits, bool):
+        raise InvalidInput("resource_limits", "True, False or None", describe(resource_limits))
+    return resource_limits
 
 
 @dataclass(frozen=True)
@@ -55,11 +170,27 @@ class Plant:
         robot: True robot (may differ from the controller's nominal model);
             only its Pinocchio model and end-effector frame are used.
         environment: Spring environment, or None for free space.
-        q0: Initial configuration, shape (nq,).
+        q0: Initial configuration, shape (nq,), within the joint limits.
         v0: Initial velocity, shape (nv,); zero if None.
         control_period: Time a torque is held [s].
-        substeps: Integration steps per control period.
+        substeps: Integration steps per control period, at most
+            :data:`MAX_SUBSTEPS_PER_PERIOD` unless the resource limits are off.
         effort_limit: Actuator limits [N m]; the URDF's if None.
+        resource_limits: False to accept more than
+            :data:`MAX_SUBSTEPS_PER_PERIOD` substeps on purpose; None follows
+            the enclosing :func:`resource_limits` block (on by default).
+        check_start: Refuse a ``q0`` outside the joint limits, or deeper in
+            the environment than :data:`MAX_PENETRATION_M` (or pressing
+            harder than :data:`~hic._validation.MAX_FORCE`), and a ``v0``
+            with kinetic energy above :data:`MAX_KINETIC_ENERGY_J`; False
+            starts there on purpose. A start pressed a little into the
+            surface is accepted here (the plant is a physics model);
+            :func:`hic.simulate` asks a closed-loop run to start in free space.
+
+    Raises:
+        InvalidParameter: ``q0`` naming the joint outside its limits or the
+            penetration depth; ``v0`` naming the kinetic energy.
+        ResourceLimitExceeded: ``substeps`` above the limit.
     """
 
     def __init__(
@@ -72,13 +203,18 @@ class Plant:
         control_period: float = 1.0 / 500.0,
         substeps: int = 100,
         effort_limit: npt.ArrayLike | None = None,
+        resource_limits: bool | None = None,
+        check_start: bool = True,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
+        if not isinstance(check_start, bool):
+            raise InvalidInput("check_start", "True or False", describe(check_start))
         self.robot = robot
         self.environment = environment
         self._model = robot.model
         self._data = self._model.createData()
+        self._check_data = self._model.createData()  # the divergence check's own workspace
         self._frame_id = robot.frame_id
         self.control_period = check_positive("control_period", control_period)
         if environment is not None and not isinstance(environment, SpringEnvironment):
@@ -86,6 +222,14 @@ class Plant:
                 "environment", "a hic.SpringEnvironment or None", type(environment).__name__
             )
         self.substeps = check_count("substeps", substeps)
+        limited = resource_limits_enabled(resource_limits)
+        if self.substeps > MAX_SUBSTEPS_PER_PERIOD and limited:
+            raise ResourceLimitExceeded(
+                "substeps",
+                f"at most {MAX_SUBSTEPS_PER_PERIOD:,} substeps per control period "
+                "(hic.plant.MAX_SUBSTEPS_PER_PERIOD; pass resource_limits=False to go past it)",
+                f"{self.substeps:,}",
+            )
         self.dt = self.control_period / self.substeps
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
@@ -96,6 +240,34 @@ class Plant:
         self._saturated = False
         self._contact = (0.0, np.zeros(3), 0.0, np.zeros(3))
         self._update_contact()
+        if check_start:
+            self._check_start()
+
+    def _check_start(self) -> None:
+        """Refuse a start outside the joint limits, too deep in the wall, or too fast."""
+        hint = "; pass check_start=False to start there on purpose"
+        violation = joint_limit_violation(self._model, self._q)
+        if violation is not None:
+            raise InvalidParameter(
+                "q0", f"a configuration within the joint limits{hint}", violation
+            )
+        force_normal, _, penetration, _ = self._contact
+        if not (penetration <= MAX_PENETRATION_M and force_normal <= MAX_FORCE):
+            raise InvalidParameter(
+                "q0",
+                f"a start the spring environment can hold: penetration <= {MAX_PENETRATION_M:g} m "
+                f"(hic.plant.MAX_PENETRATION_M) and λ <= {MAX_FORCE:g} N{hint}",
+                f"the end effector {penetration:.4g} m inside the surface "
+                f"(λ = k_e δ = {force_normal:.4g} N)",
+            )
+        energy = pin.computeKineticEnergy(self._model, self._check_data, self._q, self._v)
+        if not energy <= MAX_KINETIC_ENERGY_J:
+            raise InvalidParameter(
+                "v0",
+                f"a start with kinetic energy <= {MAX_KINETIC_ENERGY_J:g} J "
+                f"(hic.plant.MAX_KINETIC_ENERGY_J){hint}",
+                f"{energy:.4g} J",
+            )
 
     def _update_contact(self) -> None:
         """Kinematics, contact force and (in contact) Jacobians at the current q."""
@@ -129,6 +301,9 @@ class Plant:
     def step(self, tau: npt.ArrayLike, duration: float | None = None) -> PlantState:
         """Hold ``tau`` for one control period (or ``duration``) and integrate.
 
+        After the substeps (once per call, not per substep) the plant checks
+        that it has not diverged (see the module docstring).
+
         Args:
             tau: Commanded joint torque, shape (nv,) [N m]; saturated here at
                 the actuator limits (reported in the returned state).
@@ -138,6 +313,10 @@ class Plant:
 
         Returns:
             The state at the next control tick.
+
+        Raises:
+            PlantDiverged: If the state left the physical bounds; the plant
+                is then back at its state at the start of this call.
         """
         command = as_vector("tau", tau, self.robot.nv)
         held = self.control_period if duration is None else check_positive("duration", duration)
@@ -147,20 +326,121 @@ class Plant:
         model, data, frame_id = self._model, self._data, self._frame_id
         dt = self.dt if duration is None else held / self.substeps
         q, v = self._q, self._v
-        for _ in range(self.substeps):
-            force = self._contact[1]
-            if self._contact[0] > 0.0:
-                jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
-                total = applied - jacobian[:3].T @ force
-            else:
-                total = applied
-            acceleration = pin.aba(model, data, q, v, total)
-            v = v + dt * acceleration
-            q = pin.integrate(model, q, dt * v)
-            self._q, self._v = q, v
-            self._update_contact()
+        q_start, v_start = q, v  # never written in place: the loop rebinds q and v
+        try:
+            for _ in range(self.substeps):
+                force = self._contact[1]
+                if self._contact[0] > 0.0:
+                    jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+                    total = applied - jacobian[:3].T @ force
+                else:
+                    total = applied
+                acceleration = pin.aba(model, data, q, v, total)
+                v = v + dt * acceleration
+                q = pin.integrate(model, q, dt * v)
+                self._q, self._v = q, v
+                self._update_contact()
+        except HicError as err:  # e.g. a surface normal at a non-finite point
+            if np.isfinite(self._q).all() and np.isfinite(self._v).all():
+                raise
+            raise self._diverged(q_start, v_start, held, dt, math.nan) from err
+        # Divergence check, once per control period.
+        energy = pin.computeKineticEnergy(model, self._check_data, q, v)
+        if not (
+            energy <= MAX_KINETIC_ENERGY_J
+            and self._contact[2] <= MAX_PENETRATION_M
+            and self._contact[0] <= MAX_FORCE
+        ):
+            raise self._diverged(q_start, v_start, held, dt, energy)
         self._time += held
         return self.state
 
+    # ------------------------------------------------------------- divergence
+    def _diverged(
+        self, q_start: np.ndarray, v_start: np.ndarray, held: float, dt: float, energy: float
+    ) -> PlantDiverged:
+        """The error for a step that left the bounds; restores the start of the step."""
+        force_normal, _, penetration, _ = self._contact
+        finite = bool(np.isfinite(self._q).all() and np.isfinite(self._v).all())
+        if not finite or math.isnan(energy):
+            what = "the joint state (positions, velocities) is no longer finite"
+        elif not energy <= MAX_KINETIC_ENERGY_J:
+            what = (
+                f"kinetic energy {energy:.3g} J above {MAX_KINETIC_ENERGY_J:g} J "
+                "(hic.plant.MAX_KINETIC_ENERGY_J)"
+            )
+        elif not penetration <= MAX_PENETRATION_M:
+            what = (
+                f"penetration {penetration:.3g} m deeper than {MAX_PENETRATION_M:g} m "
+                "(hic.plant.MAX_PENETRATION_M)"
+            )
+        else:
+            what = (
+                f"contact force λ = {force_normal:.3g} N above {MAX_FORCE:g} N "
+                "(hic._validation.MAX_FORCE)"
+            )
+        self._q, self._v = q_start, v_start
+        self._update_contact()
+        return PlantDiverged(self._time + held, f"{what}; {self._likely_cause(held, dt)}")
 
-__all__ = ["Plant", "PlantState"]
+    def _likely_cause(self, held: float, dt: float) -> str:
+        """The wall's ω dt against the integrator's limit, at the start of the step."""
+        substeps = self.substeps
+        if self.environment is None:
+            return (
+                f"in free space, so the likely cause is a substep dt = {dt:.3g} s too coarse for "
+                f"the arm's dynamics or torques far beyond its actuators: use more substeps "
+                f"than {substeps}"
+            )
+        stiffness = self.environment.stiffness
+        inertia = self._normal_inertia()
+        omega = math.nan if inertia is None else math.sqrt(stiffness / inertia)
+        if inertia is None or not omega * dt >= STABLE_OMEGA_DT:
+            shown = "unknown" if inertia is None else f"{omega * dt:.3g}"
+            return (
+                f"the wall (k_e = {stiffness:.3g} N/m) gives ω dt = √(k_e/W_nn)·dt = {shown} "
+                f"at the substep dt = {dt:.3g} s ({substeps} substeps), within the integrator's "
+                f"stability limit ({STABLE_OMEGA_DT:g}): the likely cause is the closed loop "
+                "(gains, a control period too slow for this wall) or torques beyond the "
+                "actuators; more substeps or a softer wall may still help"
+            )
+        needed = math.ceil(omega * held / SUGGESTED_OMEGA_DT)
+        softer = inertia * (SUGGESTED_OMEGA_DT / dt) ** 2
+        return (
+            f"likely cause: the wall is too stiff for the substep: ω dt = √(k_e/W_nn)·dt = "
+            f"√({stiffness:.3g} N/m / {inertia:.3g} kg) × {dt:.3g} s = {omega * dt:.3g} with "
+            f"{substeps} substeps per control period (semi-implicit Euler needs ω dt < "
+            f"{STABLE_OMEGA_DT:g}); use at least {needed:,} substeps (ω dt <= "
+            f"{SUGGESTED_OMEGA_DT:g}) or a softer wall, k_e <= {softer:.3g} N/m"
+        )
+
+    def _normal_inertia(self) -> float | None:
+        """W_nn = 1 / (n̂ᵀ J M⁻¹ Jᵀ n̂) at the current state [kg], or None if undefined."""
+        if self.environment is None:
+            return None
+        model, data = self._model, self._check_data
+        try:
+            normal = self.environment.surface.normal(self._contact[3])
+            jacobian = pin.computeFrameJacobian(
+                model, data, self._q, self._frame_id, pin.LOCAL_WORLD_ALIGNED
+            )[:3]
+            mass = np.array(pin.crba(model, data, self._q))
+            mass = np.triu(mass) + np.triu(mass, 1).T
+            direction = jacobian.T @ normal
+            mobility = float(direction @ np.linalg.solve(mass, direction))
+        except (HicError, np.linalg.LinAlgError):
+            return None
+        if not (math.isfinite(mobility) and mobility > 0.0):
+            return None
+        return 1.0 / mobility
+
+
+__all__ = [
+    "MAX_KINETIC_ENERGY_J",
+    "MAX_PENETRATION_M",
+    "MAX_SUBSTEPS_PER_PERIOD",
+    "Plant",
+    "PlantState",
+    "resource_limits",
+    "resource_limits_enabled",
+]

@@ -1,19 +1,69 @@
-"""Closed-loop simulation: sensor -> controller -> plant, logged at control ticks."""
+"""Closed-loop simulation: sensor -> controller -> plant, logged at control ticks.
+
+Before the first tick, :func:`simulate` estimates the work of the run and
+refuses (:class:`~hic.exceptions.ResourceLimitExceeded`, naming
+``duration``) one that would not finish in reasonable time or memory:
+
+* plant substeps in total, ticks × substeps per tick, above
+  :data:`MAX_PLANT_SUBSTEPS`;
+* a log above :data:`MAX_LOG_BYTES`, ticks × :func:`log_bytes_per_tick`.
+
+``resource_limits=False`` (or a :func:`resource_limits` block, which the
+command line's ``--no-resource-limits`` uses) goes past them on purpose. It
+also refuses a run that starts outside the joint limits or pressed into the
+surface harder than the actuators can hold (``check_start=False`` to start
+there on purpose).
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 
-from hic._validation import check_positive
+from hic._validation import MAX_FORCE, check_positive, describe, joint_limit_violation
 from hic.controller import ControlOutput, HybridImpedanceController
-from hic.exceptions import InvalidInput, InvalidParameter
-from hic.plant import Plant, PlantState
+from hic.exceptions import InvalidInput, InvalidParameter, ResourceLimitExceeded
+from hic.plant import (
+    MAX_PENETRATION_M,
+    Plant,
+    PlantState,
+    resource_limits,
+    resource_limits_enabled,
+)
 from hic.reference import TaskReference
 from hic.sensing import IdealSensor, Sensor
 from hic.trajectory import Trajectory
+
+MAX_PLANT_SUBSTEPS = 100_000_000
+"""Most plant integration substeps (ticks × substeps per tick) a run may take by default.
+
+A substep (one ABA, one integration, the contact kinematics) takes about
+:data:`SECONDS_PER_SUBSTEP`, so 1e8 substeps are some 10 minutes of wall
+time; the paper's run is 1.5e5 (3 s at 500 Hz with 100 substeps). A run
+beyond this is nearly always a typo (``--duration 1e12``, ``--control-rate
+1e9``), which would otherwise hang with no message.
+"""
+
+MAX_LOG_BYTES = 2_000_000_000
+"""Largest log a run may build by default [bytes] (2 GB).
+
+Estimated as ticks × :func:`log_bytes_per_tick` (the per-tick rows of
+:class:`LogRecorder` while the run lasts, and the arrays they become). At
+about 2.6 kB per tick for the 2-link arm, this is some 770 000 ticks: 25
+minutes of simulated time at 500 Hz.
+"""
+
+SECONDS_PER_SUBSTEP = 6e-6
+"""Wall time of one plant substep, for the estimates in messages [s].
+
+Measured: 5.5 µs for the 2-link arm, 7.4 µs for the Panda (free space)."""
+
+LOG_BYTES_PER_TICK_BASE = 2048
+"""Fixed part of :func:`log_bytes_per_tick`: the Python objects of one logged tick [bytes]."""
 
 
 @dataclass(frozen=True)
@@ -206,6 +256,144 @@ class LogRecorder:
         )
 
 
+class RunSize(NamedTuple):
+    """The work of a run, as :func:`check_run_size` estimates it."""
+
+    ticks: int
+    """Control ticks, over every run counted."""
+    substeps: int
+    """Plant integration substeps in total."""
+    log_bytes: int
+    """Memory of the logs [bytes]."""
+
+
+def log_bytes_per_tick(nq: int, nv: int, k: int, m: int) -> int:
+    """Estimated memory of one logged tick [bytes].
+
+    :data:`LOG_BYTES_PER_TICK_BASE` for the Python objects of a row, 16
+    bytes per logged float (once in the row, once in the final array) and
+    the constraint rotation (m × m) the row's views keep alive. Measured with
+    ``tracemalloc``: 2.3 kB per tick for the 2-link arm (estimate 2.6 kB),
+    3.1 kB for the Panda's pose task (estimate 3.4 kB).
+
+    Args:
+        nq: Configuration size.
+        nv: Velocity size.
+        k: Translational task size (2 or 3).
+        m: Task size.
+    """
+    floats = 1 + nq + nv + 3 + k + m + k + k * k + k + 4 + 2 * nv + 2 + k + 1
+    return LOG_BYTES_PER_TICK_BASE + 16 * floats + 8 * m * m
+
+
+def _format_seconds(seconds: float) -> str:
+    """A wall-time estimate in words, e.g. ``"about 2.5 h"``."""
+    for unit, size in (("years", 3.15e7), ("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= size:
+            return f"about {seconds / size:.3g} {unit}"
+    return f"about {seconds:.2g} s"
+
+
+def check_run_size(
+    argument: str,
+    ticks: int,
+    substeps_per_tick: int,
+    bytes_per_tick: int,
+    *,
+    memory_argument: str | None = None,
+    override: str = "resource_limits=False",
+    detail: str = "",
+) -> RunSize:
+    """Refuse a run beyond :data:`MAX_PLANT_SUBSTEPS` or :data:`MAX_LOG_BYTES`.
+
+    Pure arithmetic, done before any work, by :func:`simulate` and by the
+    command line (which counts every case of a command and names its flags).
+
+    Args:
+        argument: Name of the argument (or flag) blamed for too many substeps.
+        ticks: Control ticks in total.
+        substeps_per_tick: Plant substeps per tick.
+        bytes_per_tick: Log memory per tick (:func:`log_bytes_per_tick`).
+        memory_argument: Name blamed for too large a log; ``argument`` if None.
+        override: How to go past the limits, for the message.
+        detail: How ``ticks`` was counted, for the message (e.g.
+            ``"3 s at 500 Hz"``).
+
+    Returns:
+        The estimate.
+
+    Raises:
+        ResourceLimitExceeded: If the run is too large.
+    """
+    size = RunSize(ticks, ticks * substeps_per_tick, ticks * bytes_per_tick)
+    counted = f" ({detail})" if detail else ""
+    if size.substeps > MAX_PLANT_SUBSTEPS:
+        raise ResourceLimitExceeded(
+            argument,
+            f"a run of at most {MAX_PLANT_SUBSTEPS:.3g} plant substeps in total "
+            f"(hic.simulation.MAX_PLANT_SUBSTEPS, "
+            f"{_format_seconds(MAX_PLANT_SUBSTEPS * SECONDS_PER_SUBSTEP)}; {override} to go "
+            "past it)",
+            f"{size.substeps:.3g} substeps = {ticks:.3g} control ticks{counted} × "
+            f"{substeps_per_tick:,} substeps per tick, "
+            f"{_format_seconds(size.substeps * SECONDS_PER_SUBSTEP)}",
+        )
+    if size.log_bytes > MAX_LOG_BYTES:
+        raise ResourceLimitExceeded(
+            memory_argument or argument,
+            f"a log of at most {MAX_LOG_BYTES / 1e9:g} GB (hic.simulation.MAX_LOG_BYTES; "
+            f"{override} to go past it)",
+            f"about {size.log_bytes / 1e9:.3g} GB = {ticks:.3g} control ticks{counted} × "
+            f"{bytes_per_tick:,} bytes per tick",
+        )
+    return size
+
+
+def _check_start_state(controller: HybridImpedanceController, state: PlantState) -> None:
+    """Refuse a run that starts outside the joint limits or pressed harder than it can hold."""
+    hint = "; pass check_start=False to start there on purpose"
+    robot = controller.robot
+    q = np.asarray(state.q, dtype=float)
+    violation = joint_limit_violation(robot.model, q)
+    if violation is not None:
+        raise InvalidParameter("plant", f"a start within the joint limits{hint}", violation)
+    penetration = float(state.penetration)
+    force_normal = float(state.force_normal)
+    if penetration <= 0.0 and force_normal <= 0.0:
+        return  # free space: the usual start
+    inside = (
+        f"the end effector starts {penetration * 1e3:.4g} mm inside the surface "
+        f"(λ = {force_normal:.4g} N)"
+    )
+    if not (penetration <= MAX_PENETRATION_M and force_normal <= MAX_FORCE):
+        raise InvalidParameter(
+            "plant",
+            f"a start the spring environment can hold: penetration <= {MAX_PENETRATION_M:g} m "
+            f"(hic.plant.MAX_PENETRATION_M) and λ <= {MAX_FORCE:g} N{hint}",
+            inside,
+        )
+    # Holding the start's contact force f0 takes J^T f0; beyond the actuators the
+    # spring throws the arm off the surface at t = 0.
+    data = robot.model.createData()
+    jacobian = pin.computeFrameJacobian(
+        robot.model, data, q, robot.frame_id, pin.LOCAL_WORLD_ALIGNED
+    )[:3]
+    holding = np.abs(jacobian.T @ np.asarray(state.contact_force, dtype=float)[:3])
+    limit = controller.effort_limit
+    over = np.flatnonzero(holding > limit)
+    if over.size:
+        index = int(over[0])
+        model = robot.model
+        names = [str(model.names[j]) for j in range(1, model.njoints) for _ in range(model.nvs[j])]
+        raise InvalidParameter(
+            "plant",
+            "a start in free space, or pressed no harder than the actuators hold "
+            f"(|Jᵀ f0| <= the effort limit on every joint){hint}",
+            f"{inside}: holding it takes {holding[index]:.4g} N m on joint "
+            f"{names[index]!r}, beyond its {limit[index]:.4g} N m",
+        )
+
+
 def simulate(
     controller: HybridImpedanceController,
     plant: Plant,
@@ -216,6 +404,8 @@ def simulate(
     *,
     period_jitter: float = 0.0,
     seed: int = 0,
+    resource_limits: bool | None = None,
+    check_start: bool = True,
 ) -> SimulationLog:
     """Run the loop for ``duration`` seconds and log every control tick.
 
@@ -239,14 +429,34 @@ def simulate(
             is held for T (1 + u), u uniform in [−jitter, jitter], while the
             controller assumes T (a loop that does not keep time) [1].
         seed: Seed of the jitter.
+        resource_limits: False to run past :data:`MAX_PLANT_SUBSTEPS` and
+            :data:`MAX_LOG_BYTES` on purpose; None follows the enclosing
+            :func:`resource_limits` block (on by default).
+        check_start: Refuse a plant at t = 0 whose configuration is outside
+            the controller's joint limits, or whose end effector is pressed
+            into the surface harder than the actuators can hold (the torque
+            ``|Jᵀ f0|`` that the start's contact force f0 needs beyond the
+            controller's effort limit on a joint), or deeper than
+            :data:`hic.plant.MAX_PENETRATION_M`; False starts there on
+            purpose. A start in free space, or resting on the surface with a
+            force the arm holds, passes. A plant already past t = 0 (a run
+            continued) is not checked.
 
     Returns:
         The log.
 
     Raises:
         InvalidInput: If controller and plant disagree on the control period.
+        ResourceLimitExceeded: ``duration``, if the run is too large; raised
+            before the first tick.
+        InvalidParameter: ``plant``, on a start outside the joint limits or
+            pressed harder than the arm holds (the message names the depth).
+        PlantDiverged: If the plant leaves its physical bounds (a wall too
+            stiff for its substeps); ``err.partial_log`` holds the run so far.
     """
     check_positive("duration", duration)
+    if not isinstance(check_start, bool):
+        raise InvalidInput("check_start", "True or False", describe(check_start))
     period = controller.control_period
     if not np.isclose(period, plant.control_period):
         raise InvalidInput(
@@ -261,9 +471,21 @@ def simulate(
         )
     if isinstance(period_jitter, bool) or not 0.0 <= float(period_jitter) < 1.0:
         raise InvalidParameter("period_jitter", "a fraction in [0, 1)", repr(period_jitter))
+    if resource_limits_enabled(resource_limits):
+        robot = controller.robot
+        substeps = getattr(plant, "substeps", 1)
+        check_run_size(
+            "duration",
+            steps,
+            substeps if isinstance(substeps, int) and substeps > 0 else 1,
+            log_bytes_per_tick(robot.nq, robot.nv, k, controller.task_dimension),
+            detail=f"{duration:g} s at {1.0 / period:g} Hz",
+        )
     jitter = np.random.default_rng(seed) if period_jitter > 0.0 else None
     recorder = LogRecorder(controller)
     state = plant.state
+    if check_start and state.time == 0.0:
+        _check_start_state(controller, state)
     try:
         for index in range(steps):
             measurement = sensor.measure(state)
@@ -298,4 +520,18 @@ def simulate(
     return recorder.log()
 
 
-__all__ = ["LogRecorder", "SimulationLog", "Tick", "TickCallback", "simulate"]
+__all__ = [
+    "LOG_BYTES_PER_TICK_BASE",
+    "MAX_LOG_BYTES",
+    "MAX_PLANT_SUBSTEPS",
+    "SECONDS_PER_SUBSTEP",
+    "LogRecorder",
+    "RunSize",
+    "SimulationLog",
+    "Tick",
+    "TickCallback",
+    "check_run_size",
+    "log_bytes_per_tick",
+    "resource_limits",
+    "simulate",
+]
