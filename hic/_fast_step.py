@@ -1,0 +1,228 @@
+"""The fast control step: Pinocchio's fastest route, then one compiled kernel.
+
+:class:`FastStep` is built once per controller (``fast=True``). It owns the
+preallocated buffers and the controller's state while the fast path is in
+use (tangent, contact detector, DOB), runs the bare Pinocchio calls
+
+    forwardKinematics(q, v, 0) + computeJointJacobians + getFrameJacobian
+    + getFrameClassicalAcceleration + computeMinverse + nonLinearEffects
+    (+ crba for a null-space posture)
+
+and hands everything else to :func:`hic._kernel.step`. It is the trusted
+core: the controller's shell checks types and shapes; the kernel checks
+finiteness and returns a status that the shell turns into the reference
+path's exception.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from hic import _kernel as K
+from hic.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
+from hic.laws import DisturbanceObserverLaw, ModelBasedLaw
+from hic.surfaces import Cylinder, Plane, Sphere
+from hic.task_space import TaskAxes
+
+
+def unsupported_reason(controller: object) -> str | None:
+    """Why the compiled step cannot run this controller, or None if it can."""
+    if not K.AVAILABLE:
+        return "numba is not installed (pip install hic[fast])"
+    c = controller
+    if type(c.law) not in (ModelBasedLaw, DisturbanceObserverLaw):  # type: ignore[attr-defined]
+        return f"law {type(c.law).__name__} (only ModelBasedLaw and DisturbanceObserverLaw)"  # type: ignore[attr-defined]
+    if type(c.surface) not in (Plane, Sphere, Cylinder):  # type: ignore[attr-defined]
+        return f"surface {type(c.surface).__name__} (only Plane, Sphere, Cylinder)"  # type: ignore[attr-defined]
+    robot = c.robot  # type: ignore[attr-defined]
+    if robot.nv > K.NV_MAX:
+        return f"nv = {robot.nv} > {K.NV_MAX}"
+    posture = c.posture  # type: ignore[attr-defined]
+    if posture is not None and not posture._vector_space:
+        return "a posture on joints whose configuration is not a vector"
+    if BEHIND_SURFACE_FACTOR != 0.4 or OFF_FACTOR != 0.2:  # constants of the kernel
+        return "contact constants changed"
+    return None
+
+
+class FastStep:
+    """Buffers, constants and state of the compiled step of one controller."""
+
+    def __init__(self, controller: object) -> None:
+        c = controller
+        robot = c.robot  # type: ignore[attr-defined]
+        self.model, self.data = robot.model, robot.model.createData()
+        self.frame_id = robot.frame_id
+        self.nq, self.nv = robot.nq, robot.nv
+        m, k, nv = c.task_dimension, c.translation_dimension, robot.nv  # type: ignore[attr-defined]
+        self.m, self.k = m, k
+        self.pose = robot.task_axes is TaskAxes.POSE
+        self.zero_v = np.zeros(nv)
+        self.rotation_error = np.zeros(3)
+        self.mass_dummy = np.zeros((nv, nv))
+        p = np.zeros(K.P_SIZE)
+        p[K.P_M], p[K.P_K], p[K.P_NV], p[K.P_NQ] = m, k, nv, robot.nq
+        p[K.P_NORMAL_ROW] = c.normal_row  # type: ignore[attr-defined]
+        p[K.P_POSE] = float(self.pose)
+        p[K.P_ROTATING] = float(c.rotating_frame_terms)  # type: ignore[attr-defined]
+        surface = c.surface  # type: ignore[attr-defined]
+        p[K.P_FLAT] = float(surface.flat)
+        sp = p[K.P_SURF : K.P_SURF + 12]
+        if isinstance(surface, Plane):
+            p[K.P_SURFACE] = K.SURFACE_PLANE
+            sp[0:3], sp[3], sp[4] = surface.coefficients, surface.offset, surface._norm
+            sp[6:9] = surface._unit_normal
+        elif isinstance(surface, Sphere):
+            p[K.P_SURFACE] = K.SURFACE_SPHERE
+            sp[0:3], sp[6] = surface.center, surface.radius
+        else:
+            p[K.P_SURFACE] = K.SURFACE_CYLINDER
+            sp[0:3], sp[3:6], sp[6] = surface.point, surface.axis, surface.radius
+        law = c.law  # type: ignore[attr-defined]
+        p[K.P_LAW] = K.LAW_DOB if isinstance(law, DisturbanceObserverLaw) else K.LAW_MODEL_BASED
+        if isinstance(law, DisturbanceObserverLaw):
+            qf = law.qfilter
+            p[K.P_PERIOD] = law._period
+            p[K.P_B0], p[K.P_B1], p[K.P_B2] = qf.numerator  # type: ignore[union-attr]
+            p[K.P_A1], p[K.P_A2] = qf.denominator[1:]  # type: ignore[union-attr]
+        p[K.P_MAX_INERTIA] = robot.max_task_inertia
+        p[K.P_ALPHA] = c.gains.alpha  # type: ignore[attr-defined]
+        p[K.P_MIN_SPEED] = c.frame.min_tangential_speed  # type: ignore[attr-defined]
+        params = c.contact_detection  # type: ignore[attr-defined]
+        detector = c.detector  # type: ignore[attr-defined]
+        p[K.P_ON], p[K.P_OFF], p[K.P_NOISE_FACTOR] = (
+            params.on_threshold,
+            params.off_threshold,
+            params.noise_factor,
+        )
+        p[K.P_HAS_NOISE_STD] = float(params.noise_std is not None)
+        p[K.P_NOISE_STD] = params.noise_std or 0.0
+        p[K.P_DWELL] = detector._dwell_ticks
+        p[K.P_SMOOTHING] = detector._smoothing
+        p[K.P_HAS_GATE] = float(params.distance_gate_m is not None)
+        p[K.P_GATE] = params.distance_gate_m or 0.0
+        p[K.P_AUTO_TARE] = float(params.auto_tare)
+        p[K.P_MAX_SAMPLES] = detector._max_samples
+        p[K.P_FREE_FORCE] = float(params.force_in_free_motion)
+        p[K.P_DAMP0 : K.P_DAMP0 + m] = c._damping[False]  # type: ignore[attr-defined]
+        p[K.P_DAMP1 : K.P_DAMP1 + m] = c._damping[True]  # type: ignore[attr-defined]
+        p[K.P_STIFF : K.P_STIFF + m] = c._stiffness  # type: ignore[attr-defined]
+        p[K.P_LIMIT : K.P_LIMIT + nv] = c.effort_limit  # type: ignore[attr-defined]
+        posture = c.posture  # type: ignore[attr-defined]
+        p[K.P_POSTURE] = float(posture is not None)
+        if posture is not None:
+            p[K.P_Q0 : K.P_Q0 + nv] = posture.configuration
+            p[K.P_KQ : K.P_KQ + nv] = posture._stiffness
+            p[K.P_DQ : K.P_DQ + nv] = posture._damping
+        self.params = p
+        self.state = np.zeros(K.S_SIZE)
+        self.out = {
+            "tau": np.zeros(nv),
+            "tau_unsaturated": np.zeros(nv),
+            "tau_null": np.zeros(nv),
+            "task_force_c": np.zeros(m),
+            "rotation": np.zeros((m, m)),
+            "rotation_rate": np.zeros((m, m)),
+            "error_world": np.zeros(m),
+            "velocity": np.zeros(m),
+            "inertia": np.zeros((m, m)),
+            "bias_force": np.zeros(m),
+            "minv_jt": np.zeros((nv, m)),
+            "jacobian": np.zeros((m, nv)),
+            "mass_matrix": np.zeros((nv, nv)),
+            "flags": np.zeros(8),
+        }
+        self._out_args = tuple(self.out.values())
+        self.posture = posture is not None
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        """Forget every state (like the controller's reset)."""
+        self.state[:] = 0.0
+
+    def tare(self, bias: np.ndarray, variance: float, samples: int) -> None:
+        """Fix the force bias (the detector's tare)."""
+        st = self.state
+        st[K.S_FIXED_BIAS : K.S_FIXED_BIAS + self.k] = bias
+        st[K.S_HAS_FIXED_BIAS] = 1.0
+        st[K.S_VARIANCE] = variance
+        st[K.S_SAMPLES] = samples
+
+    @property
+    def bias(self) -> np.ndarray:
+        """The force bias being removed, shape (k,) [N]."""
+        st, k = self.state, self.k
+        if st[K.S_HAS_FIXED_BIAS]:
+            return st[K.S_FIXED_BIAS : K.S_FIXED_BIAS + k].copy()
+        return st[K.S_BIAS : K.S_BIAS + k].copy()
+
+    @property
+    def in_contact(self) -> bool:
+        """σ at the last committed step."""
+        return bool(self.state[K.S_IN_CONTACT])
+
+    @property
+    def disturbance_estimate(self) -> np.ndarray | None:
+        """The DOB's Q f_dist [N] (None for the model-based law)."""
+        if self.params[K.P_LAW] != K.LAW_DOB:
+            return None
+        return self.state[K.S_ESTIMATE : K.S_ESTIMATE + self.m].copy()
+
+    # ------------------------------------------------------------------- step
+    def run(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        force: np.ndarray,
+        position_desired: np.ndarray,
+        velocity_desired: np.ndarray,
+        acceleration_desired: np.ndarray,
+        force_desired: float,
+        rotation_desired: np.ndarray | None,
+    ) -> int:
+        """Pinocchio, then the kernel; results in ``self.out``. Returns a STATUS_* code."""
+        model, data, fid = self.model, self.data, self.frame_id
+        pin.forwardKinematics(model, data, q, v, self.zero_v)
+        pin.computeJointJacobians(model, data)
+        jacobian = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+        drift = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
+        placement = pin.updateFramePlacement(model, data, fid)
+        position = placement.translation
+        if rotation_desired is not None:
+            rotation_error = pin.log3(rotation_desired @ placement.rotation.T)
+        else:
+            rotation_error = self.rotation_error
+        minv = pin.computeMinverse(model, data, q)
+        nle = pin.nonLinearEffects(model, data, q, v)
+        mass = pin.crba(model, data, q) if self.posture else self.mass_dummy
+        self.last = (jacobian, drift, nle, position, placement.rotation)
+        return int(
+            K.step(
+                self.params,
+                self.state,
+                q,
+                v,
+                force,
+                position_desired,
+                velocity_desired,
+                acceleration_desired,
+                force_desired,
+                rotation_error,
+                jacobian,
+                drift,
+                minv,
+                nle,
+                mass,
+                position,
+                *self._out_args,
+            )
+        )
+
+    @property
+    def end_effector_rotation(self) -> np.ndarray:
+        """The end effector's orientation at the last step, shape (3, 3)."""
+        return np.array(self.data.oMf[self.frame_id].rotation)
+
+
+__all__ = ["FastStep", "unsupported_reason"]

@@ -1,0 +1,819 @@
+"""The compiled control step: everything after the Pinocchio calls, in one numba kernel.
+
+This is the fast twin of :meth:`hic.controller.HybridImpedanceController._step_reference`
+(the readable reference, which it is tested against tick by tick in
+``tests/test_fast_step.py``). It runs the same arithmetic in the same order
+on preallocated buffers: the task dynamics of Eq. (9), the constraint
+frame of Eqs. (2)-(5) and its rate Ṙ, the contact detector
+(:mod:`hic.contact`), the bracket of Eq. (12), the law (Eq. (14) or
+Eqs. (15)-(19)), the null-space posture, priority saturation and the
+transactional commit of the state.
+
+numba is optional (``pip install hic[fast]``): :data:`AVAILABLE` is False
+without it and the controller runs the reference path. Kernels are compiled
+with ``cache=True`` on first use, so only the first run on a machine pays
+the compile (measured in ``benchmarks/kernel_choice/README.md``).
+
+Layouts: ``params`` (constants, written once) and ``state`` (the controller's
+memory) are float64 vectors whose offsets are the module constants below;
+``out`` receives the results of one step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+try:  # the optional compiled path
+    import numba
+
+    AVAILABLE = True
+except ImportError:  # pragma: no cover - exercised in a core-only install
+    numba = None
+    AVAILABLE = False
+
+NV_MAX = 32
+"""Largest number of joint velocities the kernel's parameter layout holds."""
+
+# ----------------------------------------------------------------- params layout
+P_M, P_K, P_NV, P_NQ, P_NORMAL_ROW, P_POSE, P_ROTATING = 0, 1, 2, 3, 4, 5, 6
+P_SURFACE, P_FLAT, P_LAW, P_POSTURE, P_MAX_INERTIA, P_ALPHA, P_MIN_SPEED = 7, 8, 9, 10, 11, 12, 13
+P_ON, P_OFF, P_NOISE_FACTOR, P_NOISE_STD, P_HAS_NOISE_STD = 14, 15, 16, 17, 18
+P_DWELL, P_SMOOTHING, P_GATE, P_HAS_GATE, P_AUTO_TARE, P_MAX_SAMPLES, P_FREE_FORCE = (
+    19,
+    20,
+    21,
+    22,
+    23,
+    24,
+    25,
+)
+P_PERIOD, P_B0, P_B1, P_B2, P_A1, P_A2 = 26, 27, 28, 29, 30, 31
+P_SURF = 32  # 12 surface numbers
+P_DAMP0 = 44  # B_d diagonal out of contact, 6
+P_DAMP1 = 50  # B_d diagonal in contact, 6
+P_STIFF = 56  # K_d diagonal, 6
+P_LIMIT = 62  # effort limit, NV_MAX
+P_Q0 = P_LIMIT + NV_MAX  # posture q_0, NV_MAX
+P_KQ = P_Q0 + NV_MAX
+P_DQ = P_KQ + NV_MAX
+P_SIZE = P_DQ + NV_MAX
+
+SURFACE_PLANE, SURFACE_SPHERE, SURFACE_CYLINDER = 0.0, 1.0, 2.0
+LAW_MODEL_BASED, LAW_DOB = 0.0, 1.0
+
+# ------------------------------------------------------------------ state layout
+S_TANGENT, S_HAS_TANGENT = 0, 3
+S_IN_CONTACT, S_CANDIDATE, S_FILTERED, S_BIAS, S_VARIANCE, S_SAMPLES = 4, 5, 6, 7, 10, 11
+S_FIXED_BIAS, S_HAS_FIXED_BIAS = 12, 15
+S_PREV_VELOCITY, S_HAS_PREV, S_APPLIED, S_HAS_APPLIED = 16, 22, 23, 29
+S_ESTIMATE, S_Z1, S_Z2 = 30, 36, 42
+S_SIZE = 48
+
+# -------------------------------------------------------------------- out layout
+# Offsets depend on nv and m; see ``out_layout``.
+STATUS_OK, STATUS_BAD_INPUT, STATUS_DEGENERATE, STATUS_SINGULAR = 0, 1, 2, 3
+STATUS_BAD_DISTURBANCE, STATUS_BAD_TORQUE = 4, 5
+
+
+def out_layout(m: int, nv: int) -> dict[str, tuple[int, int]]:
+    """Offsets and sizes of each result in ``out``, by name."""
+    sizes = (
+        ("tau", nv),
+        ("tau_unsaturated", nv),
+        ("tau_null", nv),
+        ("task_force_c", m),
+        ("rotation", m * m),
+        ("rotation_rate", m * m),
+        ("error_world", m),
+        ("velocity", m),
+        ("inertia", m * m),
+        ("bias_force", m),
+        ("minv_jt", nv * m),
+        ("jacobian", m * nv),
+        ("mass_matrix", nv * nv),
+        ("flags", 8),  # in_contact, saturated, task_scale, gated, first, force_normal, regularized
+    )
+    layout, offset = {}, 0
+    for name, size in sizes:
+        layout[name] = (offset, size)
+        offset += size
+    layout["size"] = (offset, 0)
+    return layout
+
+
+def _kernel_source() -> None:  # pragma: no cover - documentation anchor only
+    """The kernel is defined below only when numba is importable."""
+
+
+if AVAILABLE:
+    _jit = numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
+
+    @_jit
+    def _cross(a, b, out):  # type: ignore[no-untyped-def]
+        out[0] = a[1] * b[2] - a[2] * b[1]
+        out[1] = a[2] * b[0] - a[0] * b[2]
+        out[2] = a[0] * b[1] - a[1] * b[0]
+
+    @_jit
+    def _dot(a, b, n):  # type: ignore[no-untyped-def]
+        s = 0.0
+        for i in range(n):
+            s += a[i] * b[i]
+        return s
+
+    @_jit
+    def _matvec(A, x, y, rows, cols):  # type: ignore[no-untyped-def]
+        for i in range(rows):
+            s = 0.0
+            for j in range(cols):
+                s += A[i, j] * x[j]
+            y[i] = s
+
+    @_jit
+    def _matvec_t(A, x, y, rows, cols):  # type: ignore[no-untyped-def]
+        """Y = Aᵀ x for A of shape (rows, cols)."""
+        for j in range(cols):
+            s = 0.0
+            for i in range(rows):
+                s += A[i, j] * x[i]
+            y[j] = s
+
+    @_jit
+    def _inverse_symmetric(A, out, m):  # type: ignore[no-untyped-def]
+        """Mirror of hic._linalg.inverse_symmetric; False if it fails."""
+        if m == 2:
+            a = A[0, 0]
+            b = 0.5 * (A[0, 1] + A[1, 0])
+            d = A[1, 1]
+            if not a > 0.0:
+                return False
+            l21 = b / a
+            d2 = d - l21 * b
+            if not d2 > 0.0:
+                return False
+            out[0, 0] = 1.0 / a + l21 * l21 / d2
+            out[0, 1] = -l21 / d2
+            out[1, 0] = -l21 / d2
+            out[1, 1] = 1.0 / d2
+            return True
+        if m == 3:
+            a = A[0, 0]
+            b = 0.5 * (A[0, 1] + A[1, 0])
+            c = 0.5 * (A[0, 2] + A[2, 0])
+            d = A[1, 1]
+            e = 0.5 * (A[1, 2] + A[2, 1])
+            f = A[2, 2]
+            d1 = a
+            if not d1 > 0.0:
+                return False
+            l21 = b / d1
+            l31 = c / d1
+            d2 = d - l21 * b
+            if not d2 > 0.0:
+                return False
+            l32 = (e - l31 * b) / d2
+            d3 = f - l31 * c - l32 * l32 * d2
+            if not d3 > 0.0:
+                return False
+            m1 = -l21
+            m2 = l21 * l32 - l31
+            m3 = -l32
+            i1 = 1.0 / d1
+            i2 = 1.0 / d2
+            i3 = 1.0 / d3
+            x01 = m1 * i2 + m2 * m3 * i3
+            x02 = m2 * i3
+            x12 = m3 * i3
+            out[0, 0] = i1 + m1 * m1 * i2 + m2 * m2 * i3
+            out[0, 1] = x01
+            out[0, 2] = x02
+            out[1, 0] = x01
+            out[1, 1] = i2 + m3 * m3 * i3
+            out[1, 2] = x12
+            out[2, 0] = x02
+            out[2, 1] = x12
+            out[2, 2] = i3
+            return True
+        sym = 0.5 * (A[:m, :m] + A[:m, :m].T)
+        # Cholesky A = L Lᵀ, then A⁻¹ = L⁻ᵀ L⁻¹ (the reference uses LAPACK;
+        # the two agree to rounding).
+        L = np.zeros((m, m))
+        for j in range(m):
+            s = sym[j, j]
+            for k in range(j):
+                s -= L[j, k] * L[j, k]
+            if not s > 0.0:
+                return False
+            L[j, j] = math.sqrt(s)
+            for i in range(j + 1, m):
+                s = sym[i, j]
+                for k in range(j):
+                    s -= L[i, k] * L[j, k]
+                L[i, j] = s / L[j, j]
+        Li = np.zeros((m, m))
+        for j in range(m):
+            Li[j, j] = 1.0 / L[j, j]
+            for i in range(j + 1, m):
+                s = 0.0
+                for k in range(j, i):
+                    s -= L[i, k] * Li[k, j]
+                Li[i, j] = s / L[i, i]
+        for i in range(m):
+            for j in range(m):
+                s = 0.0
+                for k in range(m):
+                    s += Li[k, i] * Li[k, j]
+                out[i, j] = s
+        for i in range(m):
+            for j in range(m):
+                if not math.isfinite(out[i, j]):
+                    return False
+        for i in range(m):
+            for j in range(i + 1, m):
+                x = 0.5 * (out[i, j] + out[j, i])
+                out[i, j] = x
+                out[j, i] = x
+        return True
+
+    @_jit
+    def _largest_scale(base, extra, limit, nv):  # type: ignore[no-untyped-def]
+        upper = np.inf
+        lower = np.inf
+        for i in range(nv):
+            if extra[i] > 0.0:
+                upper = min(upper, (limit[i] - base[i]) / extra[i])
+            elif extra[i] < 0.0:
+                lower = min(lower, (-limit[i] - base[i]) / extra[i])
+        return max(min(1.0, upper, lower), 0.0)
+
+    @_jit
+    def _held_tangent(normal, st, k, out):  # type: ignore[no-untyped-def]
+        if st[S_HAS_TANGENT] > 0.0:
+            prev = st[S_TANGENT : S_TANGENT + k]
+            pn = _dot(prev, normal, k)
+            norm = 0.0
+            for i in range(k):
+                out[i] = prev[i] - pn * normal[i]
+                norm += out[i] * out[i]
+            norm = math.sqrt(norm)
+            if norm > 1e-6:
+                for i in range(k):
+                    out[i] = out[i] / norm
+                return
+        if k == 2:
+            out[0] = normal[1]
+            out[1] = -normal[0]
+            return
+        axis = np.zeros(3)
+        best = 0
+        for i in range(1, 3):
+            if abs(normal[i]) < abs(normal[best]):
+                best = i
+        axis[best] = 1.0
+        _cross(normal, axis, out)
+        norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
+        for i in range(3):
+            out[i] = out[i] / norm
+
+    @_jit
+    def step(  # type: ignore[no-untyped-def]
+        p,
+        st,
+        q,
+        v,
+        force,
+        position_desired,
+        velocity_desired,
+        acceleration_desired,
+        force_desired,
+        rotation_error,
+        J6,
+        drift6,
+        Minv,
+        nle,
+        M,
+        position,
+        o_tau,
+        o_tau_unsat,
+        o_tau_null,
+        o_task_force_c,
+        o_rotation,
+        o_rotation_rate,
+        o_error,
+        o_velocity,
+        o_inertia,
+        o_bias,
+        o_minv_jt,
+        o_jacobian,
+        o_mass,
+        o_flags,
+    ):
+        """One control step after the Pinocchio calls; returns a STATUS_* code."""
+        m = int(p[P_M])
+        k = int(p[P_K])
+        nv = int(p[P_NV])
+        nq = int(p[P_NQ])
+        nr = int(p[P_NORMAL_ROW])
+        # --- inputs finite (the shell checked types and shapes)
+        for i in range(nq):
+            if not math.isfinite(q[i]):
+                return STATUS_BAD_INPUT
+        for i in range(nv):
+            if not math.isfinite(v[i]):
+                return STATUS_BAD_INPUT
+        for i in range(k):
+            if not math.isfinite(position_desired[i]):
+                return STATUS_BAD_INPUT
+        for i in range(m):
+            if not (math.isfinite(velocity_desired[i]) and math.isfinite(acceleration_desired[i])):
+                return STATUS_BAD_INPUT
+        # --- task dynamics, Eq. (9)
+        J = o_jacobian
+        row0 = 0
+        for i in range(m):
+            for j in range(nv):
+                J[i, j] = J6[row0 + i, j]
+        drift = np.empty(m)
+        for i in range(m):
+            drift[i] = drift6[i]
+        # computeMinverse fills the upper triangle only.
+        Mi = np.empty((nv, nv))
+        for i in range(nv):
+            for j in range(nv):
+                Mi[i, j] = Minv[i, j] if j >= i else Minv[j, i]
+        minv_jt = o_minv_jt
+        for i in range(nv):
+            for j in range(m):
+                s = 0.0
+                for kk in range(nv):
+                    s += Mi[i, kk] * J[j, kk]
+                minv_jt[i, j] = s
+        A = np.empty((m, m))
+        for i in range(m):
+            for j in range(m):
+                s = 0.0
+                for kk in range(nv):
+                    s += J[i, kk] * minv_jt[kk, j]
+                A[i, j] = s
+        W = o_inertia
+        cap = p[P_MAX_INERTIA]
+        ok = _inverse_symmetric(A, W, m)
+        regularized = False
+        if cap == np.inf:
+            if not ok:
+                return STATUS_SINGULAR
+        else:
+            trace = 0.0
+            for i in range(m):
+                trace += W[i, i]
+            if not (ok and trace <= cap):
+                sym = 0.5 * (A + A.T)
+                values, vectors = np.linalg.eigh(sym)
+                floor = 1.0 / cap
+                for i in range(m):
+                    if values[i] < floor:
+                        regularized = True
+                scaled = vectors / np.maximum(values, floor)
+                inv = scaled @ vectors.T
+                for i in range(m):
+                    for j in range(m):
+                        W[i, j] = 0.5 * (inv[i, j] + inv[j, i])
+        g = np.empty(m)
+        _matvec_t(minv_jt, nle, g, nv, m)
+        for i in range(m):
+            g[i] = g[i] - drift[i]
+        eta = o_bias
+        _matvec(W, g, eta, m, m)
+        vel = o_velocity
+        _matvec(J, v, vel, m, nv)
+        # --- surface normal (world) and signed distance
+        surf = p[P_SURFACE]
+        sp = p[P_SURF : P_SURF + 12]
+        normal3 = np.empty(3)
+        if surf == SURFACE_PLANE:
+            for i in range(3):
+                normal3[i] = sp[6 + i]
+            distance = (
+                sp[0] * position[0] + sp[1] * position[1] + sp[2] * position[2] + sp[3]
+            ) / sp[4]
+        else:
+            offset = np.empty(3)
+            if surf == SURFACE_SPHERE:
+                for i in range(3):
+                    offset[i] = position[i] - sp[i]
+            else:
+                tmp = np.empty(3)
+                for i in range(3):
+                    tmp[i] = position[i] - sp[i]
+                along = tmp[0] * sp[3] + tmp[1] * sp[4] + tmp[2] * sp[5]
+                for i in range(3):
+                    offset[i] = tmp[i] - along * sp[3 + i]
+            norm = math.sqrt(_dot(offset, offset, 3))
+            distance = sp[6] - norm
+            if norm < 1e-12:
+                return STATUS_DEGENERATE
+            for i in range(3):
+                normal3[i] = -offset[i] / norm
+            norm2 = math.sqrt(_dot(normal3, normal3, 3))
+            if not (math.isfinite(norm2) and norm2 >= 1e-12):
+                return STATUS_DEGENERATE
+            for i in range(3):
+                normal3[i] = normal3[i] / norm2
+        # --- constraint frame, Eqs. (2)-(5)
+        normal = np.empty(k)
+        planar_norm = 1.0
+        if k == 2:
+            planar_norm = math.hypot(normal3[0], normal3[1])
+            if planar_norm < 1e-9:
+                return STATUS_DEGENERATE
+            normal[0] = normal3[0] / planar_norm
+            normal[1] = normal3[1] / planar_norm
+        else:
+            for i in range(3):
+                normal[i] = normal3[i]
+        min_speed = p[P_MIN_SPEED]
+        tangent = np.empty(k)
+        Rk = np.empty((k, k))
+        if k == 2:
+            vn = velocity_desired[0] * normal[0] + velocity_desired[1] * normal[1]
+            t0 = velocity_desired[0] - vn * normal[0]
+            t1 = velocity_desired[1] - vn * normal[1]
+            speed = math.hypot(t0, t1)
+            if speed > min_speed:
+                tangent[0] = t0 / speed
+                tangent[1] = t1 / speed
+            else:
+                _held_tangent(normal, st, 2, tangent)
+            Rk[0, 0] = tangent[0]
+            Rk[0, 1] = tangent[1]
+            Rk[1, 0] = normal[0]
+            Rk[1, 1] = normal[1]
+        else:
+            cross = np.empty(3)
+            _cross(normal, velocity_desired, cross)
+            speed = math.sqrt(_dot(cross, cross, 3))
+            if speed > min_speed:
+                for i in range(3):
+                    tangent[i] = cross[i] / speed
+            else:
+                _held_tangent(normal, st, 3, tangent)
+            t1v = np.empty(3)
+            _cross(tangent, normal, t1v)
+            for i in range(3):
+                Rk[0, i] = t1v[i]
+                Rk[1, i] = tangent[i]
+                Rk[2, i] = normal[i]
+        R = o_rotation
+        R[:, :] = 0.0
+        for i in range(k):
+            for j in range(k):
+                R[i, j] = Rk[i, j]
+                if m == 6:
+                    R[3 + i, 3 + j] = Rk[i, j]
+        acc_c = np.empty(m)
+        _matvec(R, acceleration_desired, acc_c, m, m)
+        Rdot = o_rotation_rate
+        Rdot[:, :] = 0.0
+        frv = np.zeros(m)
+        skip = False
+        if p[P_FLAT] > 0.0:
+            skip = k == 2
+            if not skip:
+                skip = True
+                for i in range(k):
+                    if acceleration_desired[i] != 0.0:
+                        skip = False
+        if p[P_ROTATING] > 0.0 and not skip:
+            vp = np.zeros(3)
+            for i in range(k):
+                vp[i] = vel[i]
+            nrate3 = np.zeros(3)
+            if surf != SURFACE_PLANE:
+                # Sphere and cylinder: the closed form of Surface.normal_rate.
+                offset = np.empty(3)
+                if surf == SURFACE_SPHERE:
+                    for i in range(3):
+                        offset[i] = position[i] - sp[i]
+                    across = vp.copy()
+                else:
+                    tmp = np.empty(3)
+                    for i in range(3):
+                        tmp[i] = position[i] - sp[i]
+                    along = tmp[0] * sp[3] + tmp[1] * sp[4] + tmp[2] * sp[5]
+                    for i in range(3):
+                        offset[i] = tmp[i] - along * sp[3 + i]
+                    va = vp[0] * sp[3] + vp[1] * sp[4] + vp[2] * sp[5]
+                    across = np.empty(3)
+                    for i in range(3):
+                        across[i] = vp[i] - va * sp[3 + i]
+                dist = math.sqrt(_dot(offset, offset, 3))
+                if dist < 1e-12:
+                    return STATUS_DEGENERATE
+                nn = np.empty(3)
+                for i in range(3):
+                    nn[i] = -offset[i] / dist
+                an = _dot(across, nn, 3)
+                for i in range(3):
+                    nrate3[i] = -(across[i] - an * nn[i]) / dist
+            nrate = np.empty(k)
+            if k == 2:
+                unit0 = normal3[0] / planar_norm
+                unit1 = normal3[1] / planar_norm
+                ur = unit0 * nrate3[0] + unit1 * nrate3[1]
+                nrate[0] = (nrate3[0] - ur * unit0) / planar_norm
+                nrate[1] = (nrate3[1] - ur * unit1) / planar_norm
+                sign = 1.0 if Rk[0, 0] * Rk[1, 1] - Rk[0, 1] * Rk[1, 0] > 0.0 else -1.0
+                rk0 = sign * nrate[1]
+                rk1 = -sign * nrate[0]
+                Rdot[0, 0] = rk0
+                Rdot[0, 1] = rk1
+                Rdot[1, 0] = nrate[0]
+                Rdot[1, 1] = nrate[1]
+            else:
+                for i in range(3):
+                    nrate[i] = nrate3[i]
+                t2 = tangent
+                cross = np.empty(3)
+                _cross(normal, velocity_desired, cross)
+                speed = math.sqrt(_dot(cross, cross, 3))
+                t2_rate = np.empty(3)
+                if speed > min_speed:
+                    c1 = np.empty(3)
+                    c2 = np.empty(3)
+                    _cross(nrate, velocity_desired, c1)
+                    _cross(normal, acceleration_desired, c2)
+                    crate = c1 + c2
+                    tc = _dot(t2, crate, 3)
+                    for i in range(3):
+                        t2_rate[i] = (crate[i] - tc * t2[i]) / speed
+                else:
+                    tn = _dot(t2, nrate, 3)
+                    for i in range(3):
+                        t2_rate[i] = -tn * normal[i]
+                c1 = np.empty(3)
+                c2 = np.empty(3)
+                _cross(t2_rate, normal, c1)
+                _cross(t2, nrate, c2)
+                for i in range(3):
+                    Rdot[0, i] = c1[i] + c2[i]
+                    Rdot[1, i] = t2_rate[i]
+                    Rdot[2, i] = nrate[i]
+            if m == 6:
+                for i in range(3):
+                    for j in range(3):
+                        Rdot[3 + i, 3 + j] = Rdot[i, j]
+            rv = np.empty(m)
+            _matvec(Rdot, velocity_desired, rv, m, m)
+            for i in range(m):
+                acc_c[i] = acc_c[i] + rv[i]
+            _matvec(Rdot, vel, frv, m, m)
+        # --- contact detector (hic.contact.ContactDetector.propose)
+        gate = p[P_GATE]
+        has_gate = p[P_HAS_GATE] > 0.0
+        clear = has_gate and distance < -gate
+        bias = st[S_BIAS : S_BIAS + 3].copy()
+        variance = st[S_VARIANCE]
+        samples = st[S_SAMPLES]
+        has_fixed = st[S_HAS_FIXED_BIAS] > 0.0
+        if p[P_AUTO_TARE] > 0.0 and clear and not has_fixed:
+            samples = min(samples + 1.0, p[P_MAX_SAMPLES])
+            weight = 1.0 / samples
+            dev = np.empty(k)
+            sq = 0.0
+            for i in range(k):
+                dev[i] = force[i] - bias[i]
+                sq += dev[i] ** 2
+            for i in range(k):
+                bias[i] = bias[i] + weight * dev[i]
+            variance = (1.0 - weight) * (variance + weight * (sq / k))
+        tared = np.empty(k)
+        for i in range(k):
+            tared[i] = force[i] - (st[S_FIXED_BIAS + i] if has_fixed else bias[i])
+        lam = 0.0
+        for i in range(k):
+            lam += tared[i] * R[nr, i]
+        old_contact = st[S_IN_CONTACT] > 0.0
+        filtered = st[S_FILTERED] + p[P_SMOOTHING] * (lam - st[S_FILTERED])
+        if p[P_HAS_NOISE_STD] > 0.0:
+            noise = p[P_NOISE_STD]
+        else:
+            noise = math.sqrt(max(variance, 0.0))
+        scaled = p[P_NOISE_FACTOR] * noise
+        on = scaled * 0.4 if distance >= 0.0 else scaled
+        on = max(p[P_ON], on)
+        off = max(p[P_OFF], 0.2 * scaled)
+        wanted = filtered > (off if old_contact else on)
+        gated = False
+        if wanted and has_gate and distance < -gate:
+            wanted = False
+            gated = True
+        in_contact = old_contact
+        candidate = 0.0
+        if wanted != old_contact:
+            candidate = st[S_CANDIDATE] + 1.0
+            if candidate > p[P_DWELL]:
+                in_contact = wanted
+                candidate = 0.0
+        if not (in_contact or p[P_FREE_FORCE] > 0.0) or clear:
+            for i in range(k):
+                tared[i] = 0.0
+        force_world = np.zeros(m)
+        for i in range(k):
+            force_world[i] = tared[i]
+        force_c = np.empty(m)
+        _matvec(R, force_world, force_c, m, m)
+        force_normal = force_c[nr]
+        # --- selection, error, bracket of Eq. (12)
+        s = np.ones(m)
+        if in_contact:
+            s[nr] = 0.0
+        sf = np.empty(m)
+        for i in range(m):
+            sf[i] = 1.0 - s[i]
+        damp = p[P_DAMP1 : P_DAMP1 + m] if in_contact else p[P_DAMP0 : P_DAMP0 + m]
+        err = o_error
+        for i in range(k):
+            err[i] = position_desired[i] - position[i]
+        if m == 6:
+            for i in range(3):
+                err[3 + i] = rotation_error[i]
+        vd_c = np.empty(m)
+        v_c = np.empty(m)
+        pe_c = np.empty(m)
+        _matvec(R, velocity_desired, vd_c, m, m)
+        _matvec(R, vel, v_c, m, m)
+        _matvec(R, err, pe_c, m, m)
+        alpha = p[P_ALPHA]
+        imp = np.empty(m)
+        for i in range(m):
+            fd = force_desired * (1.0 if i == nr else 0.0)
+            imp[i] = (
+                damp[i] * (s[i] * vd_c[i] - v_c[i])
+                + p[P_STIFF + i] * s[i] * pe_c[i]
+                + alpha * (sf[i] * fd - force_c[i])
+            )
+        # --- the law
+        RW = np.empty((m, m))
+        for i in range(m):
+            for j in range(m):
+                acc = 0.0
+                for kk in range(m):
+                    acc += R[i, kk] * W[kk, j]
+                RW[i, j] = acc
+        Wc = np.empty((m, m))
+        for i in range(m):
+            for j in range(m):
+                acc = 0.0
+                for kk in range(m):
+                    acc += RW[i, kk] * R[j, kk]
+                Wc[i, j] = acc
+        sa = np.empty(m)
+        for i in range(m):
+            sa[i] = s[i] * acc_c[i]
+        wsa = np.empty(m)
+        _matvec(Wc, sa, wsa, m, m)
+        wfr = np.empty(m)
+        _matvec(Wc, frv, wfr, m, m)
+        f = o_task_force_c
+        dob = p[P_LAW] == LAW_DOB
+        disturbance = np.zeros(m)
+        estimate = st[S_ESTIMATE : S_ESTIMATE + m].copy()
+        has_disturbance = False
+        if not dob:
+            reta = np.empty(m)
+            _matvec(R, eta, reta, m, m)
+            for i in range(m):
+                bias_c = reta[i] - wfr[i]
+                f[i] = wsa[i] + imp[i] + bias_c + force_c[i]
+        else:
+            if st[S_HAS_PREV] > 0.0 and st[S_HAS_APPLIED] > 0.0:
+                accel = np.empty(m)
+                for i in range(m):
+                    accel[i] = (vel[i] - st[S_PREV_VELOCITY + i]) / p[P_PERIOD]
+                wacc = np.empty(m)
+                _matvec(W, accel, wacc, m, m)
+                for i in range(m):
+                    disturbance[i] = st[S_APPLIED + i] - wacc[i] - force_world[i]
+                    if not math.isfinite(disturbance[i]):
+                        return STATUS_BAD_DISTURBANCE
+                for i in range(m):
+                    estimate[i] = p[P_B0] * disturbance[i] + st[S_Z1 + i]
+                has_disturbance = True
+            rest = np.empty(m)
+            _matvec(R, estimate, rest, m, m)
+            for i in range(m):
+                reference = wsa[i] + imp[i] + force_c[i]
+                f[i] = reference - wfr[i] + rest[i]
+        # --- torque τ = Jᵀ Rᵀ f (+ posture) and saturation
+        tfw = np.empty(m)
+        _matvec_t(R, f, tfw, m, m)
+        tau_task = np.empty(nv)
+        _matvec_t(J, tfw, tau_task, m, nv)
+        tau_null = o_tau_null
+        if p[P_POSTURE] > 0.0:
+            for i in range(nv):
+                for j in range(nv):
+                    o_mass[i, j] = M[i, j] if j >= i else M[j, i]
+            a0 = np.empty(nv)
+            for i in range(nv):
+                a0[i] = p[P_KQ + i] * (p[P_Q0 + i] - q[i]) - p[P_DQ + i] * v[i]
+            torque = np.empty(nv)
+            _matvec(o_mass, a0, torque, nv, nv)
+            for i in range(nv):
+                torque[i] = torque[i] + nle[i]
+            tmp = np.empty(m)
+            _matvec_t(minv_jt, torque, tmp, nv, m)
+            tf = np.empty(m)
+            _matvec(W, tmp, tf, m, m)
+            jt = np.empty(nv)
+            _matvec_t(J, tf, jt, m, nv)
+            for i in range(nv):
+                tau_null[i] = torque[i] - jt[i]
+        else:
+            for i in range(nv):
+                tau_null[i] = 0.0
+        for i in range(nv):
+            o_tau_unsat[i] = tau_task[i] + tau_null[i]
+            if not math.isfinite(o_tau_unsat[i]):
+                return STATUS_BAD_TORQUE
+        limit = p[P_LIMIT : P_LIMIT + nv]
+        nparts = 3 if in_contact else 2
+        parts = np.empty((nparts, nv))
+        if in_contact:
+            jn = np.empty(nv)
+            _matvec_t(J, R[nr], jn, m, nv)
+            for i in range(nv):
+                tn = jn[i] * f[nr]
+                parts[0, i] = tau_task[i] - tn
+                parts[1, i] = tau_null[i]
+                parts[2, i] = tn
+        else:
+            for i in range(nv):
+                parts[0, i] = tau_task[i]
+                parts[1, i] = tau_null[i]
+        saturated = False
+        for i in range(nv):
+            total = parts[0, i]
+            for r in range(1, nparts):
+                total = total + parts[r, i]
+            o_tau[i] = total
+            if not abs(total) <= limit[i]:
+                saturated = True
+        task_scale = 1.0
+        if saturated:
+            applied = np.zeros(nv)
+            for r in range(nparts):
+                scale = _largest_scale(applied, parts[r], limit, nv)
+                for i in range(nv):
+                    applied[i] = applied[i] + scale * parts[r, i]
+                if (in_contact and r == 2) or (not in_contact and r == 0):
+                    task_scale = scale
+            for i in range(nv):
+                o_tau[i] = min(max(applied[i], -limit[i]), limit[i])
+        # --- commit (nothing above failed)
+        for i in range(k):
+            st[S_TANGENT + i] = tangent[i]
+        st[S_HAS_TANGENT] = 1.0
+        first_contact = in_contact and not old_contact
+        st[S_IN_CONTACT] = 1.0 if in_contact else 0.0
+        st[S_CANDIDATE] = candidate
+        st[S_FILTERED] = filtered
+        for i in range(3):
+            st[S_BIAS + i] = bias[i]
+        st[S_VARIANCE] = variance
+        st[S_SAMPLES] = samples
+        if dob:
+            if has_disturbance:
+                for i in range(m):
+                    d = disturbance[i]
+                    e = estimate[i]
+                    st[S_Z1 + i] = p[P_B1] * d - p[P_A1] * e + st[S_Z2 + i]
+                    st[S_Z2 + i] = p[P_B2] * d - p[P_A2] * e
+                    st[S_ESTIMATE + i] = e
+            for i in range(m):
+                st[S_PREV_VELOCITY + i] = vel[i]
+            st[S_HAS_PREV] = 1.0
+            if saturated:
+                tmp = np.empty(m)
+                _matvec_t(minv_jt, o_tau, tmp, nv, m)
+                ap = np.empty(m)
+                _matvec(W, tmp, ap, m, m)
+                for i in range(m):
+                    st[S_APPLIED + i] = ap[i]
+            else:
+                for i in range(m):
+                    st[S_APPLIED + i] = tfw[i]
+            st[S_HAS_APPLIED] = 1.0
+        o_flags[0] = 1.0 if in_contact else 0.0
+        o_flags[1] = 1.0 if saturated else 0.0
+        o_flags[2] = task_scale
+        o_flags[3] = 1.0 if gated else 0.0
+        o_flags[4] = 1.0 if first_contact else 0.0
+        o_flags[5] = force_normal
+        o_flags[6] = 1.0 if regularized else 0.0
+        return STATUS_OK
+
+
+__all__ = ["AVAILABLE", "P_SIZE", "S_SIZE", "out_layout"]
