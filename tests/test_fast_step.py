@@ -1,0 +1,158 @@
+"""The compiled control step against the readable reference, tick by tick.
+
+Every closed-loop run below drives the plant with the reference controller
+(:meth:`HybridImpedanceController._step_reference`) and feeds the very same
+inputs to a twin controller with ``fast=True``: the torques and the
+log-relevant outputs must agree to 1e-12 at every tick, in free motion and
+in contact, saturated and not, for both laws and every scenario.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import warnings
+
+import numpy as np
+import pytest
+
+import hic
+from hic import _kernel
+from hic import scenarios as scenarios_module
+from hic.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
+
+pytestmark = pytest.mark.skipif(not _kernel.AVAILABLE, reason="numba not installed")
+
+ATOL = 1e-12
+"""Torques and outputs of the two paths agree to this [N m, N, m]."""
+
+
+class _Lockstep(hic.HybridImpedanceController):
+    """The reference controller with a compiled twin fed the same inputs."""
+
+    instances: list[_Lockstep] = []
+
+    def __init__(self, *args, **kwargs) -> None:
+        super().__init__(*args, **kwargs)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            self.twin = hic.HybridImpedanceController(*args, fast=True, **kwargs)
+        self.ticks = self.contact_ticks = self.saturated_ticks = 0
+        _Lockstep.instances.append(self)
+
+    def compute(self, q, v, force, reference):  # type: ignore[no-untyped-def]
+        expected = super().compute(q, v, force, reference)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            actual = self.twin.compute(q, v, force, reference)
+        tick = self.ticks
+        # Ṙ divides by ‖n̂ × ẋ_d‖, which is small on the approach: rounding
+        # grows there (relative 1e-11), without reaching the torque.
+        np.testing.assert_allclose(
+            actual.rotation_rate, expected.rotation_rate, rtol=1e-9, atol=ATOL
+        )
+        for name in (
+            "tau",
+            "tau_unsaturated",
+            "tau_null",
+            "error_world",
+            "rotation",
+            "task_force_c",
+        ):
+            scale = (
+                1.0 if name.startswith("tau") else max(1.0, np.abs(getattr(expected, name)).max())
+            )
+            np.testing.assert_allclose(
+                getattr(actual, name),
+                getattr(expected, name),
+                rtol=0,
+                atol=ATOL * scale,
+                err_msg=f"{name} at tick {tick}",
+            )
+        for name in ("in_contact", "saturated", "force_held", "contact_gated"):
+            assert getattr(actual, name) == getattr(expected, name), f"{name} at tick {tick}"
+        assert abs(actual.force_normal - expected.force_normal) <= ATOL
+        assert abs(actual.task_scale - expected.task_scale) <= 1e-9
+        if expected.disturbance_estimate is not None:
+            np.testing.assert_allclose(
+                actual.disturbance_estimate, expected.disturbance_estimate, rtol=0, atol=ATOL
+            )
+        self.ticks += 1
+        self.contact_ticks += expected.in_contact
+        self.saturated_ticks += expected.saturated
+        return expected
+
+
+@pytest.fixture
+def lockstep(monkeypatch):
+    _Lockstep.instances = []
+    monkeypatch.setattr(scenarios_module, "HybridImpedanceController", _Lockstep)
+    return _Lockstep.instances
+
+
+@pytest.mark.parametrize("name", sorted(SCENARIOS))
+def test_every_scenario_both_laws_in_lockstep(name, lockstep):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        prepared = prepare_scenario(SCENARIOS[name])
+        for case in scenario_cases(prepared.scenario):
+            run_scenario(prepared, case, substeps=10, duration_s=2.4)
+    assert len(lockstep) == 2
+    for controller in lockstep:
+        assert controller.contact_ticks > 50  # in contact, and in free motion before it
+        assert controller.ticks - controller.contact_ticks > 50
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_saturated_force_step_in_lockstep(law, lockstep):
+    """A λ_d step to 400 N the Panda cannot follow: priority saturation, DOB anti-windup."""
+    prepared = prepare_scenario(SCENARIOS["panda_sphere_circle"])
+    stepped = dataclasses.replace(
+        prepared, trajectory=hic.ForceProfile(prepared.trajectory, [(1.9, 20.0), (1.95, 400.0)])
+    )
+    case = scenario_cases(prepared.scenario)[0 if law == "model_based" else 1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run_scenario(stepped, case, substeps=10, duration_s=2.3)
+    assert lockstep[0].saturated_ticks > 10
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_planar_paper_case_in_lockstep(law):
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    controller = _Lockstep(robot, plane, law=law)
+    plant = hic.Plant(robot, hic.SpringEnvironment(plane, 1e4), q0, substeps=10)
+    start = robot.frame_position(q0)[:2]
+    trajectory = hic.LineTrajectory(start, start + np.array([-0.02, 0.1]), 1.0, force_normal=10.0)
+    hic.simulate(controller, plant, trajectory, 1.0)
+    assert controller.ticks == 500
+
+
+def test_fast_refused_where_unsupported():
+    robot = hic.load_robot("planar_2link")
+    with pytest.raises(hic.InvalidInput, match="fast"):
+        hic.HybridImpedanceController(
+            robot, hic.Plane((1.0, 0.0, 0.0), -1.0), law=_OtherLaw(), fast=True
+        )
+
+
+class _OtherLaw(hic.ModelBasedLaw):
+    pass
+
+
+def test_fast_reset_tare_and_bad_input_like_reference():
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    fast = hic.HybridImpedanceController(robot, plane, fast=True)
+    fast.tare([[0.5, -0.2], [0.7, 0.0]])
+    np.testing.assert_allclose(fast.force_bias, [0.6, -0.1])
+    q = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    reference = hic.TaskReference(np.array([0.39, 0.08]), np.zeros(2), np.zeros(2), 5.0)
+    with pytest.raises(hic.NonFiniteInput):
+        fast.compute(np.array([np.nan, 0.0]), np.zeros(2), np.zeros(2), reference)
+    with pytest.raises(hic.InvalidShape):
+        fast.compute(q, np.zeros(3), np.zeros(2), reference)
+    fast.compute(q, np.zeros(2), np.zeros(2), reference)
+    fast.reset()
+    np.testing.assert_allclose(fast.force_bias, [0.0, 0.0])
