@@ -30,7 +30,7 @@ try:  # the optional compiled path
 
     AVAILABLE = True
 except ImportError:  # pragma: no cover - exercised in a core-only install
-    numba = None
+    numba = None  # type: ignore[assignment]
     AVAILABLE = False
 
 NV_MAX = 32

@@ -49,17 +49,21 @@ from hic.exceptions import (
     InvalidInput,
     InvalidParameter,
     InverseKinematicsFailed,
+    MissingDependency,
     OutputPathError,
     PlantDiverged,
     ResourceLimitExceeded,
     UnstableContact,
 )
 from hic.laws import LAW_NAMES
+from hic.log_io import SUFFIXES as LOG_SUFFIXES
 from hic.plant import MAX_SUBSTEPS_PER_PERIOD, resource_limits
+from hic.plants import PLANTS
 from hic.robot import RobotModel
 from hic.sensing import SensorFaults, bias_along
-from hic.simulation import SimulationLog, TickCallback, check_run_size, log_bytes_per_tick
+from hic.simulation import SimulationLog, Tick, TickCallback, check_run_size, log_bytes_per_tick
 from hic.study import (
+    ELBOW_GUESSES,
     Case,
     CaseResult,
     StudyConfig,
@@ -72,8 +76,13 @@ from hic.surfaces import Surface
 from hic.trajectory import Trajectory
 
 if TYPE_CHECKING:
+    from tqdm import tqdm
+
     from hic.scenarios import Scenario
     from hic.visualization import Viewer
+
+PROGRESS_EVERY = 25
+"""The progress bar is updated every this many control ticks."""
 
 
 def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
@@ -112,6 +121,13 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         "(default: 0.5 for the model-error cases, 1.0 with --law)",
     )
     _add_environment_stiffness(parser, defaults.environment_stiffness)
+    add(
+        "--elbow",
+        choices=sorted(ELBOW_GUESSES),
+        default="down",
+        help="the arm's branch at the start: the elbow below the shoulder (the paper's "
+        "figure) or above it (default: %(default)s)",
+    )
     add(
         "--damping-ratio",
         type=float,
@@ -357,6 +373,26 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         "(several runs: FILE-<case>.html)",
     )
     add(
+        "--log",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="save each run's log, every column, as .npz or .csv (several runs: "
+        "FILE-<case>.npz); 'hic plot FILE' draws it",
+    )
+    add(
+        "--quiet",
+        action="store_true",
+        help="no progress bar (it is shown only on a terminal anyway)",
+    )
+    add(
+        "--plant",
+        choices=PLANTS,
+        default="hic",
+        help="the simulated plant: hic's own (Pinocchio ABA and a spring) or MuJoCo's "
+        "(pip install 'hic[mujoco]') (default: %(default)s)",
+    )
+    add(
         "--host",
         default="127.0.0.1",
         help="interface the MeshCat server binds to: an IP address or host name of this "
@@ -427,6 +463,23 @@ def build_parser() -> argparse.ArgumentParser:
     from hic.cli_stability import add_stability_parser
 
     add_stability_parser(commands)
+    plot = commands.add_parser(
+        "plot",
+        help="draw a saved log (--log FILE of hic paper / hic run, or hic.save_log)",
+        description="Draw a run saved with --log or hic.save_log: the position error split "
+        "into tangential and normal parts, λ and λ_d, the torques against their limits "
+        "and, for pose tasks, the orientation error.",
+    )
+    plot.add_argument("log", type=Path, help="a .npz or .csv log")
+    plot.add_argument(
+        "-o", "--output", type=Path, default=None, help="the figure (default: LOG with .png)"
+    )
+    plot.add_argument("--title", default=None, help="the figure's title (default: the file name)")
+    plot.add_argument(
+        "--robot",
+        default=None,
+        help="draw this robot's effort limits on the torque panel (e.g. planar_2link, panda)",
+    )
     return parser
 
 
@@ -728,6 +781,16 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
         outputs.append(("--json", args.json, OUTPUT_MIN_FREE_BYTES["--json"]))
     if args.plot is not None:
         outputs.append(("--plot", args.plot, OUTPUT_MIN_FREE_BYTES["--plot"]))
+    log = getattr(args, "log", None)
+    if log is not None:
+        if log.suffix.lower() not in LOG_SUFFIXES:
+            raise OutputPathError(
+                "--log", f"a file ending in {' or '.join(LOG_SUFFIXES)}", repr(str(log))
+            )
+        outputs += [
+            ("--log", _html_path(log, name, len(case_names)), OUTPUT_MIN_FREE_BYTES["--json"])
+            for name in case_names
+        ]
     if args.html is not None:
         size = OUTPUT_MIN_FREE_BYTES["--html"] + int(HTML_BYTES_PER_SECOND * max(duration, 0.0))
         outputs += [
@@ -748,6 +811,11 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
         _check_meshcat("--html")
     if args.meshcat:
         _check_meshcat("--meshcat")
+    if getattr(args, "plant", "hic") == "mujoco":
+        try:
+            import mujoco  # noqa: F401
+        except ImportError as err:
+            raise _with_flag_prefix(MissingDependency("mujoco", "mujoco"), "--plant") from err
     check_host(args.host)
 
 
@@ -897,6 +965,8 @@ def _paper_config(
         sensor_faults=faults,
         contact_detection=detection,
         damping_ratio=args.damping_ratio,
+        elbow_guess=ELBOW_GUESSES[args.elbow],
+        plant=args.plant,
     )
     nyquist = 0.5 * config.control_rate_hz
     if config.q_cutoff_hz >= nyquist:
@@ -1099,6 +1169,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     on_tick=views.start(case.name, prepared.trajectory, duration),
                     sensor_faults=faults,
                     contact_detection=detection,
+                    plant=args.plant,
                 )
             )
             for case in cases
@@ -1130,6 +1201,35 @@ def _sensor_summary(faults: SensorFaults, detection: ContactDetection | None) ->
         "seed": faults.seed,
         "contact_test": "paper" if detection is not None else "hic",
     }
+
+
+def plot_saved_log(args: argparse.Namespace) -> int:
+    """``hic plot``: draw a saved log with :func:`hic.plotting.plot_log`."""
+    from hic.log_io import load_log
+    from hic.plotting import plot_log
+
+    output = args.output if args.output is not None else args.log.with_suffix(".png")
+    limits = None
+    if args.robot is not None:
+        from hic.robots import load_robot
+
+        with flag_names({"name": "--robot"}):
+            limits = load_robot(args.robot).effort_limit
+    with flag_names({"path": "LOG"}):
+        log = load_log(args.log)
+    if limits is not None and limits.shape[0] != log.tau.shape[1]:
+        raise InvalidParameter(
+            "--robot",
+            f"a robot with the log's {log.tau.shape[1]} joints",
+            f"{args.robot!r} with {limits.shape[0]}",
+        )
+    write_atomically(
+        "--output",
+        output,
+        lambda path: plot_log(log, path, effort_limit=limits, title=args.title or args.log.name),
+    )
+    print(f"wrote {output}")
+    return 0
 
 
 def list_scenarios() -> int:
@@ -1205,6 +1305,9 @@ class RunViews:
         self.case_count = case_count
         self.viewer: Viewer | None = None
         self.last_log: SimulationLog | None = None
+        self.log: Path | None = getattr(args, "log", None)
+        self.progress = not getattr(args, "quiet", False) and sys.stderr.isatty()
+        self._bar: tqdm | None = None
 
     def __enter__(self) -> RunViews:
         if self.html is not None and not self.live:
@@ -1236,17 +1339,60 @@ class RunViews:
             self.viewer = None
 
     def start(self, name: str, trajectory: Trajectory, duration: float) -> TickCallback | None:
-        """The ``on_tick`` callback for a run (None without a live view)."""
-        if self.viewer is None:
+        """The ``on_tick`` callback for a run: the live view and the progress bar, or None."""
+        callbacks: list[TickCallback] = []
+        if self.viewer is not None:
+            times = np.linspace(0.0, duration, 200)
+            self.viewer.show_path(np.array([trajectory.sample(float(t)).position for t in times]))
+            print(f"live: {name}")
+            callbacks.append(self.viewer.on_tick)
+        if self.progress:
+            callbacks.append(self._progress_bar(name, duration))
+        if not callbacks:
             return None
-        times = np.linspace(0.0, duration, 200)
-        self.viewer.show_path(np.array([trajectory.sample(float(t)).position for t in times]))
-        print(f"live: {name}")
-        return self.viewer.on_tick
+        if len(callbacks) == 1:
+            return callbacks[0]
+
+        def both(tick: Tick) -> None:
+            for callback in callbacks:
+                callback(tick)
+
+        return both
+
+    def _progress_bar(self, name: str, duration: float) -> TickCallback:
+        """A tqdm bar over simulated time, updated every :data:`PROGRESS_EVERY` ticks."""
+        from tqdm import tqdm
+
+        self._bar = tqdm(
+            total=round(duration, 6),
+            desc=name,
+            unit="s",
+            file=sys.stderr,
+            leave=False,
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| {n:.2f}/{total:.2f} s "
+            "[{elapsed}<{remaining}]",
+        )
+        bar = self._bar
+
+        def update(tick: Tick) -> None:
+            if tick.index % PROGRESS_EVERY == 0:
+                bar.update(tick.state.time - bar.n)
+
+        return update
 
     def finish(self, result: CaseResult) -> CaseResult:
-        """Write the run's ``--html`` recording (atomically), if asked for."""
+        """Close the progress bar; write the run's ``--log`` and ``--html`` (atomically)."""
+        if self._bar is not None:
+            self._bar.close()
+            self._bar = None
         self.last_log = result.log
+        if self.log is not None:
+            from hic.log_io import save_log
+
+            target = _html_path(self.log, result.case.name, self.case_count)
+            log = result.log
+            write_atomically("--log", target, lambda path: save_log(log, path))
+            print(f"wrote {target}")
         if self.html is not None:
             from hic.visualization import export_html
 
@@ -1270,6 +1416,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return run_scenario_command(args)
         if args.command == "list":
             return list_scenarios()
+        if args.command == "plot":
+            return plot_saved_log(args)
         if args.command == "stability":
             from hic.cli_stability import run_stability_command
 

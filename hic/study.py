@@ -38,6 +38,11 @@ from hic.stability import (
 from hic.surfaces import Plane
 from hic.trajectory import LineTrajectory
 
+ELBOW_GUESSES = {"down": (0.0, 1.5), "up": (0.5, -1.7)}
+"""IK guesses [rad] of the two branches of the 2-link arm at the path's start:
+elbow below the shoulder (the default, q = (−0.63, 1.69) rad) or above it
+(q = (0.47, −1.69) rad)."""
+
 PAPER_SURFACE = Plane(normal=(5.0, 1.0, 0.0), offset=-2.0)
 """The environment of the paper's Fig. 4, φ(x) = 5x + y − 2 (x, y in m)."""
 
@@ -64,7 +69,9 @@ class StudyConfig:
         move_duration_s: Travel time along the line [s].
         duration_s: Simulated time [s].
         elbow_guess: Initial guess for the inverse kinematics of ``start``
-            [rad], which selects the elbow branch.
+            [rad], which selects the elbow branch: the default (0, 1.5) gives
+            the paper's figure, the elbow below the shoulder ("down"; see
+            :data:`ELBOW_GUESSES`).
         sensor_faults: Faults of the simulated sensors (none by default:
             the paper's ideal sensor).
         contact_detection: The controller's contact detection; None uses
@@ -366,6 +373,7 @@ def format_table(results: list[CaseResult]) -> str:
 
 
 __all__ = [
+    "ELBOW_GUESSES",
     "PAPER_SURFACE",
     "Case",
     "CaseResult",
