@@ -45,7 +45,7 @@ class SaturationResult(NamedTuple):
 
 def _largest_scale(base: np.ndarray, extra: np.ndarray, limit: np.ndarray) -> float:
     """Largest s ∈ [0, 1] with |base + s extra| ≤ limit, given |base| ≤ limit."""
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         upper = np.where(extra > 0.0, (limit - base) / extra, np.inf)
         lower = np.where(extra < 0.0, (-limit - base) / extra, np.inf)
     return max(min(1.0, float(np.min(upper)), float(np.min(lower))), 0.0)

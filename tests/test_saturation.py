@@ -26,7 +26,7 @@ def test_only_the_second_joint_over_its_own_limit_scales_the_part():
     np.testing.assert_allclose(result.tau, tau_task * 0.75, atol=ATOL)
     assert result.scales[0] == pytest.approx(0.75)
     # The direction is kept (per-joint clipping would give (30, 15)).
-    assert np.cross(result.tau, tau_task) == pytest.approx(0.0, abs=ATOL)
+    assert result.tau[0] * tau_task[1] - result.tau[1] * tau_task[0] == pytest.approx(0.0, abs=ATOL)
 
 
 def test_lower_priority_parts_give_way_first():
