@@ -4,7 +4,9 @@ Torques are held constant over a control period (zero-order hold) and the
 state is integrated with ``substeps`` semi-implicit Euler steps of Pinocchio's
 ABA (the paper: 500 Hz control, integration 100 times faster). The plant
 applies actuator saturation and computes the contact force of the
-:class:`~hic.environment.SpringEnvironment`. It knows nothing of the
+:class:`~hic.environment.SpringEnvironment`, with its Coulomb friction when
+μ > 0 (evaluated at the end effector's velocity J q̇ at each substep), and,
+when asked, joint viscous friction ``τ_f = −D q̇``. It knows nothing of the
 controller; sensing is separate (:mod:`hic.sensing`).
 
 Bad input and runaway physics are reported, not simulated:
@@ -176,6 +178,11 @@ class Plant:
         substeps: Integration steps per control period, at most
             :data:`MAX_SUBSTEPS_PER_PERIOD` unless the resource limits are off.
         effort_limit: Actuator limits [N m]; the URDF's if None.
+        joint_damping: Joint viscous friction D of ``τ_f = −D q̇``
+            [N m s/rad]: None (default) for none, ``"urdf"`` for the URDF's
+            ``<dynamics damping>`` (Pinocchio's ``model.damping``, what
+            :class:`~hic.mujoco_plant.MujocoPlant` applies), or an array of
+            shape (nv,) (or a scalar for every joint).
         resource_limits: False to accept more than
             :data:`MAX_SUBSTEPS_PER_PERIOD` substeps on purpose; None follows
             the enclosing :func:`resource_limits` block (on by default).
@@ -205,6 +212,7 @@ class Plant:
         effort_limit: npt.ArrayLike | None = None,
         resource_limits: bool | None = None,
         check_start: bool = True,
+        joint_damping: str | npt.ArrayLike | None = None,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -234,6 +242,8 @@ class Plant:
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
+        self.joint_damping = _joint_damping(joint_damping, robot)
+        """D [N m s/rad], shape (nv,), or None (no joint friction)."""
         self._q = as_vector("q0", q0, robot.nq).copy()
         self._v = np.zeros(robot.nv) if v0 is None else as_vector("v0", v0, robot.nv).copy()
         self._time = 0.0
@@ -281,6 +291,12 @@ class Plant:
         penetration = force_normal / self.environment.stiffness
         if force_normal > 0.0:
             pin.computeJointJacobians(model, data)  # placements from the pass above
+            if self.environment.friction > 0.0:
+                # Coulomb friction at the contact point's velocity J q̇.
+                jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+                force_normal, force = self.environment.contact_force(
+                    position, jacobian[:3] @ self._v
+                )
         self._contact = (force_normal, force, penetration, position)
 
     @property
@@ -335,6 +351,8 @@ class Plant:
                     total = applied - jacobian[:3].T @ force
                 else:
                     total = applied
+                if self.joint_damping is not None:
+                    total = total - self.joint_damping * v
                 acceleration = pin.aba(model, data, q, v, total)
                 v = v + dt * acceleration
                 q = pin.integrate(model, q, dt * v)
@@ -433,6 +451,23 @@ class Plant:
         if not (math.isfinite(mobility) and mobility > 0.0):
             return None
         return 1.0 / mobility
+
+
+def _joint_damping(value: str | npt.ArrayLike | None, robot: RobotModel) -> np.ndarray | None:
+    """D of ``τ_f = −D q̇`` [N m s/rad], shape (nv,), or None."""
+    if value is None:
+        return None
+    if isinstance(value, str):
+        if value != "urdf":
+            raise InvalidInput("joint_damping", "None, 'urdf' or D [N m s/rad]", repr(value))
+        damping = np.array(robot.model.damping, dtype=float)
+    else:
+        array = np.asarray(value, dtype=float)
+        damping = np.full(robot.nv, float(array)) if array.ndim == 0 else array
+        damping = as_vector("joint_damping", damping, robot.nv).copy()
+    if not np.all(np.isfinite(damping)) or np.any(damping < 0.0):
+        raise InvalidInput("joint_damping", "finite values >= 0 [N m s/rad]", repr(value))
+    return damping
 
 
 __all__ = [
