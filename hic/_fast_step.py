@@ -41,6 +41,8 @@ def unsupported_reason(controller: object) -> str | None:
     posture = c.posture  # type: ignore[attr-defined]
     if posture is not None and not posture._vector_space:
         return "a posture on joints whose configuration is not a vector"
+    if getattr(c, "tangential_force_feedback", "measured") != "measured":
+        return "tangential_force_feedback other than 'measured'"
     if BEHIND_SURFACE_FACTOR != 0.4 or OFF_FACTOR != 0.2:  # constants of the kernel
         return "contact constants changed"
     return None

@@ -71,6 +71,10 @@ from hic.task_space import TaskDynamics
 if TYPE_CHECKING:
     from hic._fast_step import FastStep
 
+TANGENTIAL_FORCE_FEEDBACK = ("measured", "normal_only")
+"""What force the tangential rows feed back: the measured one (the paper) or
+its normal component only (see :class:`HybridImpedanceController`)."""
+
 
 @dataclass(frozen=True)
 class ControlOutput:
@@ -160,6 +164,15 @@ class HybridImpedanceController:
             tick by tick. While it is on, the step's state (held tangent,
             contact detector, DOB) lives in the compiled step, not in
             ``frame``, ``detector`` and ``law``.
+        tangential_force_feedback: What force f^c the laws and the bracket
+            of Eq. (12) use on the tangential rows (any friction the sensor
+            measures): ``"measured"`` (default, the paper) feeds back the
+            full measured force, so the target impedance yields to friction
+            by α f_t / K_d; ``"normal_only"`` feeds back only its component
+            along n̂, λ n̂, on every row (f^c of Eqs. (14), (16) and (18)),
+            so friction is an unmodelled force: the DOB estimates and
+            rejects it, the model-based law yields to all of it (f_t / K_d).
+            Without friction both are the same.
 
     Raises:
         InvalidGains: On bad gains.
@@ -182,6 +195,7 @@ class HybridImpedanceController:
         environment_stiffness: float | tuple[float, float] | None = None,
         normal_inertia: float | None = None,
         fast: bool = False,
+        tangential_force_feedback: str = "measured",
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -202,6 +216,13 @@ class HybridImpedanceController:
                 )
         if not isinstance(rotating_frame_terms, bool):
             raise InvalidInput("rotating_frame_terms", "True or False", repr(rotating_frame_terms))
+        if tangential_force_feedback not in TANGENTIAL_FORCE_FEEDBACK:
+            raise InvalidInput(
+                "tangential_force_feedback",
+                f"one of {list(TANGENTIAL_FORCE_FEEDBACK)}",
+                repr(tangential_force_feedback),
+            )
+        self.tangential_force_feedback = tangential_force_feedback
         self.posture = posture
         self.rotating_frame_terms = rotating_frame_terms
         self.robot = robot
@@ -453,11 +474,15 @@ class HybridImpedanceController:
             self.surface.signed_distance(dynamics.position),
         )
         in_contact = decision.in_contact
+        force_loop = decision.force_world
+        if self.tangential_force_feedback == "normal_only":
+            normal_k = rotation[self.normal_row, :k]
+            force_loop = float(force_loop @ normal_k) * normal_k
         if m == k:
-            force_world = decision.force_world
+            force_world = force_loop
         else:
             force_world = np.zeros(m)
-            force_world[:k] = decision.force_world
+            force_world[:k] = force_loop
         force_c = rotation @ force_world
         force_normal = float(force_c[self.normal_row])
         selection = self._selection[in_contact]
@@ -742,4 +767,4 @@ def _planar_to_3d(velocity: np.ndarray) -> np.ndarray:
     return np.array([velocity[0], velocity[1], 0.0])
 
 
-__all__ = ["ControlOutput", "HybridImpedanceController"]
+__all__ = ["TANGENTIAL_FORCE_FEEDBACK", "ControlOutput", "HybridImpedanceController"]
