@@ -150,6 +150,7 @@ class MujocoPlant:
         substeps: MuJoCo steps per control period.
         effort_limit: Actuator limits [N m]; the URDF's if None.
         friction: Coulomb coefficient μ ≥ 0; 0 is frictionless, like hic's spring.
+            None (default) takes the environment's ``friction`` (0 unless set).
         tool_radius: Radius of the end-effector collision sphere [m]; it does
             not change δ (the surface is offset by it).
         integrator: ``"euler"`` (semi-implicit, as :class:`hic.Plant`),
@@ -176,7 +177,7 @@ class MujocoPlant:
         control_period: float = 1.0 / 500.0,
         substeps: int = 100,
         effort_limit: npt.ArrayLike | None = None,
-        friction: float = 0.0,
+        friction: float | None = None,
         tool_radius: float = DEFAULT_TOOL_RADIUS,
         integrator: str = "euler",
         contact_impedance: float = DEFAULT_CONTACT_IMPEDANCE,
@@ -203,6 +204,8 @@ class MujocoPlant:
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
+        if friction is None:
+            friction = 0.0 if environment is None else environment.friction
         self.friction = _check_friction(friction)
         self.tool_radius = check_positive("tool_radius", tool_radius)
         if integrator not in INTEGRATORS:

@@ -38,7 +38,7 @@ import numpy as np
 from hic._validation import check_count, check_positive
 from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.environment import DEFAULT_FRICTION_SLOPE, SpringEnvironment
 from hic.exceptions import (
     ContactStabilityWarning,
     InvalidInput,
@@ -403,6 +403,9 @@ def run_scenario(
     sensor_faults: SensorFaults | None = None,
     contact_detection: ContactDetection | None = None,
     plant: str = "hic",
+    friction: float = 0.0,
+    friction_slope: float = DEFAULT_FRICTION_SLOPE,
+    tangential_force_feedback: str = "measured",
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -418,6 +421,11 @@ def run_scenario(
             robust default if None.
         plant: The simulated plant, ``"hic"`` or ``"mujoco"``
             (:func:`hic.plants.make_plant`).
+        friction: Coulomb coefficient μ of the surface, for both plants
+            (:class:`~hic.environment.SpringEnvironment`); 0 is frictionless.
+        friction_slope: Slope c of hic's regularised Coulomb law [N s/m].
+        tangential_force_feedback: ``"measured"`` (the paper) or
+            ``"normal_only"`` (:class:`~hic.controller.HybridImpedanceController`).
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -443,11 +451,17 @@ def run_scenario(
         posture=posture,
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
+        tangential_force_feedback=tangential_force_feedback,
     )
     simulated = make_plant(
         plant,
         robot,
-        SpringEnvironment(scenario.surface, scenario.environment_stiffness),
+        SpringEnvironment(
+            scenario.surface,
+            scenario.environment_stiffness,
+            friction=friction,
+            friction_slope=friction_slope,
+        ),
         prepared.q_start,
         control_period=controller.control_period,
         substeps=scenario.substeps if substeps is None else substeps,

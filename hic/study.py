@@ -18,7 +18,7 @@ import numpy as np
 from hic._validation import as_vector, check_count, check_positive
 from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.environment import DEFAULT_FRICTION_SLOPE, SpringEnvironment
 from hic.exceptions import InvalidInput
 from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.kinematics import solve_position_ik
@@ -83,6 +83,12 @@ class StudyConfig:
             ``damping_force``.
         plant: The simulated plant, ``"hic"`` or ``"mujoco"``
             (:func:`hic.plants.make_plant`).
+        friction: Coulomb coefficient μ of the surface (0: frictionless, the
+            paper); both plants apply it (:class:`~hic.environment.SpringEnvironment`).
+        friction_slope: Slope c of hic's regularised Coulomb law [N s/m].
+        tangential_force_feedback: What the controller's tangential rows feed
+            back: ``"measured"`` (the paper) or ``"normal_only"``
+            (:class:`~hic.controller.HybridImpedanceController`).
     """
 
     alpha: float = 0.8
@@ -105,6 +111,9 @@ class StudyConfig:
     contact_detection: ContactDetection | None = None
     damping_ratio: float | None = None
     plant: str = "hic"
+    friction: float = 0.0
+    friction_slope: float = DEFAULT_FRICTION_SLOPE
+    tangential_force_feedback: str = "measured"
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -131,8 +140,9 @@ class StudyConfig:
             check_positive("damping_ratio", self.damping_ratio)
         if self.plant not in PLANTS:
             raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(self.plant))
-        # Gains are validated by the ImpedanceGains they build.
+        # Gains and friction are validated by the objects they build.
         self.gains()
+        self.environment()
 
     @property
     def control_period(self) -> float:
@@ -147,6 +157,15 @@ class StudyConfig:
             self.move_duration_s,
             start_time=self.move_start_s,
             force_normal=self.force_desired,
+        )
+
+    def environment(self) -> SpringEnvironment:
+        """The spring environment behind the paper's plane, with the friction."""
+        return SpringEnvironment(
+            PAPER_SURFACE,
+            self.environment_stiffness,
+            friction=self.friction,
+            friction_slope=self.friction_slope,
         )
 
     def gains(self) -> ImpedanceGains:
@@ -323,11 +342,12 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         law,
         control_period=config.control_period,
         contact_detection=config.contact_detection,
+        tangential_force_feedback=config.tangential_force_feedback,
     )
     plant = make_plant(
         config.plant,
         true_robot,
-        SpringEnvironment(PAPER_SURFACE, config.environment_stiffness),
+        config.environment(),
         q0,
         control_period=config.control_period,
         substeps=config.substeps,
