@@ -34,7 +34,9 @@ The model:
   virtual normal mass ``d / ((1 − d) Â)``, 0.37 g on the planar arm at the
   default ``d = 1e-4``. No damping, as hic's spring.
 - Friction μ = 0: frictionless, ``condim 1``. μ > 0: ``condim 3``, elliptic
-  cone, stiff friction rows (:data:`FRICTION_REGULARIZATION`).
+  cone, stiff friction rows (:data:`FRICTION_REGULARIZATION`); μ is the
+  environment's ``friction`` unless given. A pyramidal cone (``cone=``) breaks
+  the k_e mapping (docs/friction_notes.md).
 - Integration: ``substeps`` MuJoCo steps of ``control_period / substeps``,
   ``Euler`` by default (semi-implicit, the scheme of :class:`hic.Plant`).
 
@@ -71,6 +73,9 @@ FRICTION_TIME_CONSTANT_S = 0.01
 
 CYLINDER_HALF_LENGTH_M = 50.0
 """Half-length of the MuJoCo cylinder that stands for hic's infinite one [m]."""
+
+CONES = ("elliptic", "pyramidal")
+"""Friction cones :class:`MujocoPlant` accepts; only the elliptic one keeps k_e."""
 
 INTEGRATORS = ("euler", "implicitfast", "rk4")
 """Integrators :class:`MujocoPlant` accepts (MuJoCo's Euler, implicitfast, RK4)."""
@@ -157,6 +162,11 @@ class MujocoPlant:
             ``"implicitfast"`` or ``"rk4"``.
         contact_impedance: The impedance d, in [1e-4, 0.9999]: the virtual
             normal mass grows with it.
+        cone: MuJoCo's friction cone for μ > 0: ``"elliptic"`` (default) or
+            ``"pyramidal"``. The k_e mapping holds for the elliptic cone only:
+            a pyramidal cone's rows mix normal and friction, and with the
+            stiff friction rows the contact is about 1000 times stiffer than
+            k_e (the contact chatters; docs/friction_notes.md).
 
     Raises:
         InvalidInput: On a robot without URDF or with other joints, or a
@@ -181,6 +191,7 @@ class MujocoPlant:
         tool_radius: float = DEFAULT_TOOL_RADIUS,
         integrator: str = "euler",
         contact_impedance: float = DEFAULT_CONTACT_IMPEDANCE,
+        cone: str = "elliptic",
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -211,6 +222,9 @@ class MujocoPlant:
         if integrator not in INTEGRATORS:
             raise InvalidInput("integrator", f"one of {list(INTEGRATORS)}", repr(integrator))
         self.integrator = integrator
+        if cone not in CONES:
+            raise InvalidInput("cone", f"one of {list(CONES)}", repr(cone))
+        self.cone = cone
         impedance = check_positive("contact_impedance", contact_impedance)
         if not 1e-4 <= impedance <= 0.9999:
             raise InvalidParameter(
@@ -296,7 +310,9 @@ class MujocoPlant:
             "implicitfast": mj.mjtIntegrator.mjINT_IMPLICITFAST,
             "rk4": mj.mjtIntegrator.mjINT_RK4,
         }[self.integrator]
-        option.cone = mj.mjtCone.mjCONE_ELLIPTIC
+        option.cone = (
+            mj.mjtCone.mjCONE_ELLIPTIC if self.cone == "elliptic" else mj.mjtCone.mjCONE_PYRAMIDAL
+        )
         exact = getattr(mj.mjtEnableBit, "mjENBL_DIAGEXACT", None)  # MuJoCo >= 4
         if exact is not None:
             option.enableflags &= ~int(exact)  # keep Â constant
@@ -513,6 +529,7 @@ def _check_friction(friction: float) -> float:
 
 
 __all__ = [
+    "CONES",
     "CYLINDER_HALF_LENGTH_M",
     "DEFAULT_CONTACT_IMPEDANCE",
     "DEFAULT_TOOL_RADIUS",
