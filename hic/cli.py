@@ -42,6 +42,8 @@ import numpy as np
 from hic import __version__
 from hic._validation import check_count, check_force, check_positive
 from hic.contact import ContactDetection
+from hic.controller import TANGENTIAL_FORCE_FEEDBACK
+from hic.environment import DEFAULT_FRICTION_SLOPE
 from hic.exceptions import (
     ContactStabilityWarning,
     HicError,
@@ -197,6 +199,7 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
         help="simulated time [s] (default: %(default)s)",
     )
     add_sensor_arguments(parser)
+    add_surface_arguments(parser)
     add_output_arguments(parser)
 
 
@@ -250,6 +253,34 @@ def _add_no_resource_limits(parser: argparse.ArgumentParser) -> None:
         help="run even when the run is estimated to exceed hic's resource limits "
         f"(plant substeps in total, log memory, {MAX_SUBSTEPS_PER_PERIOD:,} substeps per "
         "control period: see hic.simulation); the run is refused before it starts otherwise",
+    )
+
+
+def add_surface_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--friction``, ``--friction-slope`` and ``--tangential-feedback`` to ``parser``."""
+    add = parser.add_argument
+    add(
+        "--friction",
+        type=float,
+        default=0.0,
+        metavar="MU",
+        help="Coulomb friction coefficient μ of the surface, both plants (default: 0, "
+        "frictionless as in the paper)",
+    )
+    add(
+        "--friction-slope",
+        type=float,
+        default=DEFAULT_FRICTION_SLOPE,
+        metavar="C",
+        help="slope of hic's regularised Coulomb law [N s/m] (default: %(default)g, stiff)",
+    )
+    add(
+        "--tangential-feedback",
+        choices=TANGENTIAL_FORCE_FEEDBACK,
+        default="measured",
+        help="the force the tangential rows feed back: the full measured one (the paper; "
+        "the target impedance yields to friction) or its normal component only (the DOB "
+        "rejects friction as a disturbance) (default: %(default)s)",
     )
 
 
@@ -435,6 +466,7 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
     _add_allow_unstable(parser)
     _add_no_resource_limits(parser)
     add_sensor_arguments(parser)
+    add_surface_arguments(parser)
     add_output_arguments(parser)
 
 
@@ -515,11 +547,15 @@ PAPER_FLAGS: Mapping[str, str] = {
     "duration_s": "--duration",
     "duration": "--duration",
     "damping_ratio": "--damping-ratio",
+    "friction": "--friction",
+    "friction_slope": "--friction-slope",
 }
 """The library's argument names and the ``hic paper`` flag each comes from."""
 
 RUN_FLAGS: Mapping[str, str] = {
     **_SENSOR_FLAGS,
+    "friction": "--friction",
+    "friction_slope": "--friction-slope",
     "alpha": "--alpha",
     "environment_stiffness": "--environment-stiffness",
     "mass_scale": "--mass-scale",
@@ -967,6 +1003,9 @@ def _paper_config(
         damping_ratio=args.damping_ratio,
         elbow_guess=ELBOW_GUESSES[args.elbow],
         plant=args.plant,
+        friction=args.friction,
+        friction_slope=args.friction_slope,
+        tangential_force_feedback=args.tangential_feedback,
     )
     nyquist = 0.5 * config.control_rate_hz
     if config.q_cutoff_hz >= nyquist:
@@ -1170,6 +1209,9 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     sensor_faults=faults,
                     contact_detection=detection,
                     plant=args.plant,
+                    friction=args.friction,
+                    friction_slope=args.friction_slope,
+                    tangential_force_feedback=args.tangential_feedback,
                 )
             )
             for case in cases

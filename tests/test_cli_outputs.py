@@ -102,3 +102,17 @@ def test_make_plant_refuses_an_unknown_plant():
     robot = hic.load_robot("planar_2link")
     with pytest.raises(InvalidInput, match=r"^plant"):
         make_plant("bullet", robot, None, np.zeros(2), control_period=0.002, substeps=1)
+
+
+def test_friction_flags_reach_the_plant_and_the_controller(tmp_path, capsys):
+    log_path = tmp_path / "friction.npz"
+    flags = ["--friction", "0.3", "--tangential-feedback", "normal_only"]
+    assert main(["paper", "--law", "dob", *SHORT, *flags, "--log", str(log_path)]) == 0
+    log = hic.load_log(log_path)
+    assert log.force_true is not None
+    normal = np.array([5.0, 1.0]) / np.sqrt(26.0)
+    tangential = log.force_true - np.outer(log.force_true @ normal, normal)
+    assert np.abs(tangential).max() > 0.1  # the sensor sees the friction force
+    capsys.readouterr()
+    assert main(["paper", *SHORT, "--friction", "-0.1"]) == 2
+    assert "--friction" in capsys.readouterr().err

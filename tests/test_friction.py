@@ -118,7 +118,7 @@ def test_joint_viscous_friction_decays_the_velocity(block):
 
 
 def test_joint_damping_from_the_urdf(panda_robot):
-    q0 = panda_robot.neutral_configuration()
+    q0 = np.array([0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398])  # within the limits
     plant = Plant(panda_robot, None, q0, joint_damping="urdf")
     np.testing.assert_allclose(plant.joint_damping, np.array(panda_robot.model.damping))
     assert Plant(panda_robot, None, q0).joint_damping is None
