@@ -47,7 +47,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hic._validation import check_positive
+from hic._validation import check_non_negative, check_positive
 from hic.exceptions import InvalidParameter
 
 DEFAULT_DISTANCE_GATE_M = 0.005
@@ -58,15 +58,6 @@ BEHIND_SURFACE_FACTOR = 0.4
 
 OFF_FACTOR = 0.2
 """Off-threshold as a fraction of the on-threshold in front of the surface."""
-
-
-def _check_nonnegative(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidParameter(name, "a finite number >= 0", repr(value))
-    number = float(value)
-    if not math.isfinite(number) or number < 0.0:
-        raise InvalidParameter(name, "a finite number >= 0", repr(value))
-    return number
 
 
 @dataclass(frozen=True)
@@ -122,9 +113,9 @@ class ContactDetection:
 
     def __post_init__(self) -> None:
         for name in ("on_threshold", "off_threshold", "noise_factor", "dwell_s"):
-            object.__setattr__(self, name, _check_nonnegative(name, getattr(self, name)))
+            object.__setattr__(self, name, check_non_negative(name, getattr(self, name)))
         object.__setattr__(
-            self, "max_force_hold_s", _check_nonnegative("max_force_hold_s", self.max_force_hold_s)
+            self, "max_force_hold_s", check_non_negative("max_force_hold_s", self.max_force_hold_s)
         )
         if self.off_threshold > self.on_threshold:
             raise InvalidParameter(
@@ -133,7 +124,7 @@ class ContactDetection:
                 repr(self.off_threshold),
             )
         if self.noise_std is not None:
-            object.__setattr__(self, "noise_std", _check_nonnegative("noise_std", self.noise_std))
+            object.__setattr__(self, "noise_std", check_non_negative("noise_std", self.noise_std))
         if self.filter_cutoff_hz is not None:
             object.__setattr__(
                 self, "filter_cutoff_hz", check_positive("filter_cutoff_hz", self.filter_cutoff_hz)
@@ -142,7 +133,7 @@ class ContactDetection:
             object.__setattr__(
                 self,
                 "distance_gate_m",
-                _check_nonnegative("distance_gate_m", self.distance_gate_m),
+                check_non_negative("distance_gate_m", self.distance_gate_m),
             )
         for name in ("auto_tare", "force_in_free_motion"):
             if not isinstance(getattr(self, name), bool):

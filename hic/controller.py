@@ -356,6 +356,20 @@ class HybridImpedanceController:
                 stacklevel=stacklevel,
             )
 
+    def _commit_force_sample(self, force: np.ndarray, held: bool) -> None:
+        """Count a bridged sample (and warn), or keep a valid one for the next outage."""
+        if held:
+            self._force_invalid_ticks += 1
+            warnings.warn(
+                "force: invalid sample replaced by the last valid one "
+                "(ContactDetection.max_force_hold_s)",
+                SensorFaultWarning,
+                stacklevel=4,
+            )
+        else:
+            self._force_last_valid = force.copy()
+            self._force_invalid_ticks = 0
+
     def _measured_force(self, force: npt.ArrayLike | None) -> tuple[np.ndarray, bool]:
         """The force sample to use and whether it bridges an outage (the last valid one)."""
         k = self.translation_dimension
@@ -543,17 +557,7 @@ class HybridImpedanceController:
         self.frame.commit(tangent)
         first_contact = in_contact and not self.detector.in_contact
         self.detector.commit()
-        if force_held:
-            self._force_invalid_ticks += 1
-            warnings.warn(
-                "force: invalid sample replaced by the last valid one "
-                "(ContactDetection.max_force_hold_s)",
-                SensorFaultWarning,
-                stacklevel=2,
-            )
-        else:
-            self._force_last_valid = force_measured.copy()
-            self._force_invalid_ticks = 0
+        self._commit_force_sample(force_measured, force_held)
         if limited.saturated:
             self.law.record_applied(dynamics.task_force(tau))
         else:
@@ -647,17 +651,7 @@ class HybridImpedanceController:
         out = fast.out
         flags = out["flags"]
         in_contact = bool(flags[0])
-        if force_held:
-            self._force_invalid_ticks += 1
-            warnings.warn(
-                "force: invalid sample replaced by the last valid one "
-                "(ContactDetection.max_force_hold_s)",
-                SensorFaultWarning,
-                stacklevel=2,
-            )
-        else:
-            self._force_last_valid = force_measured.copy()
-            self._force_invalid_ticks = 0
+        self._commit_force_sample(force_measured, force_held)
         _jacobian, drift, nle, ee_position, ee_rotation = fast.last
         rotation = out["rotation"].copy()
         if (

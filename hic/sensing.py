@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import check_count, check_positive
+from hic._validation import check_count, check_non_negative, check_positive
 from hic.exceptions import InvalidInput, InvalidParameter
 from hic.plant import PlantState
 
@@ -69,15 +69,6 @@ class IdealSensor(Sensor):
         )
 
 
-def _nonnegative(name: str, value: object) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidParameter(name, "a finite number >= 0", repr(value))
-    number = float(value)
-    if not math.isfinite(number) or number < 0.0:
-        raise InvalidParameter(name, "a finite number >= 0", repr(value))
-    return number
-
-
 @dataclass(frozen=True)
 class SensorFaults:
     """The faults of a :class:`FaultySensor`; the defaults add none.
@@ -122,7 +113,7 @@ class SensorFaults:
             "position_quantum",
             "velocity_noise",
         ):
-            object.__setattr__(self, name, _nonnegative(name, getattr(self, name)))
+            object.__setattr__(self, name, check_non_negative(name, getattr(self, name)))
         bias = self.force_bias
         if isinstance(bias, (bool, str)):
             raise InvalidParameter(
