@@ -13,8 +13,8 @@ import numpy as np
 import pinocchio as pin
 
 import hic
-from hic.laws import make_law
 from hic import scenarios as sc
+from hic.laws import make_law
 
 
 def floor(robot):

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import dataclasses
 import warnings
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -29,7 +30,7 @@ ATOL = 1e-12
 class _Lockstep(hic.HybridImpedanceController):
     """The reference controller with a compiled twin fed the same inputs."""
 
-    instances: list[_Lockstep] = []
+    instances: ClassVar[list[_Lockstep]] = []
 
     def __init__(self, *args, **kwargs) -> None:
         super().__init__(*args, **kwargs)

@@ -1,4 +1,5 @@
-"""Representative kernel (numba): W = (J M^-1 J^T)^-1 by Cholesky, eta, f = W_c a + b, tau = J^T R^T f."""
+"""Representative kernel (numba): W = (J M^-1 J^T)^-1 by Cholesky, eta, f, tau = J^T R^T f."""
+
 import numpy as np
 from numba import njit
 
@@ -6,7 +7,7 @@ from numba import njit
 @njit(cache=True, fastmath=False)
 def step(J, Minv, nle, drift, R, a, out_tau, work):
     m, nv = J.shape
-    X = work[:nv * m].reshape(nv, m)  # Minv J^T
+    X = work[: nv * m].reshape(nv, m)  # Minv J^T
     for i in range(nv):
         for j in range(m):
             s = 0.0
