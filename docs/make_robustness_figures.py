@@ -1,18 +1,19 @@
 """Figures and figures of merit of the README's "Faults and robustness" section.
 
-    python docs/make_robustness_figures.py      # about two minutes
+    python docs/make_robustness_figures.py      # about three minutes
 
 Runs the paper's 2-link study (both laws: the model-based Eq. (14) on a
 perfect model, the DOB on a 0.5x model) under each fault, before this
 work's defaults and after, and writes ``docs/robustness.png`` (one panel per
-fault: the true contact force λ over time) and ``docs/robustness.json`` (the
-metrics of every run). "Before" means: the paper's bare sign test
-(``ContactDetection.paper()``), per-joint clipping of saturated torques, a
-step that raises on the first NaN sample (``max_force_hold_s=0``), the
-paper's gains at 500 Hz. For the wall-stiffness step, "after" is B_fd from
-``hic.force_damping_for_ratio`` over k_e ∈ [1e5, 1e6] N/m at the 2 kHz it
-asks for (at 500 Hz no B_fd damps a 1e6 N/m wall on this 0.5 kg arm: the
-helper warns that ζ ≤ 0.09 there).
+fault: the true contact force λ over time), ``docs/robustness_soak.png`` (a
+60 s soak) and ``docs/robustness.json`` (the metrics of every run).
+
+"Before" means: the paper's bare sign test (``ContactDetection.paper()``),
+per-joint clipping of saturated torques, a step that raises on the first
+NaN sample (``max_force_hold_s=0``), the paper's gains at 500 Hz. For the
+wall-stiffness step, "after" is B_fd from ``hic.force_damping_for_ratio``
+over k_e ∈ [1e5, 1e6] N/m at the 2 kHz it asks for (at 500 Hz no B_fd damps
+a 1e6 N/m wall on this 0.37 kg arm: the helper warns that ζ ≤ 0.09 there).
 Needs matplotlib (``pip install 'hic[plot]'``).
 """
 
@@ -26,6 +27,7 @@ import numpy as np
 
 import hic
 import hic.controller
+from hic.metrics import tangential_error
 from hic.saturation import SaturationResult
 from hic.study import PAPER_SURFACE, StudyConfig, paper_cases
 
@@ -213,8 +215,42 @@ def main() -> None:
         axis.set_xlabel("time [s]")
     figure.tight_layout()
     figure.savefig(DOCS / "robustness.png", dpi=90)
+    results["soak"] = soak_figure(plt)
     (DOCS / "robustness.json").write_text(json.dumps(results, indent=2) + "\n")
-    print("wrote docs/robustness.png, docs/robustness.json")
+    print("wrote docs/robustness.png, docs/robustness_soak.png, docs/robustness.json")
+
+
+def soak_figure(plt) -> dict[str, object]:  # type: ignore[no-untyped-def]
+    """60 s of 2-s strokes along the surface with σ = 0.5 N and a +3 N bias, both laws."""
+    config = StudyConfig()
+    strokes: list[hic.Trajectory] = [config.trajectory()]
+    ends = [np.array(config.end), np.array([0.376, 0.12])]  # both on or behind φ = 0
+    start = config.move_start_s + config.move_duration_s
+    while start + 2.0 <= 60.0:
+        strokes.append(
+            hic.LineTrajectory(ends[0], ends[1], 2.0, start_time=start, force_normal=20.0)
+        )
+        ends.reverse()
+        start += 2.0
+    faults = hic.SensorFaults(force_noise=0.5, force_bias=hic.bias_along(NORMAL, 3.0, 2), seed=5)
+    figure, axes = plt.subplots(2, 1, figsize=(12, 5), sharex=True)
+    summary: dict[str, object] = {}
+    for case in CASES:
+        log, metrics = run(
+            case, faults=faults, trajectory=hic.SequenceTrajectory(strokes), duration=60.0
+        )
+        summary[case.name] = metrics.to_dict()
+        axes[0].plot(log.time, log.force_normal_true, lw=0.5, label=case.name)
+        error = np.linalg.norm(tangential_error(log), axis=1) * 1e3
+        axes[1].plot(log.time, np.where(log.in_contact, error, np.nan), lw=0.5, label=case.name)
+    axes[0].set_ylabel("true λ [N]")
+    axes[0].set_title("60 s soak: strokes along the surface, σ = 0.5 N, +3 N bias (tared)")
+    axes[0].legend(loc="lower right", fontsize=8)
+    axes[1].set_ylabel("tangential error [mm]")
+    axes[1].set_xlabel("time [s]")
+    figure.tight_layout()
+    figure.savefig(DOCS / "robustness_soak.png", dpi=90)
+    return summary
 
 
 if __name__ == "__main__":
