@@ -29,7 +29,7 @@ import hic
 import hic.controller
 from hic.metrics import tangential_error
 from hic.saturation import SaturationResult
-from hic.study import PAPER_SURFACE, StudyConfig, paper_cases
+from hic.study import PAPER_SURFACE, StudyConfig, first_contact_inertia, paper_cases
 
 DOCS = Path(__file__).resolve().parent
 SUBSTEPS = 40
@@ -170,7 +170,7 @@ def main() -> None:
             {"faults": hic.SensorFaults(force_delay_ticks=2)},
         ),
     ]
-    inertia = 0.494  # W_nn of the paper's arm at first contact [kg] (hic.stability)
+    inertia = first_contact_inertia(StudyConfig())  # W_nn = 1/(n̂ᵀ W⁻¹ n̂), 0.369 kg
     figure, axes = plt.subplots(len(faults), 2, figsize=(12, 2.2 * len(faults)), sharex=True)
     results: dict[str, dict[str, object]] = {}
     original = hic.controller.compute_saturated_torque

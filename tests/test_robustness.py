@@ -10,6 +10,7 @@ The plant runs 20 substeps (the figures move by < 0.03 N from 100).
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from functools import cache
 
 import numpy as np
@@ -29,6 +30,7 @@ SUBSTEPS = 20
 PAPER_NORMAL = PAPER_SURFACE.normal(np.zeros(3))
 PAPER_CASES = paper_cases()[:2]  # ideal model-based, DOB with mass x0.5
 FIRST_CONTACT_TOLERANCE_S = 0.020
+INERTIA = 0.369  # W_nn = 1/(n̂ᵀ W⁻¹ n̂) of the paper's arm at first contact [kg]
 
 
 @cache
@@ -284,21 +286,31 @@ def test_sixty_second_soak_with_a_noisy_biased_sensor(case):
 
 @pytest.mark.parametrize("case", PAPER_CASES, ids=["model-based", "dob"])
 def test_wall_stiffness_step_with_gains_designed_for_the_range(case):
-    # At 500 Hz no B_fd damps a 1e6 N/m wall on the 0.5 kg arm: the helper says so.
-    with pytest.warns(hic.ContactStabilityWarning, match="not reachable"):
-        hic.force_damping_for_ratio(
-            1.0, 0.8, (1e5, 1e6), 0.494, law=case.law, nominal_inertia_ratio=case.mass_scale
+    # At 500 Hz no B_fd damps a 1e6 N/m wall on the 0.37 kg arm, and for the DOB
+    # with its model error none is even stable over the range: the helper says so.
+    def at_500_hz():
+        return hic.force_damping_for_ratio(
+            1.0, 0.8, (1e5, 1e6), INERTIA, law=case.law, nominal_inertia_ratio=case.mass_scale
         )
+
+    if case.law == "dob":
+        with pytest.raises(hic.UnstableContact, match="would be stable"):
+            at_500_hz()
+    else:
+        with pytest.warns(hic.ContactStabilityWarning, match="not reachable"):
+            at_500_hz()
     period = 1.0 / 2000.0
-    damping = hic.force_damping_for_ratio(
-        1.0,
-        0.8,
-        (1e5, 1e6),
-        0.494,
-        control_period=period,
-        law=case.law,
-        nominal_inertia_ratio=case.mass_scale,
-    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hic.ContactStabilityWarning)  # the DOB: ζ = 0.73
+        damping = hic.force_damping_for_ratio(
+            1.0,
+            0.8,
+            (1e5, 1e6),
+            INERTIA,
+            control_period=period,
+            law=case.law,
+            nominal_inertia_ratio=case.mass_scale,
+        )
     config = StudyConfig(control_rate_hz=2000.0, damping_force=damping)
     robot = hic.load_robot("planar_2link")
     nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
