@@ -495,6 +495,9 @@ def build_parser() -> argparse.ArgumentParser:
     from hic.cli_stability import add_stability_parser
 
     add_stability_parser(commands)
+    from hic.cli_sweep import add_sweep_parser
+
+    add_sweep_parser(commands)
     plot = commands.add_parser(
         "plot",
         help="draw a saved log (--log FILE of hic paper / hic run, or hic.save_log)",
@@ -1464,6 +1467,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from hic.cli_stability import run_stability_command
 
             return run_stability_command(args)
+        if args.command == "sweep":
+            from hic.cli_sweep import run_sweep_command
+
+            return run_sweep_command(args)
     except PlantDiverged as err:
         print(
             f"hic: error: {err} (on the command line: more --substeps, or a softer "

@@ -1,1 +1,66 @@
-"""Robustness maps: a base run swept over a grid of its parameters (``hic sweep``)."""
+"""Robustness maps: a base run swept over a grid of its parameters (``hic sweep``).
+
+``hic.sweep.sweep(base, grid, out)`` runs every cell of the grid on Dask (a
+LocalCluster on this machine by default, or an existing cluster) and writes
+one row per cell under ``out``; after ``import hic.sweep`` the module itself
+is callable, ``hic.sweep(base, grid, out)``. Needs the ``sweep`` extra
+(``pip install 'hic[sweep]'``: dask[distributed], pyarrow); the figures need
+``hic[plot]``. Importing this package imports neither.
+"""
+
+import sys
+import types
+from typing import Any
+
+from hic.sweep.cells import (
+    OUTCOMES,
+    PAPER_SUBSTEPS,
+    SCENARIO_SUBSTEPS,
+    OutcomeRule,
+    PaperBase,
+    ScenarioBase,
+    make_base,
+    run_cell,
+)
+from hic.sweep.figures import agreement, plot_agreement, plot_heat_map, plot_heat_maps
+from hic.sweep.grid import Axis, Grid, load_grid_toml, make_grid, parse_axis
+from hic.sweep.parameters import PARAMETERS, Parameter
+from hic.sweep.results import COLUMNS, load_results
+from hic.sweep.runner import SERIAL, SweepResult, sweep
+
+
+class _CallableModule(types.ModuleType):
+    """Lets ``hic.sweep(...)`` call :func:`hic.sweep.runner.sweep`."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> SweepResult:
+        return sweep(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule
+
+__all__ = [
+    "COLUMNS",
+    "OUTCOMES",
+    "PAPER_SUBSTEPS",
+    "PARAMETERS",
+    "SCENARIO_SUBSTEPS",
+    "SERIAL",
+    "Axis",
+    "Grid",
+    "OutcomeRule",
+    "PaperBase",
+    "Parameter",
+    "ScenarioBase",
+    "SweepResult",
+    "agreement",
+    "load_grid_toml",
+    "load_results",
+    "make_base",
+    "make_grid",
+    "parse_axis",
+    "plot_agreement",
+    "plot_heat_map",
+    "plot_heat_maps",
+    "run_cell",
+    "sweep",
+]

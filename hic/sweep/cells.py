@@ -385,7 +385,7 @@ def run_cell(
             metrics, force_desired = outcome
             row["outcome"] = (rule or OutcomeRule()).classify(metrics, force_desired)
             fields = metrics.to_dict()
-            fields["peak_torque_nm"] = max(fields["peak_torque_nm"])  # type: ignore[type-var]
+            fields["peak_torque_nm"] = max(metrics.peak_torque_nm)
             row.update(fields)
     except Exception as err:  # one failed cell never stops the sweep
         row["outcome"] = "failed"

@@ -16,6 +16,7 @@ import hashlib
 import itertools
 import json
 import math
+import sys
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -180,11 +181,11 @@ def load_grid_toml(path: str | Path, base_kind: str = "paper") -> Grid:
         InvalidParameter: If the file has no ``[grid]`` table or a bad axis.
         OSError: If the file cannot be read.
     """
-    try:
+    if sys.version_info >= (3, 11):
         import tomllib
-    except ImportError:  # Python 3.10
+    else:  # pragma: no cover
         try:
-            import tomli as tomllib  # type: ignore[no-redef]
+            import tomli as tomllib
         except ImportError as err:
             raise MissingDependency("tomli", "sweep") from err
     with open(path, "rb") as stream:

@@ -194,7 +194,7 @@ def sweep(
     bar = _progress(todo, sys.stderr.isatty() if progress is None else progress)
     failed = ran = 0
     try:
-        if scheduler == SERIAL:
+        if scheduler == SERIAL or todo == 0:
             finished = _serial(tasks, run)
         else:
             distributed = _dask()
