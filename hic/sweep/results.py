@@ -22,6 +22,7 @@ import json
 import math
 import os
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -169,6 +170,20 @@ class ResultStore:
             rows.setdefault(str(row["key"]), row)  # the first record of a cell wins
         return list(rows.values())
 
+    def reindex(self, keys: Iterable[str]) -> int:
+        """Number the finished cells by the current grid's ``keys``; return how many are in it.
+
+        A cell finished by an earlier sweep over other values of the same
+        parameters, and not in this grid, keeps its row with ``cell`` null.
+        """
+        index = {}
+        for cell, key in enumerate(keys):
+            if key in self.finished:
+                index[key] = cell
+        for row in self.rows:
+            row["cell"] = index.get(str(row["key"]))
+        return len(index)
+
     def add(self, row: dict[str, Any]) -> None:
         """Record one finished cell (CSV now, Parquet at the next rewrite)."""
         record = {name: row.get(name) for name in self.names}
@@ -181,7 +196,7 @@ class ResultStore:
 
     def table(self) -> Any:
         """Every finished cell as a ``pyarrow.Table``, sorted by cell."""
-        rows = sorted(self.rows, key=lambda row: row["cell"])
+        rows = sorted(self.rows, key=lambda row: (row["cell"] is None, row["cell"] or 0))
         return self._pa.Table.from_pylist(rows, schema=self.schema)
 
     def write_parquet(self) -> Path:

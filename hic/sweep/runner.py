@@ -183,7 +183,7 @@ def sweep(
         for cell, values in enumerate(grid.cells())
         if (key := cell_key(values)) not in store.finished
     )
-    todo = grid.size - sum(1 for values in grid.cells() if cell_key(values) in store.finished)
+    todo = grid.size - store.reindex(cell_key(values) for values in grid.cells())
     token = base_token(base)
 
     def run(values: dict[str, Value]) -> dict[str, Any]:
