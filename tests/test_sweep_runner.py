@@ -15,10 +15,10 @@ import pytest
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
-from hic.cli import main  # noqa: E402
-from hic.exceptions import InvalidParameter  # noqa: E402
-from hic.study import StudyConfig  # noqa: E402
-from hic.sweep import PaperBase, load_results, make_grid, sweep  # noqa: E402
+from hic.cli import main
+from hic.exceptions import InvalidParameter
+from hic.study import StudyConfig
+from hic.sweep import PaperBase, load_results, make_grid, sweep
 
 BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 GRID = ["environment_stiffness=1e4,1e5,1e6", "alpha=0.4,1.0"]
@@ -57,7 +57,7 @@ def test_local_cluster_gives_the_serial_table(serial_table, tmp_path):
 
 
 def test_rerun_skips_finished_cells_and_extends_a_grid(serial_table, tmp_path):
-    first = sweep(BASE, GRID[:1] + ["alpha=0.4"], tmp_path, scheduler="serial")
+    first = sweep(BASE, [*GRID[:1], "alpha=0.4"], tmp_path, scheduler="serial")
     assert first.ran == 3
     again = sweep(BASE, GRID, tmp_path, scheduler="serial")
     assert (again.ran, again.skipped) == (3, 3)
