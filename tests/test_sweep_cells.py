@@ -15,11 +15,17 @@ BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 
 def _metrics(**changes):
     fields = dict(
-        first_contact_time_s=1.0, peak_force_n=21.0, steady_force_error_n=0.1,
-        impact_speed_m_s=0.01, contact_losses=0, max_tangential_error_contact_m=0.001,
-        rms_tracking_error_free_m=0.001, peak_torque_nm=[1.0, 2.0], saturated=False,
+        first_contact_time_s=1.0,
+        peak_force_n=21.0,
+        steady_force_error_n=0.1,
+        impact_speed_m_s=0.01,
+        contact_losses=0,
+        max_tangential_error_contact_m=0.001,
+        rms_tracking_error_free_m=0.001,
+        peak_torque_nm=[1.0, 2.0],
+        saturated=False,
         steady_force_rms_error_n=0.1,
-    )  # fmt: skip
+    )
     fields.update(changes)
     return RunMetrics(**fields)
 

@@ -22,8 +22,16 @@ from hic.sweep import PaperBase, load_results, make_grid, sweep
 
 BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 GRID = ["environment_stiffness=1e4,1e5,1e6", "alpha=0.4,1.0"]
-CLI_GRID = ["--grid", "environment_stiffness=1e4:1e6:3:log", "--grid", "alpha=0.4,1.0",
-            "--grid", "substeps=10", "--grid", "duration_s=2.6"]  # fmt: skip
+CLI_GRID = [
+    "--grid",
+    "environment_stiffness=1e4:1e6:3:log",
+    "--grid",
+    "alpha=0.4,1.0",
+    "--grid",
+    "substeps=10",
+    "--grid",
+    "duration_s=2.6",
+]
 VARYING = ("wall_time_s", "worker")
 TIMEOUT_S = 60.0
 
@@ -84,8 +92,20 @@ def test_a_failed_cell_does_not_stop_the_sweep(tmp_path):
 
 def test_cli_interrupted_then_resumed(tmp_path):
     out = tmp_path / "sweep"
-    command = [sys.executable, "-m", "hic", "sweep", "paper", *CLI_GRID, "--out", str(out),
-               "--workers", "2", "--no-figures", "--quiet"]  # fmt: skip
+    command = [
+        sys.executable,
+        "-m",
+        "hic",
+        "sweep",
+        "paper",
+        *CLI_GRID,
+        "--out",
+        str(out),
+        "--workers",
+        "2",
+        "--no-figures",
+        "--quiet",
+    ]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + TIMEOUT_S
@@ -119,12 +139,27 @@ def test_cli_without_the_extra_names_it(monkeypatch, capsys, tmp_path):
 
 def test_cli_writes_table_and_figures(tmp_path):
     pytest.importorskip("matplotlib")
-    code = main(["sweep", "paper", *CLI_GRID, "--out", str(tmp_path), "--serial", "--quiet",
-                 "--metric", "margin"])  # fmt: skip
+    code = main(
+        [
+            "sweep",
+            "paper",
+            *CLI_GRID,
+            "--out",
+            str(tmp_path),
+            "--serial",
+            "--quiet",
+            "--metric",
+            "margin",
+        ]
+    )
     assert code == 0
-    for name in ("cells.csv", "cells.parquet", "agreement.png",
-                 "map_environment_stiffness__alpha.png",
-                 "map_environment_stiffness__alpha__margin.png"):  # fmt: skip
+    for name in (
+        "cells.csv",
+        "cells.parquet",
+        "agreement.png",
+        "map_environment_stiffness__alpha.png",
+        "map_environment_stiffness__alpha__margin.png",
+    ):
         assert (tmp_path / name).stat().st_size > 0, name
 
 
