@@ -86,7 +86,7 @@ TARGET_FIELDS = {
     "scenario": _fields(Scenario),
     "case": _fields(Case),
     "faults": _fields(SensorFaults),
-    "run": {"substeps", "duration_s", "plant"},
+    "run": {"substeps", "duration_s", "plant", "friction"},  # run_scenario keywords
 }
 
 

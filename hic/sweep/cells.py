@@ -341,6 +341,7 @@ def _scenario(
         duration_s=parts["run"].get("duration_s", base.duration_s),  # type: ignore[arg-type]
         sensor_faults=faults,
         plant=str(parts["run"].get("plant", base.plant)),
+        friction=float(parts["run"].get("friction", 0.0)),
     )
     end = prepared.steady_interval_s[1]
     return result.metrics, float(prepared.path.sample(end).force_normal)

@@ -148,6 +148,7 @@ PARAMETERS: dict[str, Parameter] = {
         Parameter(
             "plant", "str", "", "plant", "config.plant", "run.plant", choices=("hic", "mujoco")
         ),
+        Parameter("friction", "float", "", "μ", "config.friction", "run.friction"),
     )
 }
 """The sweepable parameters, by name (see the module docstring)."""
