@@ -1126,9 +1126,7 @@ def _check_scenario_size(
     robot: RobotModel | None,
 ) -> None:
     """Refuse a run too large for the resource limits (the log's size once ``robot`` is known)."""
-    from hic.scenarios import CONTROL_PERIOD_S
-
-    ticks = _count_ticks(duration, CONTROL_PERIOD_S, ", the scenarios' control period")
+    ticks = _count_ticks(duration, scenario.control_period, ", the scenario's control period")
     if args.no_resource_limits:
         return
     substeps = scenario.substeps if args.substeps is None else args.substeps
@@ -1149,7 +1147,7 @@ def _check_scenario_size(
         bytes_per_tick,
         memory_argument="--duration",
         override="--no-resource-limits",
-        detail=f"{case_count} runs × {duration:g} s at {1.0 / CONTROL_PERIOD_S:g} Hz",
+        detail=f"{case_count} runs × {duration:g} s at {scenario.control_rate_hz:g} Hz",
     )
 
 

@@ -79,7 +79,7 @@ PATH_SAMPLES = 24
 """Path points checked for reachability before a run."""
 
 CONTROL_PERIOD_S = 1.0 / 500.0
-"""Control period of the scenarios [s]."""
+"""Default control period of the scenarios [s] (``Scenario.control_rate_hz``)."""
 
 MIN_DESIGN_DAMPING_RATIO = 0.15
 """A scenario whose best B_fd leaves the contact mode less damped than this is refused.
@@ -119,7 +119,8 @@ class Scenario:
         hold_s: Simulated time after the path ends [s].
         dob_mass_scale: Mass scale of the DOB case's nominal model.
         q_cutoff_hz: Q-filter −3 dB frequency [Hz].
-        substeps: Plant integration steps per 2 ms control period.
+        substeps: Plant integration steps per control period.
+        control_rate_hz: Control rate [Hz]; B_fd is designed for it.
     """
 
     name: str
@@ -143,6 +144,12 @@ class Scenario:
     dob_mass_scale: float = 0.7
     q_cutoff_hz: float = 60.0
     substeps: int = 50
+    control_rate_hz: float = 1.0 / CONTROL_PERIOD_S
+
+    @property
+    def control_period(self) -> float:
+        """Control period [s]."""
+        return 1.0 / self.control_rate_hz
 
     def __post_init__(self) -> None:
         if not isinstance(self.surface, Surface):
@@ -165,6 +172,7 @@ class Scenario:
             "environment_stiffness",
             "dob_mass_scale",
             "q_cutoff_hz",
+            "control_rate_hz",
         ):
             check_positive(name, getattr(self, name))
         for name in ("approach_start_s", "settle_s", "hold_s"):
@@ -257,7 +265,7 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
     gains, design = _scenario_gains(scenario, inertia_range, "model_based", 1.0)
     _, dob_design = _scenario_gains(scenario, inertia_range, "dob", scenario.dob_mass_scale)
     contact_limit = describe_impact_limit(
-        scenario.environment_stiffness, inertia_range[0], CONTROL_PERIOD_S
+        scenario.environment_stiffness, inertia_range[0], scenario.control_period
     )
     for law, result in (("model_based", design), ("dob", dob_design)):
         if contact_limit is None and result.damping_ratio < MIN_DESIGN_DAMPING_RATIO:
@@ -300,7 +308,7 @@ def _scenario_gains(
             scenario.alpha,
             scenario.environment_stiffness,
             inertia_range,
-            CONTROL_PERIOD_S,
+            scenario.control_period,
             law=law,
             nominal_inertia_ratio=mass_scale,
             q_cutoff_hz=scenario.q_cutoff_hz,
@@ -447,7 +455,7 @@ def run_scenario(
         scenario.surface,
         gains,
         make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
-        control_period=CONTROL_PERIOD_S,
+        control_period=scenario.control_period,
         posture=posture,
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,

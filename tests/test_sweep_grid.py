@@ -48,8 +48,9 @@ def test_bad_axes_name_the_axis(text, match):
 
 
 def test_scenario_base_refuses_paper_only_parameters():
-    with pytest.raises(InvalidParameter, match="control_rate_hz"):
-        parse_axis("control_rate_hz=500,1000", "scenario")
+    with pytest.raises(InvalidParameter, match="damping_force"):
+        parse_axis("damping_force=100,200", "scenario")  # scenarios design B_fd (sweep ζ)
+    assert parse_axis("control_rate_hz=500,1000", "scenario").values == (500.0, 1000.0)
 
 
 def test_toml_grid(tmp_path):

@@ -32,7 +32,6 @@ import numpy as np
 from hic.exceptions import ContactStabilityWarning, InvalidParameter, UnstableContact
 from hic.metrics import RunMetrics
 from hic.scenarios import (
-    CONTROL_PERIOD_S,
     MIN_DESIGN_DAMPING_RATIO,
     PreparedScenario,
     Scenario,
@@ -289,7 +288,7 @@ def _scenario(
     prepared = _prepare(scenario, token, parts["scenario"])
     low, high = prepared.normal_inertia_range
     row["normal_inertia"] = low
-    k_e, period = scenario.environment_stiffness, CONTROL_PERIOD_S
+    k_e, period = scenario.environment_stiffness, scenario.control_period
     refusal = describe_impact_limit(k_e, low, period)
     try:
         with warnings.catch_warnings():

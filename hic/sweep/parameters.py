@@ -129,7 +129,14 @@ PARAMETERS: dict[str, Parameter] = {
         Parameter(
             "q_cutoff_hz", "float", "Hz", "Q cut-off", "config.q_cutoff_hz", "scenario.q_cutoff_hz"
         ),
-        Parameter("control_rate_hz", "float", "Hz", "control rate", "config.control_rate_hz", None),
+        Parameter(
+            "control_rate_hz",
+            "float",
+            "Hz",
+            "control rate",
+            "config.control_rate_hz",
+            "scenario.control_rate_hz",
+        ),
         Parameter(
             "force_noise", "float", "N", "noise σ", "faults.force_noise", "faults.force_noise"
         ),
