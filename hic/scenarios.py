@@ -264,17 +264,9 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
     inertia_range = (min(*inertias, normal_inertia), max(*inertias, normal_inertia))
     gains, design = _scenario_gains(scenario, inertia_range, "model_based", 1.0)
     _, dob_design = _scenario_gains(scenario, inertia_range, "dob", scenario.dob_mass_scale)
-    contact_limit = describe_impact_limit(
-        scenario.environment_stiffness, inertia_range[0], scenario.control_period
-    )
-    for law, result in (("model_based", design), ("dob", dob_design)):
-        if contact_limit is None and result.damping_ratio < MIN_DESIGN_DAMPING_RATIO:
-            contact_limit = (
-                f"the best B_fd for the {law} law, {result.damping_force:.4g} N s/m, leaves the "
-                f"contact mode with ζ = {result.damping_ratio:.3g} < "
-                f"{MIN_DESIGN_DAMPING_RATIO} at k_e = {scenario.environment_stiffness:g} N/m, "
-                f"α = {scenario.alpha:g}, W_nn = {inertia_range[0]:.3g}–{inertia_range[1]:.3g} kg"
-            )
+    contact_limit = scenario_contact_limit(
+        scenario, inertia_range, "model_based", design
+    ) or scenario_contact_limit(scenario, inertia_range, "dob", dob_design)
     if contact_limit is not None:
         warnings.warn(contact_limit, ContactStabilityWarning, stacklevel=2)
     return PreparedScenario(
@@ -291,6 +283,38 @@ def prepare_scenario(scenario: Scenario) -> PreparedScenario:
         steady_interval_s=(start_time + scenario.settle_s, end_time),
         duration_s=end_time + scenario.hold_s,
     )
+
+
+def scenario_contact_limit(
+    scenario: Scenario,
+    inertia_range: tuple[float, float],
+    law: str,
+    design: ForceDampingDesign,
+) -> str | None:
+    """Why a scenario's contact cannot be held with a law's designed B_fd, or None.
+
+    Either the first impact is shorter than two control periods
+    (:func:`hic.stability.describe_impact_limit`, at the smallest W_nn), or
+    the best B_fd leaves the contact mode with ζ below
+    :data:`MIN_DESIGN_DAMPING_RATIO`.
+
+    Args:
+        scenario: The scenario (k_e, α, control rate).
+        inertia_range: The smallest and largest W_nn along the path [kg].
+        law: The law the design is for (named in the message).
+        design: The law's design (:func:`hic.stability.design_force_damping`).
+    """
+    limit = describe_impact_limit(
+        scenario.environment_stiffness, inertia_range[0], scenario.control_period
+    )
+    if limit is None and design.damping_ratio < MIN_DESIGN_DAMPING_RATIO:
+        limit = (
+            f"the best B_fd for the {law} law, {design.damping_force:.4g} N s/m, leaves the "
+            f"contact mode with ζ = {design.damping_ratio:.3g} < {MIN_DESIGN_DAMPING_RATIO} "
+            f"at k_e = {scenario.environment_stiffness:g} N/m, α = {scenario.alpha:g}, "
+            f"W_nn = {inertia_range[0]:.3g}–{inertia_range[1]:.3g} kg"
+        )
+    return limit
 
 
 def _scenario_gains(
@@ -643,4 +667,5 @@ __all__ = [
     "prepare_scenario",
     "run_scenario",
     "scenario_cases",
+    "scenario_contact_limit",
 ]

@@ -32,12 +32,12 @@ import numpy as np
 from hic.exceptions import ContactStabilityWarning, InvalidParameter, UnstableContact
 from hic.metrics import RunMetrics
 from hic.scenarios import (
-    MIN_DESIGN_DAMPING_RATIO,
     PreparedScenario,
     Scenario,
     get_scenario,
     prepare_scenario,
     run_scenario,
+    scenario_contact_limit,
 )
 from hic.sensing import SensorFaults
 from hic.stability import (
@@ -289,7 +289,7 @@ def _scenario(
     low, high = prepared.normal_inertia_range
     row["normal_inertia"] = low
     k_e, period = scenario.environment_stiffness, scenario.control_period
-    refusal = describe_impact_limit(k_e, low, period)
+    refusal: str | None = None
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", ContactStabilityWarning)
@@ -304,8 +304,9 @@ def _scenario(
                 q_cutoff_hz=scenario.q_cutoff_hz,
             )
     except UnstableContact as err:
-        refusal = refusal or str(err)
+        refusal = describe_impact_limit(k_e, low, period) or str(err)
     else:
+        refusal = scenario_contact_limit(scenario, (low, high), law, design)
         row["damping_force_used"] = design.damping_force
         stability = _worst(
             [
@@ -324,11 +325,6 @@ def _scenario(
             ]
         )
         row.update(spectral_radius=stability.spectral_radius, margin=stability.margin)
-        if refusal is None and design.damping_ratio < MIN_DESIGN_DAMPING_RATIO:
-            refusal = (
-                f"the best B_fd for the {law} law, {design.damping_force:.4g} N s/m, leaves the "
-                f"contact mode with ζ = {design.damping_ratio:.3g} < {MIN_DESIGN_DAMPING_RATIO}"
-            )
         refusal = refusal or (None if stability.stable else describe_instability(stability))
     row["refusal"] = refusal
     if refusal is not None and not simulate:
