@@ -132,6 +132,26 @@ if AVAILABLE:
             y[i] = s
 
     @_jit
+    def _matmul(A, B, C, rows, inner, cols):  # type: ignore[no-untyped-def]
+        """C = A B for A of shape (rows, inner), B of shape (inner, cols)."""
+        for i in range(rows):
+            for j in range(cols):
+                s = 0.0
+                for kk in range(inner):
+                    s += A[i, kk] * B[kk, j]
+                C[i, j] = s
+
+    @_jit
+    def _matmul_bt(A, B, C, rows, inner, cols):  # type: ignore[no-untyped-def]
+        """C = A Bᵀ for A of shape (rows, inner), B of shape (cols, inner)."""
+        for i in range(rows):
+            for j in range(cols):
+                s = 0.0
+                for kk in range(inner):
+                    s += A[i, kk] * B[j, kk]
+                C[i, j] = s
+
+    @_jit
     def _matvec_t(A, x, y, rows, cols):  # type: ignore[no-untyped-def]
         """Y = Aᵀ x for A of shape (rows, cols)."""
         for j in range(cols):
@@ -344,19 +364,9 @@ if AVAILABLE:
             for j in range(nv):
                 Mi[i, j] = Minv[i, j] if j >= i else Minv[j, i]
         minv_jt = o_minv_jt
-        for i in range(nv):
-            for j in range(m):
-                s = 0.0
-                for kk in range(nv):
-                    s += Mi[i, kk] * J[j, kk]
-                minv_jt[i, j] = s
+        _matmul_bt(Mi, J, minv_jt, nv, nv, m)  # M⁻¹ Jᵀ
         A = np.empty((m, m))
-        for i in range(m):
-            for j in range(m):
-                s = 0.0
-                for kk in range(nv):
-                    s += J[i, kk] * minv_jt[kk, j]
-                A[i, j] = s
+        _matmul(J, minv_jt, A, m, nv, m)  # J M⁻¹ Jᵀ
         W = o_inertia
         cap = p[P_MAX_INERTIA]
         ok = _inverse_symmetric(A, W, m)
@@ -656,19 +666,9 @@ if AVAILABLE:
             )
         # --- the law
         RW = np.empty((m, m))
-        for i in range(m):
-            for j in range(m):
-                acc = 0.0
-                for kk in range(m):
-                    acc += R[i, kk] * W[kk, j]
-                RW[i, j] = acc
+        _matmul(R, W, RW, m, m, m)
         Wc = np.empty((m, m))
-        for i in range(m):
-            for j in range(m):
-                acc = 0.0
-                for kk in range(m):
-                    acc += RW[i, kk] * R[j, kk]
-                Wc[i, j] = acc
+        _matmul_bt(RW, R, Wc, m, m, m)  # W_c = R W Rᵀ
         sa = np.empty(m)
         for i in range(m):
             sa[i] = s[i] * acc_c[i]
