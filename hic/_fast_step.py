@@ -119,23 +119,27 @@ class FastStep:
             p[K.P_DQ : K.P_DQ + nv] = posture._damping
         self.params = p
         self.state = np.zeros(K.S_SIZE)
-        self.out = {
-            "tau": np.zeros(nv),
-            "tau_unsaturated": np.zeros(nv),
-            "tau_null": np.zeros(nv),
-            "task_force_c": np.zeros(m),
-            "rotation": np.zeros((m, m)),
-            "rotation_rate": np.zeros((m, m)),
-            "error_world": np.zeros(m),
-            "velocity": np.zeros(m),
-            "inertia": np.zeros((m, m)),
-            "bias_force": np.zeros(m),
-            "minv_jt": np.zeros((nv, m)),
-            "jacobian": np.zeros((m, nv)),
-            "mass_matrix": np.zeros((nv, nv)),
-            "flags": np.zeros(8),
+        self.last_position = np.zeros(3)
+        self.dob = isinstance(law, DisturbanceObserverLaw)
+        # Every result lives in one flat buffer (``K.out_layout``): one copy
+        # snapshots a step for the lazily built ControlOutput.
+        self.layout = K.out_layout(m, nv, robot.nq)
+        self.flat = np.zeros(self.layout["size"][0])
+        shapes = {
+            "rotation": (m, m),
+            "rotation_rate": (m, m),
+            "inertia": (m, m),
+            "minv_jt": (nv, m),
+            "jacobian": (m, nv),
+            "mass_matrix": (nv, nv),
+            "ee_rotation": (3, 3),
         }
-        self._out_args = tuple(self.out.values())
+        self.out = {
+            name: self.flat[offset : offset + size].reshape(shapes.get(name, (size,)))
+            for name, (offset, size) in self.layout.items()
+            if name != "size"
+        }
+        self.shapes = shapes
         self.posture = posture is not None
 
     # ------------------------------------------------------------------ state
@@ -189,7 +193,7 @@ class FastStep:
         pin.computeJointJacobians(model, data)
         jacobian = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
         drift = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        placement = pin.updateFramePlacement(model, data, fid)
+        placement = data.oMf[fid]  # updated by getFrameJacobian
         position = placement.translation
         if rotation_desired is not None:
             rotation_error = pin.log3(rotation_desired @ placement.rotation.T)
@@ -198,7 +202,7 @@ class FastStep:
         minv = pin.computeMinverse(model, data, q)
         nle = pin.nonLinearEffects(model, data, q, v)
         mass = pin.crba(model, data, q) if self.posture else self.mass_dummy
-        self.last = (jacobian, drift, nle, position, placement.rotation)
+        self.last_position = position
         return int(
             K.step(
                 self.params,
@@ -217,7 +221,8 @@ class FastStep:
                 nle,
                 mass,
                 position,
-                *self._out_args,
+                placement.rotation,
+                self.flat,
             )
         )
 

@@ -77,7 +77,7 @@ STATUS_OK, STATUS_BAD_INPUT, STATUS_DEGENERATE, STATUS_SINGULAR = 0, 1, 2, 3
 STATUS_BAD_DISTURBANCE, STATUS_BAD_TORQUE = 4, 5
 
 
-def out_layout(m: int, nv: int) -> dict[str, tuple[int, int]]:
+def out_layout(m: int, nv: int, nq: int) -> dict[str, tuple[int, int]]:
     """Offsets and sizes of each result in ``out``, by name."""
     sizes = (
         ("tau", nv),
@@ -94,6 +94,14 @@ def out_layout(m: int, nv: int) -> dict[str, tuple[int, int]]:
         ("jacobian", m * nv),
         ("mass_matrix", nv * nv),
         ("flags", 8),  # in_contact, saturated, task_scale, gated, first, force_normal, regularized
+        # Copies of the step's inputs, so that one copy of ``out`` snapshots a step.
+        ("q", nq),
+        ("v", nv),
+        ("position", 3),
+        ("ee_rotation", 9),
+        ("jacobian_dot_v", m),
+        ("nonlinear_effects", nv),
+        ("estimate", m),  # the DOB's Q f_dist after the step (zero for the model-based law)
     )
     layout, offset = {}, 0
     for name, size in sizes:
@@ -315,20 +323,8 @@ if AVAILABLE:
         nle,
         M,
         position,
-        o_tau,
-        o_tau_unsat,
-        o_tau_null,
-        o_task_force_c,
-        o_rotation,
-        o_rotation_rate,
-        o_error,
-        o_velocity,
-        o_inertia,
-        o_bias,
-        o_minv_jt,
-        o_jacobian,
-        o_mass,
-        o_flags,
+        ee_rotation,
+        out,
     ):
         """One control step after the Pinocchio calls; returns a STATUS_* code."""
         m = int(p[P_M])
@@ -336,6 +332,37 @@ if AVAILABLE:
         nv = int(p[P_NV])
         nq = int(p[P_NQ])
         nr = int(p[P_NORMAL_ROW])
+        # --- the views of ``out``, in the order of ``out_layout``
+        o = 0
+        o_tau = out[o : o + nv]
+        o += nv
+        o_tau_unsat = out[o : o + nv]
+        o += nv
+        o_tau_null = out[o : o + nv]
+        o += nv
+        o_task_force_c = out[o : o + m]
+        o += m
+        o_rotation = out[o : o + m * m].reshape((m, m))
+        o += m * m
+        o_rotation_rate = out[o : o + m * m].reshape((m, m))
+        o += m * m
+        o_error = out[o : o + m]
+        o += m
+        o_velocity = out[o : o + m]
+        o += m
+        o_inertia = out[o : o + m * m].reshape((m, m))
+        o += m * m
+        o_bias = out[o : o + m]
+        o += m
+        o_minv_jt = out[o : o + nv * m].reshape((nv, m))
+        o += nv * m
+        o_jacobian = out[o : o + m * nv].reshape((m, nv))
+        o += m * nv
+        o_mass = out[o : o + nv * nv].reshape((nv, nv))
+        o += nv * nv
+        o_flags = out[o : o + 8]
+        o += 8
+        o_inputs = o  # q, v, position, ee_rotation, J̇q̇, h, Q f_dist: copied at the end
         # --- inputs finite (the shell checked types and shapes)
         for i in range(nq):
             if not math.isfinite(q[i]):
@@ -813,6 +840,26 @@ if AVAILABLE:
         o_flags[4] = 1.0 if first_contact else 0.0
         o_flags[5] = force_normal
         o_flags[6] = 1.0 if regularized else 0.0
+        o = o_inputs
+        for i in range(nq):
+            out[o + i] = q[i]
+        o += nq
+        for i in range(nv):
+            out[o + i] = v[i]
+        o += nv
+        for i in range(3):
+            out[o + i] = position[i]
+            for j in range(3):
+                out[o + 3 + 3 * i + j] = ee_rotation[i, j]
+        o += 12
+        for i in range(m):
+            out[o + i] = drift6[i]
+        o += m
+        for i in range(nv):
+            out[o + i] = nle[i]
+        o += nv
+        for i in range(m):
+            out[o + i] = st[S_ESTIMATE + i] if dob else 0.0
         return STATUS_OK
 
 

@@ -23,18 +23,16 @@ from __future__ import annotations
 
 import math
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
-from hic import _kernel as _kernel_status
 from hic._validation import (
-    MAX_FORCE,
     as_effort_limit,
     as_force_vector,
-    as_vector,
     check_positive,
     warn_outside_joint_limits,
 )
@@ -46,11 +44,9 @@ from hic.exceptions import (
     InvalidParameter,
     NonFiniteInput,
     NonFiniteResult,
-    NotSetUp,
     RedundancyWarning,
     SensorFault,
     SensorFaultWarning,
-    SingularConfiguration,
 )
 from hic.gains import ImpedanceGains
 from hic.impedance import (
@@ -278,15 +274,18 @@ class HybridImpedanceController:
         self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
         self._zero_torque = np.zeros(robot.nv)
         self._fast: FastStep | None = None
+        self._compute_fast: Callable[..., ControlOutput] | None = None
         if not isinstance(fast, bool):
             raise InvalidInput("fast", "True or False", repr(fast))
         if fast:
+            from hic._fast_shell import compute_fast
             from hic._fast_step import FastStep, unsupported_reason
 
             reason = unsupported_reason(self)
             if reason is not None:
                 raise InvalidInput("fast", "a controller the compiled step supports", reason)
             self._fast = FastStep(self)
+            self._compute_fast = compute_fast
         if m < robot.nv and posture is None:
             warnings.warn(
                 f"task dimension m = {m} < nv = {robot.nv}: the controller acts on the task "
@@ -437,8 +436,8 @@ class HybridImpedanceController:
                 robot's singularity cap is off (``max_task_inertia = inf``).
             NonFiniteResult: If finite inputs still gave a non-finite torque.
         """
-        if self._fast is not None:
-            return self._compute_fast(q, v, force, reference)
+        if self._compute_fast is not None:
+            return self._compute_fast(self, q, v, force, reference)
         return self._step_reference(q, v, force, reference)
 
     def _step_reference(
@@ -593,138 +592,6 @@ class HybridImpedanceController:
             force_held=force_held,
             contact_gated=decision.gated,
         )
-
-    def _compute_fast(
-        self,
-        q: npt.ArrayLike,
-        v: npt.ArrayLike,
-        force: npt.ArrayLike | None,
-        reference: TaskReference,
-    ) -> ControlOutput:
-        """:meth:`compute` through the compiled step: the same checks, the same result."""
-        fast = self._fast
-        if fast is None:  # compute() dispatches here only with a compiled step
-            raise NotSetUp("the compiled step", "HybridImpedanceController(..., fast=True)")
-        robot = self.robot
-        if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (robot.nq,)):
-            q = as_vector("q", q, robot.nq)
-        if not (type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (robot.nv,)):
-            v = as_vector("v", v, robot.nv)
-        if self._first_compute:  # once: a StartStateWarning if q is outside the joint limits
-            self._first_compute = False
-            warn_outside_joint_limits(self.robot.model, np.asarray(q), "the first compute", 2)
-        force_measured, force_held = self._measured_force(force)
-        if type(reference) is not TaskReference:
-            raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
-        position, velocity = reference.position, reference.velocity
-        acceleration, force_normal = reference.acceleration, reference.force_normal
-        k, m = self.translation_dimension, self.task_dimension
-        if not (
-            type(position) is np.ndarray
-            and position.dtype == np.float64
-            and position.shape == (k,)
-            and type(velocity) is np.ndarray
-            and velocity.dtype == np.float64
-            and velocity.shape == (m,)
-            and type(acceleration) is np.ndarray
-            and acceleration.dtype == np.float64
-            and acceleration.shape == (m,)
-            and type(force_normal) is float
-            and 0.0 <= force_normal <= MAX_FORCE
-            and m != 6
-        ):
-            reference = validate_reference(reference, robot.task_axes)
-            position, velocity = reference.position, reference.velocity
-            acceleration, force_normal = reference.acceleration, reference.force_normal
-        status = fast.run(
-            q,
-            v,
-            force_measured,
-            position,
-            velocity,
-            acceleration,
-            force_normal,
-            reference.rotation,
-        )
-        if status != _kernel_status.STATUS_OK:
-            self._raise_fast_failure(status, q, v, force, reference)
-        out = fast.out
-        flags = out["flags"]
-        in_contact = bool(flags[0])
-        self._commit_force_sample(force_measured, force_held)
-        _jacobian, drift, nle, ee_position, ee_rotation = fast.last
-        rotation = out["rotation"].copy()
-        if (
-            flags[4]
-            and self.environment_stiffness is not None
-            and not self._stability_checked_at_contact
-        ):
-            self._stability_checked_at_contact = True
-            from hic.stability import effective_normal_inertia
-
-            self._check_contact_stability(
-                effective_normal_inertia(out["inertia"].copy(), rotation[self.normal_row, :k]),
-                "at first contact",
-                stacklevel=3,
-            )
-        dynamics = TaskDynamics(
-            q=q.copy(),
-            v=v.copy(),
-            position=np.array(ee_position),
-            rotation=np.array(ee_rotation),
-            velocity=out["velocity"].copy(),
-            jacobian=out["jacobian"].copy(),
-            jacobian_dot_v=np.array(drift[:m]),
-            mass_matrix=out["mass_matrix"].copy(),
-            nonlinear_effects=np.array(nle),
-            inertia=out["inertia"].copy(),
-            bias_force=out["bias_force"].copy(),
-            mass_matrix_inv_jacobian_t=out["minv_jt"].copy(),
-            inertia_regularized=bool(flags[6]),
-        )
-        selection = self._selection[in_contact]
-        return ControlOutput(
-            tau=out["tau"].copy(),
-            tau_unsaturated=out["tau_unsaturated"].copy(),
-            tau_null=out["tau_null"].copy(),
-            saturated=bool(flags[1]),
-            task_force_c=out["task_force_c"].copy(),
-            rotation=rotation,
-            rotation_rate=out["rotation_rate"].copy(),
-            in_contact=in_contact,
-            force_normal=float(flags[5]),
-            selection=Selection(selection.position.copy(), selection.force.copy()),
-            error_world=out["error_world"].copy(),
-            dynamics=dynamics,
-            disturbance_estimate=fast.disturbance_estimate,
-            task_scale=float(flags[2]),
-            force_held=force_held,
-            contact_gated=bool(flags[3]),
-        )
-
-    def _raise_fast_failure(
-        self,
-        status: int,
-        q: npt.ArrayLike,
-        v: npt.ArrayLike,
-        force: npt.ArrayLike | None,
-        reference: TaskReference,
-    ) -> None:
-        """Raise the exception the reference path raises for a failed compiled step."""
-        if status == _kernel_status.STATUS_SINGULAR:
-            raise SingularConfiguration(np.asarray(q).tolist(), "J M⁻¹ Jᵀ is not invertible")
-        if status == _kernel_status.STATUS_BAD_DISTURBANCE:
-            raise NonFiniteResult("the disturbance f_dist of Eq. (16)")
-        if status == _kernel_status.STATUS_BAD_TORQUE:
-            raise NonFiniteResult("the joint torque")
-        # Bad input or a degenerate surface: the reference path's checks raise
-        # before it changes any state.
-        self.robot.validate_state(q, v)
-        validate_reference(reference, self.robot.task_axes)
-        position = np.asarray(self._fast.last[3]) if self._fast is not None else np.zeros(3)
-        self.surface.normal(position)
-        self.frame.propose(self.surface.normal(position), np.asarray(reference.velocity)[:3])
-        raise NonFiniteResult("the compiled control step")
 
 
 def _check_stiffness_estimate(

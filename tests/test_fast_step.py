@@ -157,3 +157,64 @@ def test_fast_reset_tare_and_bad_input_like_reference():
     fast.compute(q, np.zeros(2), np.zeros(2), reference)
     fast.reset()
     np.testing.assert_allclose(fast.force_bias, [0.0, 0.0])
+
+
+def _planar_fast_pair():
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    fast = hic.HybridImpedanceController(robot, plane, law="dob", fast=True)
+    reference = hic.TaskReference(
+        position=robot.frame_position(q0)[:2] + np.array([0.0, 0.01]),
+        velocity=np.array([0.0, 0.05]),
+        acceleration=np.zeros(2),
+        force_normal=10.0,
+    )
+    return robot, fast, q0, reference
+
+
+def test_lazy_output_is_a_snapshot_of_its_step():
+    """A later step must not change an earlier output, built lazily or not."""
+    robot, fast, q0, reference = _planar_fast_pair()
+    v = np.zeros(robot.nv)
+    first = fast.compute(q0, v, np.zeros(2), reference)
+    assert isinstance(first, hic.ControlOutput)
+    tau_first = np.array(first.tau)
+    dynamics_q = np.array(first.dynamics.q)
+    q_moved = q0 + 0.05
+    second = fast.compute(q_moved, v + 0.3, np.zeros(2), reference)
+    np.testing.assert_array_equal(first.tau, tau_first)  # read after the second step
+    np.testing.assert_array_equal(first.dynamics.q, dynamics_q)
+    np.testing.assert_array_equal(second.dynamics.q, q_moved)
+    assert not np.array_equal(second.tau, tau_first)
+
+
+def test_lazy_output_supports_dataclass_tools():
+    robot, fast, q0, reference = _planar_fast_pair()
+    output = fast.compute(q0, np.zeros(robot.nv), np.zeros(2), reference)
+    as_dict = dataclasses.asdict(output)
+    assert set(as_dict) == {field.name for field in dataclasses.fields(hic.ControlOutput)}
+    np.testing.assert_array_equal(as_dict["tau"], output.tau)
+    replaced = dataclasses.replace(output, saturated=True)
+    assert replaced.saturated and not output.saturated
+    np.testing.assert_array_equal(replaced.rotation, output.rotation)
+    with pytest.raises(AttributeError):
+        output.no_such_field  # noqa: B018
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        output.tau = np.zeros(2)  # type: ignore[misc]
+
+
+def test_pose_reference_that_is_not_a_rotation_is_refused_as_the_reference_path_does():
+    prepared = prepare_scenario(SCENARIOS["panda_tilted_plane"])
+    robot = prepared.robot
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        fast = hic.HybridImpedanceController(
+            robot, prepared.scenario.surface, prepared.gains, fast=True
+        )
+    reference = prepared.trajectory.sample(0.0)
+    bad = dataclasses.replace(reference, rotation=2.0 * np.asarray(reference.rotation))
+    with pytest.raises(hic.InvalidInput, match="reference.rotation"):
+        fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), bad)
+    output = fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), reference)
+    assert np.isfinite(output.tau).all()
