@@ -195,10 +195,13 @@ class RobotModel:
         *,
         gravity: npt.ArrayLike | None = None,
         name: str | None = None,
+        check_urdf: bool = True,
     ) -> RobotModel:
         """Build a robot model from a URDF file.
 
-        The file is first validated with yourdfpy, then parsed by Pinocchio.
+        The file is first validated with yourdfpy (unless ``check_urdf`` is
+        False), then parsed by Pinocchio, whose model is always checked
+        (:func:`hic.urdf.find_model_problem`).
 
         Args:
             urdf_path: Path to the URDF file.
@@ -207,6 +210,12 @@ class RobotModel:
             gravity: Gravity in the world frame, shape (3,) [m/s²]; None keeps
                 Pinocchio's default (0, 0, -9.81).
             name: Human-readable name; defaults to the URDF robot name.
+            check_urdf: Validate the file with yourdfpy first (every URDF a
+                user brings). :func:`hic.load_robot` passes False for the
+                files hic ships and those of example-robot-data, which the
+                test suite validates: yourdfpy imports trimesh and scipy,
+                some 0.7 s that ``hic paper`` would otherwise spend on every
+                start.
 
         Returns:
             The robot model.
@@ -227,7 +236,10 @@ class RobotModel:
         path = Path(urdf_path)
         if not path.is_file():
             raise RobotDescriptionError(str(path), "file not found")
-        validate_urdf(path)
+        if not isinstance(check_urdf, bool):
+            raise InvalidInput("check_urdf", "True or False", repr(check_urdf))
+        if check_urdf:
+            validate_urdf(path)
         try:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as err:

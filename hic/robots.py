@@ -16,7 +16,7 @@ import numpy.typing as npt
 from hic.exceptions import InvalidInput, RobotDescriptionError, RobotNotFound
 from hic.robot import RobotModel
 from hic.task_space import TaskAxes
-from hic.urdf import FLOATING_JOINTS, find_model_problem, validate_urdf
+from hic.urdf import FLOATING_JOINTS, find_model_problem
 
 
 @dataclass(frozen=True)
@@ -153,6 +153,7 @@ def load_robot(
             spec.task_axes if task_axes is None else task_axes,
             gravity=spec.gravity if gravity is None else gravity,
             name=name,
+            check_urdf=False,  # shipped: validated by tests/test_robot_descriptions.py
         )
     bases = _example_robot_data_bases()
     if name not in bases:
@@ -165,9 +166,10 @@ def load_robot(
         wrapper = example_robot_data.load(name)
     except Exception as err:  # the loaders raise whatever Pinocchio or the parser raise
         raise RobotDescriptionError(name, f"example-robot-data cannot load it: {err}") from err
+    # The packaged URDF is validated with yourdfpy by the test suite
+    # (tests/test_robot_descriptions.py), not here: yourdfpy costs 0.7 s of
+    # imports. Pinocchio's model is checked below.
     urdf_path = getattr(wrapper, "urdf", None)
-    if urdf_path is not None:
-        validate_urdf(urdf_path)
     locked = EXAMPLE_ROBOT_DATA_LOCKED_JOINTS.get(name, ())
     if locked:
         ids = [wrapper.model.getJointId(joint) for joint in locked]

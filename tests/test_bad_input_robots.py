@@ -326,7 +326,7 @@ def test_floating_base_robots_are_refused_before_loading():
 def test_a_refused_example_robot_data_robot_names_its_joint():
     refused(
         RobotDescriptionError,
-        r"double_pendulum\.urdf.*joint 'joint1'.*effort 0",
+        r"double_pendulum\.urdf.*joint 'joint1'.*effort limit \[0\.0\]",
         lambda: load_robot("double_pendulum", end_effector_frame="link3"),
     )
 
