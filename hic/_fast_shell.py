@@ -25,7 +25,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hic import _kernel as K
-from hic._validation import MAX_FORCE, ROTATION_ATOL, as_vector, warn_outside_joint_limits
+from hic._validation import (
+    _FORCE_SQUARED_FAST,
+    MAX_FORCE,
+    ROTATION_ATOL,
+    as_vector,
+    warn_outside_joint_limits,
+)
 from hic.controller import ControlOutput
 from hic.exceptions import InvalidInput, NonFiniteResult, SingularConfiguration
 from hic.reference import TaskReference, validate_reference
@@ -173,7 +179,7 @@ def compute_fast(
         type(force) is np.ndarray
         and force.dtype == np.float64
         and force.shape == (k,)
-        and math.isfinite(force @ force)
+        and force @ force <= _FORCE_SQUARED_FAST  # finite and within MAX_FORCE
     ):
         force_measured, force_held = force, False
     else:

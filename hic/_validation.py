@@ -140,7 +140,11 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
         NonFiniteInput: If any entry is NaN or infinite.
     """
     if type(value) is np.ndarray and value.dtype == np.float64:
-        array = value  # the fast path of the control step: no conversion
+        # The control step's fast path: a finite v·v means every entry is
+        # finite (an overflow to inf only sends large values to the full check).
+        if value.shape == (size,) and math.isfinite(value @ value):
+            return value
+        array = value
     else:
         array = _as_real_array(name, value, f"a float array of shape ({size},)")
     if array.shape != (size,):
@@ -149,6 +153,10 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
     if np.count_nonzero(finite) != size:  # faster than finite.all(), no warnings
         raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
     return array
+
+
+_FORCE_SQUARED_FAST = (MAX_FORCE * (1.0 - 1e-9)) ** 2
+"""Forces with f·f below this are within :data:`MAX_FORCE` (with a margin for rounding)."""
 
 
 def as_force_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
@@ -165,6 +173,8 @@ def as_force_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
         InvalidParameter: If the norm exceeds :data:`MAX_FORCE`.
     """
     array = as_vector(name, value, size)
+    if array @ array <= _FORCE_SQUARED_FAST:  # the control step's common case
+        return array
     # The max test first: it cannot overflow, and it bounds the norm's argument.
     if size and (
         float(np.abs(array).max()) > MAX_FORCE or float(np.linalg.norm(array)) > MAX_FORCE
@@ -258,6 +268,8 @@ def check_force(name: str, value: float, error: type[InvalidParameter] = Invalid
         InvalidParameter: (or ``error``) If ``value`` is not a finite number
             in ``[0, MAX_FORCE]``, or breaks the type policy.
     """
+    if type(value) is float and 0.0 <= value <= MAX_FORCE:
+        return value  # the control step's fast path
     expected = (
         f"a finite force in [0, {MAX_FORCE:g}] N (a contact pushes, it cannot pull; "
         "hic._validation.MAX_FORCE)"
@@ -343,14 +355,25 @@ def check_rotation(name: str, value: npt.ArrayLike) -> np.ndarray:
         InvalidShape: If it is not numeric with shape (3, 3).
         NonFiniteInput: If an entry is NaN or infinite.
     """
-    matrix = _as_real_array(name, value, "a (3, 3) rotation matrix").copy()
-    if matrix.shape != (3, 3):
-        raise InvalidShape(name, "shape (3, 3)", f"shape {matrix.shape}")
-    finite = np.isfinite(matrix).ravel()
-    if np.count_nonzero(finite) != 9:
-        raise NonFiniteInput(name, np.flatnonzero(~finite).tolist())
-    gram_error = float(np.abs(matrix @ matrix.T - np.eye(3)).max())
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = matrix.tolist()
+    if type(value) is np.ndarray and value.dtype == np.float64 and value.shape == (3, 3):
+        matrix = value.copy()  # the control step's fast path: no conversion
+    else:
+        matrix = _as_real_array(name, value, "a (3, 3) rotation matrix").copy()
+        if matrix.shape != (3, 3):
+            raise InvalidShape(name, "shape (3, 3)", f"shape {matrix.shape}")
+    entries = matrix.ravel().tolist()
+    if not all(map(math.isfinite, entries)):
+        raise NonFiniteInput(name, [i for i, x in enumerate(entries) if not math.isfinite(x)])
+    a0, a1, a2, b0, b1, b2, c0, c1, c2 = entries
+    # The six distinct entries of R Rᵀ − I, in plain floats (this runs every step).
+    gram_error = max(
+        abs(a0 * a0 + a1 * a1 + a2 * a2 - 1.0),
+        abs(b0 * b0 + b1 * b1 + b2 * b2 - 1.0),
+        abs(c0 * c0 + c1 * c1 + c2 * c2 - 1.0),
+        abs(a0 * b0 + a1 * b1 + a2 * b2),
+        abs(a0 * c0 + a1 * c1 + a2 * c2),
+        abs(b0 * c0 + b1 * c1 + b2 * c2),
+    )
     handed_error = max(
         abs(a1 * b2 - a2 * b1 - c0), abs(a2 * b0 - a0 * b2 - c1), abs(a0 * b1 - a1 * b0 - c2)
     )

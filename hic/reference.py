@@ -62,10 +62,21 @@ def validate_reference(reference: TaskReference, task_axes: TaskAxes) -> TaskRef
         if reference.rotation is None:
             raise InvalidInput("reference.rotation", "a (3, 3) rotation for a pose task", "None")
         rotation = check_rotation("reference.rotation", reference.rotation)
+    position = as_vector("reference.position", reference.position, k)
+    velocity = as_vector("reference.velocity", reference.velocity, m)
+    acceleration = as_vector("reference.acceleration", reference.acceleration, m)
+    if (
+        position is reference.position
+        and velocity is reference.velocity
+        and acceleration is reference.acceleration
+        and force_normal is reference.force_normal
+        and (rotation is None) == (reference.rotation is None)
+    ):
+        return reference  # already checked float arrays: the control step's common case
     return TaskReference(
-        position=as_vector("reference.position", reference.position, k),
-        velocity=as_vector("reference.velocity", reference.velocity, m),
-        acceleration=as_vector("reference.acceleration", reference.acceleration, m),
+        position=position,
+        velocity=velocity,
+        acceleration=acceleration,
         force_normal=force_normal,
         rotation=rotation,
     )

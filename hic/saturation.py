@@ -61,7 +61,11 @@ def compute_saturated_torque(parts: Sequence[np.ndarray], limit: np.ndarray) -> 
     Returns:
         The limited torque and the scale of each part (module docstring).
     """
-    total = np.sum(parts, axis=0)
+    total = parts[0]
+    for part in parts[1:]:  # the order of np.sum(parts, axis=0), without stacking them
+        total = total + part
+    if len(parts) == 1:
+        total = total.copy()
     if (np.abs(total) <= limit).all():
         return SaturationResult(total, (1.0,) * len(parts), False)
     applied = np.zeros_like(total)
