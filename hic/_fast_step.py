@@ -41,8 +41,6 @@ def unsupported_reason(controller: object) -> str | None:
     posture = c.posture  # type: ignore[attr-defined]
     if posture is not None and not posture._vector_space:
         return "a posture on joints whose configuration is not a vector"
-    if getattr(c, "tangential_force_feedback", "measured") != "measured":
-        return "tangential_force_feedback other than 'measured'"
     if BEHIND_SURFACE_FACTOR != 0.4 or OFF_FACTOR != 0.2:  # constants of the kernel
         return "contact constants changed"
     return None
@@ -117,6 +115,7 @@ class FastStep:
             p[K.P_Q0 : K.P_Q0 + nv] = posture.configuration
             p[K.P_KQ : K.P_KQ + nv] = posture._stiffness
             p[K.P_DQ : K.P_DQ + nv] = posture._damping
+        p[K.P_NORMAL_ONLY] = float(c.tangential_force_feedback == "normal_only")  # type: ignore[attr-defined]
         self.params = p
         self.state = np.zeros(K.S_SIZE)
         self.last_position = np.zeros(3)

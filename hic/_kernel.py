@@ -58,7 +58,8 @@ P_LIMIT = 62  # effort limit, NV_MAX
 P_Q0 = P_LIMIT + NV_MAX  # posture q_0, NV_MAX
 P_KQ = P_Q0 + NV_MAX
 P_DQ = P_KQ + NV_MAX
-P_SIZE = P_DQ + NV_MAX
+P_NORMAL_ONLY = P_DQ + NV_MAX  # tangential_force_feedback == "normal_only"
+P_SIZE = P_NORMAL_ONLY + 1
 
 SURFACE_PLANE, SURFACE_SPHERE, SURFACE_CYLINDER = 0.0, 1.0, 2.0
 LAW_MODEL_BASED, LAW_DOB = 0.0, 1.0
@@ -656,6 +657,12 @@ if AVAILABLE:
         if not (in_contact or p[P_FREE_FORCE] > 0.0) or clear:
             for i in range(k):
                 tared[i] = 0.0
+        if p[P_NORMAL_ONLY] > 0.0:  # feed back λ n̂ only (tangential_force_feedback)
+            along = 0.0
+            for i in range(k):
+                along += tared[i] * R[nr, i]
+            for i in range(k):
+                tared[i] = along * R[nr, i]
         force_world = np.zeros(m)
         for i in range(k):
             force_world[i] = tared[i]

@@ -218,3 +218,23 @@ def test_pose_reference_that_is_not_a_rotation_is_refused_as_the_reference_path_
         fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), bad)
     output = fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), reference)
     assert np.isfinite(output.tau).all()
+
+
+@pytest.mark.parametrize("feedback", ["measured", "normal_only"])
+def test_friction_and_tangential_feedback_in_lockstep(feedback, lockstep):
+    """Stiff Coulomb friction on the surface: the sensor measures a tangential force."""
+    prepared = prepare_scenario(SCENARIOS["panda_tilted_plane"])
+    case = scenario_cases(prepared.scenario)[1]  # the DOB, where the two modes differ most
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        log = run_scenario(
+            prepared,
+            case,
+            substeps=10,
+            duration_s=2.4,
+            friction=0.3,
+            tangential_force_feedback=feedback,
+        ).log
+    assert lockstep[0].contact_ticks > 50
+    tangential = log.force - log.force_normal[:, None] * log.normal
+    assert np.abs(tangential[log.in_contact]).max() > 1.0  # friction was measured
