@@ -214,7 +214,7 @@ def test_pose_reference_that_is_not_a_rotation_is_refused_as_the_reference_path_
         )
     reference = prepared.trajectory.sample(0.0)
     bad = dataclasses.replace(reference, rotation=2.0 * np.asarray(reference.rotation))
-    with pytest.raises(hic.InvalidInput, match="reference.rotation"):
+    with pytest.raises(hic.InvalidInput, match=r"reference\.rotation"):
         fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), bad)
     output = fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), reference)
     assert np.isfinite(output.tau).all()

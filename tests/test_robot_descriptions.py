@@ -24,7 +24,7 @@ def test_shipped_urdf_is_valid(name):
     validate_urdf(shipped_urdf_path(name))  # raises RobotDescriptionError if not
 
 
-@pytest.mark.parametrize("name", sorted(EXAMPLE_ROBOT_DATA_FRAMES) + ["kinova"])
+@pytest.mark.parametrize("name", [*sorted(EXAMPLE_ROBOT_DATA_FRAMES), "kinova"])
 def test_example_robot_data_urdf_is_valid(name):
     example_robot_data = pytest.importorskip("example_robot_data")
     urdf = example_robot_data.load(name).urdf
