@@ -159,7 +159,10 @@ class HybridImpedanceController:
             arithmetic as the readable reference path, tested against it
             tick by tick. While it is on, the step's state (held tangent,
             contact detector, DOB) lives in the compiled step, not in
-            ``frame``, ``detector`` and ``law``.
+            ``frame``, ``detector`` and ``law``, and :meth:`compute`
+            returns a :class:`~hic._fast_shell.LazyControlOutput`: the same
+            fields, each array built from one snapshot of the step when it
+            is first read (a loop that reads only ``tau`` pays for one copy).
         tangential_force_feedback: What force f^c the laws and the bracket
             of Eq. (12) use on the tangential rows (any friction the sensor
             measures): ``"measured"`` (default, the paper) feeds back the
