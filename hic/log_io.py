@@ -1,12 +1,16 @@
-"""Saving and loading a :class:`~hic.simulation.SimulationLog`: ``.npz`` and ``.csv``.
+"""Saving and loading a :class:`~hic.log.SimulationLog`: ``.npz`` and ``.csv``.
 
 Both formats keep every field, the optional ones (``force_normal_true``,
 ``force_true``, ``force_held``) when they are not None, the control period,
-and each array's shape and dtype, so that :func:`load_log` returns arrays
-equal to the saved ones:
+the decimation of a log of every Nth tick (``record_every``, in the header
+only when it is not 1), and each array's shape and dtype, so that
+:func:`load_log` returns arrays equal to the saved ones:
 
-- ``.npz`` (NumPy's zip of ``.npy`` arrays, no pickling): the arrays as they
-  are, bit for bit. The compact choice for tools.
+- ``.npz`` (NumPy's zip of ``.npy`` arrays, uncompressed, no pickling): the
+  arrays as they are, bit for bit. The compact choice for tools; a
+  :class:`hic.LogRecorder` streams a long run into the same file
+  (:mod:`hic.log_stream`), and ``load_log(path, mmap=True)`` maps its arrays
+  instead of reading them.
 - ``.csv``: one row per control tick, one column per scalar, named after the
   field with its index and unit, e.g. ``time [s]``, ``q_0 [rad]``,
   ``force_1 [N]``, ``constraint_rotation_0_1 [1]`` (row 0, column 1 of R).
@@ -29,7 +33,6 @@ previous file intact.
 from __future__ import annotations
 
 import csv
-import dataclasses
 import json
 import os
 import secrets
@@ -41,7 +44,7 @@ from typing import IO, Any
 import numpy as np
 
 from hic.exceptions import InvalidInput
-from hic.simulation import SimulationLog
+from hic.log import ARRAY_FIELDS, OPTIONAL_FIELDS, SimulationLog, check_record_every
 
 FORMAT = "hic.SimulationLog"
 """Name recorded in every file written by :func:`save_log`."""
@@ -50,10 +53,8 @@ VERSION = 1
 SUFFIXES = (".npz", ".csv")
 """The file types of :func:`save_log` and :func:`load_log`."""
 
-_OPTIONAL = ("force_normal_true", "force_true", "force_held")
-_ARRAY_FIELDS = tuple(
-    field.name for field in dataclasses.fields(SimulationLog) if field.name != "control_period"
-)
+_OPTIONAL = OPTIONAL_FIELDS
+_ARRAY_FIELDS = ARRAY_FIELDS
 _UNITS = {
     "time": "s",
     "q": "rad",
@@ -73,7 +74,7 @@ _UNITS = {
     "force_true": "N",
     "force_held": "1",
 }
-_META_KEY = "__hic_log__"
+META_KEY = "__hic_log__"
 _CSV_PREFIX = "# hic-log "
 
 
@@ -124,7 +125,7 @@ def _column_names(name: str, tail: tuple[int, ...], k: int) -> list[str]:
     return names
 
 
-def _atomic_write(target: Path, write: Callable[[IO[Any]], None], binary: bool) -> None:
+def atomic_write(target: Path, write: Callable[[IO[Any]], None], binary: bool) -> None:
     """Write through ``write`` to a temporary file next to ``target``, then rename it.
 
     The temporary file is created with mode 0o666 minus the umask, as
@@ -149,6 +150,18 @@ def _atomic_write(target: Path, write: Callable[[IO[Any]], None], binary: bool) 
         raise
 
 
+def header(control_period: float, record_every: int) -> dict[str, Any]:
+    """The start of a file's header: format, version, control period, decimation."""
+    meta: dict[str, Any] = {
+        "format": FORMAT,
+        "version": VERSION,
+        "control_period": float(control_period),
+    }
+    if record_every != 1:  # absent in the logs of every tick, as before it existed
+        meta["record_every"] = int(record_every)
+    return meta
+
+
 def save_log(log: SimulationLog, path: str | os.PathLike[str]) -> Path:
     """Write ``log`` to ``path``, a ``.npz`` or ``.csv`` file (atomically).
 
@@ -167,10 +180,9 @@ def save_log(log: SimulationLog, path: str | os.PathLike[str]) -> Path:
     """
     target = _suffix(path)
     arrays = _arrays(log)
+    check_record_every("log.record_every", log.record_every)
     meta = {
-        "format": FORMAT,
-        "version": VERSION,
-        "control_period": float(log.control_period),
+        **header(log.control_period, log.record_every),
         "ticks": len(log.time),
         "fields": {
             name: {"shape": list(array.shape[1:]), "dtype": array.dtype.str}
@@ -178,14 +190,14 @@ def save_log(log: SimulationLog, path: str | os.PathLike[str]) -> Path:
         },
     }
     if target.suffix.lower() == ".npz":
-        entries: dict[str, Any] = {_META_KEY: np.array(json.dumps(meta)), **arrays}
+        entries: dict[str, Any] = {META_KEY: np.array(json.dumps(meta)), **arrays}
 
         def write(f: IO[Any]) -> None:
             np.savez(f, **entries)
 
-        _atomic_write(target, write, binary=True)
+        atomic_write(target, write, binary=True)
     else:
-        _atomic_write(target, lambda f: _write_csv(f, meta, arrays, log), binary=False)
+        atomic_write(target, lambda f: _write_csv(f, meta, arrays, log), binary=False)
     return target
 
 
@@ -208,25 +220,37 @@ def _write_csv(
         writer.writerow([value for column in columns for value in column[tick]])
 
 
-def load_log(path: str | os.PathLike[str]) -> SimulationLog:
-    """Read a log written by :func:`save_log`.
+def load_log(path: str | os.PathLike[str], *, mmap: bool = False) -> SimulationLog:
+    """Read a log written by :func:`save_log` (or streamed by a :class:`hic.LogRecorder`).
 
     Args:
         path: A ``.npz`` or ``.csv`` file of :func:`save_log`.
+        mmap: Map the arrays of a ``.npz`` read-only from the file
+            (``np.memmap``) instead of reading them into memory: for a long
+            run streamed to disk (:mod:`hic.log_stream`).
 
     Returns:
         The log, with the arrays (shapes, dtypes, values) that were saved.
 
     Raises:
-        InvalidInput: If ``path`` does not end in ``.npz`` or ``.csv``, or the
-            file is not a log of :func:`save_log` (another file, or damaged).
+        InvalidInput: If ``path`` does not end in ``.npz`` or ``.csv``, the
+            file is not a log of :func:`save_log` (another file, or
+            damaged), or ``mmap`` is not a bool or is True for a ``.csv``.
         OSError: If the file cannot be read (e.g. it does not exist).
     """
     target = _suffix(path)
-    read = _read_npz if target.suffix.lower() == ".npz" else _read_csv
+    if not isinstance(mmap, bool):
+        raise InvalidInput("mmap", "True or False", repr(mmap))
+    npz = target.suffix.lower() == ".npz"
+    if mmap and not npz:
+        raise InvalidInput("mmap", "False for a .csv file (only a .npz can be mapped)", "True")
     try:
-        meta, arrays = read(target)
-        return SimulationLog(control_period=float(meta["control_period"]), **arrays)
+        meta, arrays = _read_npz(target, mmap) if npz else _read_csv(target)
+        return SimulationLog(
+            control_period=float(meta["control_period"]),
+            record_every=int(meta.get("record_every", 1)),
+            **arrays,
+        )
     except InvalidInput:
         raise
     except (KeyError, TypeError, ValueError, IndexError, EOFError, zipfile.BadZipFile) as err:
@@ -244,6 +268,9 @@ def _check_meta(path: Path, text: str) -> dict:
         raise _not_a_log(path, f"no {FORMAT} header")
     if meta.get("version") != VERSION:
         raise _not_a_log(path, f"layout version {meta.get('version')!r}, expected {VERSION}")
+    every = meta.get("record_every", 1)
+    if isinstance(every, bool) or not isinstance(every, int) or every < 1:
+        raise _not_a_log(path, f"record_every {every!r} is not an integer >= 1")
     fields = meta.get("fields")
     required = set(_ARRAY_FIELDS) - set(_OPTIONAL)
     if not isinstance(fields, dict) or not required <= set(fields) <= set(_ARRAY_FIELDS):
@@ -251,12 +278,17 @@ def _check_meta(path: Path, text: str) -> dict:
     return meta
 
 
-def _read_npz(path: Path) -> tuple[dict, dict[str, np.ndarray]]:
+def _read_npz(path: Path, mmap: bool = False) -> tuple[dict, dict[str, np.ndarray]]:
     with np.load(path, allow_pickle=False) as archive:
-        if _META_KEY not in archive.files:
-            raise _not_a_log(path, f"no {_META_KEY} entry")
-        meta = _check_meta(path, str(archive[_META_KEY]))
-        arrays = {name: archive[name] for name in meta["fields"]}
+        if META_KEY not in archive.files:
+            raise _not_a_log(path, f"no {META_KEY} entry")
+        meta = _check_meta(path, str(archive[META_KEY]))
+        if not mmap:
+            arrays = {name: archive[name] for name in meta["fields"]}
+    if mmap:
+        from hic.log_stream import read_npz_mapped
+
+        arrays = read_npz_mapped(path, list(meta["fields"]))
     for name, spec in meta["fields"].items():
         if arrays[name].shape[1:] != tuple(spec["shape"]) or len(arrays[name]) != meta["ticks"]:
             raise _not_a_log(path, f"{name} has shape {arrays[name].shape}")

@@ -5,6 +5,15 @@ them (a simulation: ``SimulationLog.force_normal_true``), so that a noisy or
 biased sensor cannot hide what the arm really did; the controller's own
 decision σ is judged against them (``false_contact_ticks``). Logs of a
 user's loop without a true force fall back to the measured one.
+
+A log of every Nth tick (``SimulationLog.record_every = N``, from
+``simulate(..., log_every=N)``) is read at its own sample period
+N × T: the speeds divide by it and the steady window is counted in its rows.
+The metrics are then those of the logged ticks: a first contact is seen up
+to (N − 1) T late, the impact speed is the mean over the N periods before
+it, an event shorter than N T (a bounce, a σ switch) can fall between two
+rows, and the tick counts (``false_contact_ticks``, ``force_held_ticks``)
+count logged rows, one per N ticks. Log every tick for the paper's figures.
 """
 
 from __future__ import annotations
@@ -44,9 +53,11 @@ class RunMetrics:
         steady_force_rms_error_n: RMS of λ − λ_d over the steady window
             [N], or None without contact.
         false_contact_ticks: Ticks with σ = 1 (force control) while the true
-            contact force is zero, i.e. the end effector is off the surface.
+            contact force is zero, i.e. the end effector is off the surface
+            (logged ticks: of a log of every Nth tick, one in N).
         contact_switches: Number of changes of S (σ switching on or off).
-        force_held_ticks: Ticks whose force sample was invalid and bridged.
+        force_held_ticks: Ticks whose force sample was invalid and bridged
+            (logged ticks).
     """
 
     first_contact_time_s: float | None
@@ -77,12 +88,16 @@ def tangential_error(log: SimulationLog) -> np.ndarray:
 
 
 def _normal_speed(log: SimulationLog, index: int) -> float:
-    """Speed along n̂ at tick ``index``, from the logged end-effector positions [m/s]."""
+    """Speed along n̂ at row ``index``, from the logged end-effector positions [m/s].
+
+    The mean over the sample period before the row (one control period for a
+    log of every tick).
+    """
     if index == 0:
         return 0.0
     k = log.normal.shape[1]
     step = log.position[index, :k] - log.position[index - 1, :k]
-    return float(step @ log.normal[index]) / log.control_period
+    return float(step @ log.normal[index]) / log.sample_period
 
 
 def compute_metrics(
@@ -94,7 +109,8 @@ def compute_metrics(
     """Compute :class:`RunMetrics` from a log.
 
     Args:
-        log: The run.
+        log: The run; a log of every Nth tick is read at its sample period
+            (see the module's docstring for what decimation changes).
         steady_window_s: Length of the final window for the steady force error [s].
         steady_interval_s: ``(start, end)`` times [s] of the steady window
             instead, e.g. the sliding phase of a scenario; overrides
@@ -116,7 +132,7 @@ def compute_metrics(
         after = contact[first:].astype(int)
         losses = int(np.sum(np.diff(after) == -1))
         if steady_interval_s is None:
-            window = log.time >= log.time[-1] - steady_window_s + 0.5 * log.control_period
+            window = log.time >= log.time[-1] - steady_window_s + 0.5 * log.sample_period
         else:
             start, end = steady_interval_s
             window = (log.time >= start) & (log.time <= end)

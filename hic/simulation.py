@@ -17,6 +17,7 @@ there on purpose).
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -27,6 +28,7 @@ import pinocchio as pin
 from hic._validation import MAX_FORCE, check_positive, describe, joint_limit_violation
 from hic.controller import ControlOutput, HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter, ResourceLimitExceeded
+from hic.log import SimulationLog, check_record_every
 from hic.plant import (
     MAX_PENETRATION_M,
     Plant,
@@ -34,6 +36,7 @@ from hic.plant import (
     resource_limits,
     resource_limits_enabled,
 )
+from hic.recording import LogRecorder
 from hic.reference import TaskReference
 from hic.sensing import IdealSensor, Sensor
 from hic.trajectory import Trajectory
@@ -49,12 +52,14 @@ beyond this is nearly always a typo (``--duration 1e12``, ``--control-rate
 """
 
 MAX_LOG_BYTES = 2_000_000_000
-"""Largest log a run may build by default [bytes] (2 GB).
+"""Largest log a run may build in memory by default [bytes] (2 GB).
 
-Estimated as ticks × :func:`log_bytes_per_tick` (the per-tick rows of
-:class:`LogRecorder` while the run lasts, and the arrays they become). At
-about 2.6 kB per tick for the 2-link arm, this is some 770 000 ticks: 25
-minutes of simulated time at 500 Hz.
+Estimated as logged ticks × :func:`log_bytes_per_tick` (the arrays
+:class:`LogRecorder` allocates once for the run). At 232 bytes per tick for
+the 2-link arm, this is some 8.6 million ticks: 4.8 hours of simulated time
+at 500 Hz (2.3 hours for the Panda's pose task, 488 bytes per tick). Beyond
+it, ``simulate(..., log_every=N)`` logs one tick in N and ``log_to=PATH``
+streams the log to disk (no memory limit then).
 """
 
 SECONDS_PER_SUBSTEP = 6e-6
@@ -62,8 +67,8 @@ SECONDS_PER_SUBSTEP = 6e-6
 
 Measured: 5.5 µs for the 2-link arm, 7.4 µs for the Panda (free space)."""
 
-LOG_BYTES_PER_TICK_BASE = 2048
-"""Fixed part of :func:`log_bytes_per_tick`: the Python objects of one logged tick [bytes]."""
+LOG_BYTES_PER_TICK_BASE = 16
+"""Fixed part of :func:`log_bytes_per_tick`: the three bool columns, rounded up [bytes]."""
 
 
 @dataclass(frozen=True)
@@ -90,172 +95,6 @@ TickCallback = Callable[[Tick], None]
 """Signature of ``simulate``'s ``on_tick`` callback (e.g. a live viewer)."""
 
 
-@dataclass(frozen=True)
-class SimulationLog:
-    """Signals of a closed-loop run, one row per control tick.
-
-    Attributes:
-        time: Tick times, shape (N,) [s].
-        q: Joint configurations, shape (N, nq).
-        v: Joint velocities, shape (N, nv) [rad/s].
-        position: End-effector position, shape (N, 3) [m].
-        position_desired: Desired position, shape (N, k) [m].
-        error_world: Task error x_d − x, shape (N, m).
-        normal: Constraint-frame normal row n̂ in the world (k components), shape (N, k).
-        constraint_rotation: R of Eq. (5) from Σ^0 to Σ^c (rows t̂1, t̂2, n̂;
-            or t̂, n̂ for planar tasks), shape (N, k, k).
-        force: Measured contact force given to the controller, world frame,
-            shape (N, k) [N].
-        force_normal: Measured λ [N], shape (N,).
-        force_desired: λ_d [N], shape (N,).
-        in_contact: σ(λ), shape (N,).
-        tau: Applied joint torque, shape (N, nv) [N m].
-        tau_unsaturated: Commanded torque before saturation, shape (N, nv) [N m].
-        saturated: Saturation flags, shape (N,).
-        control_period: Control period [s].
-        force_normal_true: The true λ of the plant [N], shape (N,); None for
-            a log of a loop without a simulated plant (the metrics then use
-            the measured ``force_normal``).
-        force_true: The true contact force, world frame, shape (N, k) [N], or None.
-        force_held: Ticks whose force sample was invalid and bridged, shape
-            (N,), or None.
-    """
-
-    time: np.ndarray
-    q: np.ndarray
-    v: np.ndarray
-    position: np.ndarray
-    position_desired: np.ndarray
-    error_world: np.ndarray
-    normal: np.ndarray
-    constraint_rotation: np.ndarray
-    force: np.ndarray
-    force_normal: np.ndarray
-    force_desired: np.ndarray
-    in_contact: np.ndarray
-    tau: np.ndarray
-    tau_unsaturated: np.ndarray
-    saturated: np.ndarray
-    control_period: float
-    force_normal_true: np.ndarray | None = None
-    force_true: np.ndarray | None = None
-    force_held: np.ndarray | None = None
-
-
-class LogRecorder:
-    """Builds a :class:`SimulationLog` from the steps of any control loop.
-
-    :func:`simulate` uses it; in a hand-written loop (or on hardware) call
-    :meth:`append` after each ``controller.compute`` and :meth:`log` at the
-    end, then use the log with :func:`hic.compute_metrics`, the plots or
-    :func:`hic.visualization.export_html`.
-
-    Args:
-        controller: The controller whose steps are recorded (for the task
-            sizes, the normal row and the control period).
-    """
-
-    _FIELDS = (
-        "time",
-        "q",
-        "v",
-        "position",
-        "position_desired",
-        "error_world",
-        "normal",
-        "constraint_rotation",
-        "force",
-        "force_normal",
-        "force_desired",
-        "in_contact",
-        "tau",
-        "tau_unsaturated",
-        "saturated",
-        "force_held",
-    )
-
-    def __init__(self, controller: HybridImpedanceController) -> None:
-        if not isinstance(controller, HybridImpedanceController):
-            raise InvalidInput(
-                "controller", "a hic.HybridImpedanceController", type(controller).__name__
-            )
-        self._k = controller.translation_dimension
-        self._normal_row = controller.normal_row
-        self._period = controller.control_period
-        self._rows: dict[str, list[object]] = {name: [] for name in self._FIELDS}
-        self._true: dict[str, list[object]] = {"force_normal_true": [], "force_true": []}
-
-    def __len__(self) -> int:
-        return len(self._rows["time"])
-
-    def append(
-        self,
-        time: float,
-        reference: TaskReference,
-        output: ControlOutput,
-        force: np.ndarray,
-        *,
-        q: np.ndarray | None = None,
-        v: np.ndarray | None = None,
-        position: np.ndarray | None = None,
-        force_true: np.ndarray | None = None,
-        force_normal_true: float | None = None,
-    ) -> None:
-        """Record one control step.
-
-        Args:
-            time: Time of the step [s].
-            reference: The reference given to ``compute``.
-            output: What ``compute`` returned.
-            force: The measured force given to ``compute``, world, shape (k,) [N].
-            q: Joint configuration to log; the measured one (``output.dynamics.q``)
-                if None (a simulation passes the plant's true state).
-            v: Joint velocity to log [rad/s]; the measured one if None.
-            position: End-effector position to log, shape (3,) [m]; the
-                controller's from the measured q if None.
-            force_true: The true contact force, world, shape (k,) or (3,) [N],
-                when it is known (a simulation); give it at every step or never.
-            force_normal_true: The true λ [N], with ``force_true``.
-        """
-        k, rows, dynamics = self._k, self._rows, output.dynamics
-        rows["time"].append(float(time))
-        rows["q"].append(dynamics.q if q is None else q)
-        rows["v"].append(dynamics.v if v is None else v)
-        rows["position"].append(dynamics.position if position is None else position)
-        rows["position_desired"].append(reference.position)
-        rows["error_world"].append(output.error_world)
-        rows["normal"].append(output.rotation[self._normal_row, :k])
-        rows["constraint_rotation"].append(output.rotation[:k, :k])
-        rows["force"].append(np.asarray(force, dtype=float)[:k])
-        rows["force_normal"].append(output.force_normal)
-        rows["force_desired"].append(reference.force_normal)
-        rows["in_contact"].append(output.in_contact)
-        rows["tau"].append(output.tau)
-        rows["tau_unsaturated"].append(output.tau_unsaturated)
-        rows["saturated"].append(output.saturated)
-        rows["force_held"].append(output.force_held)
-        if force_true is not None:
-            self._true["force_true"].append(np.asarray(force_true, dtype=float)[:k])
-            self._true["force_normal_true"].append(float(force_normal_true or 0.0))
-
-    def log(self) -> SimulationLog:
-        """The steps recorded so far, as arrays (one row per step).
-
-        Raises:
-            InvalidParameter: If nothing was recorded.
-        """
-        if not len(self):
-            raise InvalidParameter("LogRecorder", "at least one appended step", "none")
-        arrays = {name: np.array(values) for name, values in self._rows.items()}
-        complete = len(self._true["force_true"]) == len(self)
-        return SimulationLog(
-            control_period=self._period,
-            force_normal_true=np.array(self._true["force_normal_true"]) if complete else None,
-            force_true=np.array(self._true["force_true"]) if complete else None,
-            **arrays,
-        )
-
-
 class RunSize(NamedTuple):
     """The work of a run, as :func:`check_run_size` estimates it."""
 
@@ -270,11 +109,13 @@ class RunSize(NamedTuple):
 def log_bytes_per_tick(nq: int, nv: int, k: int, m: int) -> int:
     """Estimated memory of one logged tick [bytes].
 
-    :data:`LOG_BYTES_PER_TICK_BASE` for the Python objects of a row, 16
-    bytes per logged float (once in the row, once in the final array) and
-    the constraint rotation (m × m) the row's views keep alive. Measured with
-    ``tracemalloc``: 2.3 kB per tick for the 2-link arm (estimate 2.6 kB),
-    3.1 kB for the Panda's pose task (estimate 3.4 kB).
+    8 bytes per logged float (the float64 columns of :class:`LogRecorder`,
+    allocated once; ``normal`` is a view of the constraint rotation's row)
+    and :data:`LOG_BYTES_PER_TICK_BASE` for the bool columns. Measured with
+    ``tracemalloc`` over whole runs (the growth from 200 to 500 ticks): 213
+    bytes per tick for the 2-link arm (estimate 232), 474 bytes for the
+    Panda's pose task (estimate 488); the arrays hold 219 and 475 bytes per
+    row.
 
     Args:
         nq: Configuration size.
@@ -282,8 +123,10 @@ def log_bytes_per_tick(nq: int, nv: int, k: int, m: int) -> int:
         k: Translational task size (2 or 3).
         m: Task size.
     """
-    floats = 1 + nq + nv + 3 + k + m + k + k * k + k + 4 + 2 * nv + 2 + k + 1
-    return LOG_BYTES_PER_TICK_BASE + 16 * floats + 8 * m * m
+    # time, q, v, position, x_d, error, R (k × k), force, λ and λ_d, τ and τ
+    # before saturation, the true λ and the true force.
+    floats = 1 + nq + nv + 3 + k + m + k * k + k + 2 + 2 * nv + 1 + k
+    return LOG_BYTES_PER_TICK_BASE + 8 * floats
 
 
 def _format_seconds(seconds: float) -> str:
@@ -406,15 +249,23 @@ def simulate(
     seed: int = 0,
     resource_limits: bool | None = None,
     check_start: bool = True,
+    log_every: int = 1,
+    log_to: str | os.PathLike[str] | None = None,
 ) -> SimulationLog:
-    """Run the loop for ``duration`` seconds and log every control tick.
+    """Run the loop for ``duration`` seconds and log its control ticks.
 
     Each tick: measure the plant, sample the trajectory, compute the torque,
     hold it on the plant for one control period. If anything raises inside
     the loop (a sensor fault, a callback, Ctrl-C), the log of the ticks
     done so far is attached to the exception as ``err.partial_log`` (a
     :class:`SimulationLog`, or None before the first tick) and the exception
-    propagates: nothing is lost.
+    propagates: nothing is lost. With ``log_to``, the file of the ticks done
+    is written then too.
+
+    The log is allocated once for the run (:class:`LogRecorder`), about
+    :func:`log_bytes_per_tick` per logged tick; for long runs, ``log_every``
+    keeps one tick in N and ``log_to`` streams the log to disk, holding
+    :data:`hic.log_stream.CHUNK_ROWS` rows in memory.
 
     Args:
         controller: The controller (its model is the nominal one).
@@ -441,12 +292,20 @@ def simulate(
             purpose. A start in free space, or resting on the surface with a
             force the arm holds, passes. A plant already past t = 0 (a run
             continued) is not checked.
+        log_every: Log ticks 0, N, 2N, … only (the log's ``record_every``;
+            :func:`hic.compute_metrics` then sees the run at that period).
+        log_to: Stream the log to this ``.npz`` file as the run goes (written
+            atomically at the end, or when the run raises); the log returned
+            (and ``err.partial_log``) is then mapped from the file
+            (:func:`hic.load_log` with ``mmap=True``). The log-memory limit
+            does not apply.
 
     Returns:
         The log.
 
     Raises:
-        InvalidInput: If controller and plant disagree on the control period.
+        InvalidInput: If controller and plant disagree on the control period,
+            or ``log_every`` or ``log_to`` is not as described above.
         ResourceLimitExceeded: ``duration``, if the run is too large; raised
             before the first tick.
         InvalidParameter: ``plant``, on a start outside the joint limits or
@@ -471,21 +330,24 @@ def simulate(
         )
     if isinstance(period_jitter, bool) or not 0.0 <= float(period_jitter) < 1.0:
         raise InvalidParameter("period_jitter", "a fraction in [0, 1)", repr(period_jitter))
+    log_every = check_record_every("log_every", log_every)
+    rows = -(-steps // log_every)
     if resource_limits_enabled(resource_limits):
         robot = controller.robot
         substeps = getattr(plant, "substeps", 1)
+        per_tick = log_bytes_per_tick(robot.nq, robot.nv, k, controller.task_dimension)
         check_run_size(
             "duration",
             steps,
             substeps if isinstance(substeps, int) and substeps > 0 else 1,
-            log_bytes_per_tick(robot.nq, robot.nv, k, controller.task_dimension),
+            0 if log_to is not None else -(-per_tick // log_every),
             detail=f"{duration:g} s at {1.0 / period:g} Hz",
         )
     jitter = np.random.default_rng(seed) if period_jitter > 0.0 else None
-    recorder = LogRecorder(controller)
     state = plant.state
     if check_start and state.time == 0.0:
         _check_start_state(controller, state)
+    recorder = LogRecorder(controller, every=log_every, capacity=rows, stream_to=_log_path(log_to))
     try:
         for index in range(steps):
             measurement = sensor.measure(state)
@@ -510,14 +372,31 @@ def simulate(
                 held = period * (1.0 + period_jitter * jitter.uniform(-1.0, 1.0))
                 state = plant.step(output.tau, duration=held)
     except BaseException as err:
-        err.partial_log = recorder.log() if len(recorder) else None  # type: ignore[attr-defined]
+        where = "attached as err.partial_log"
+        try:
+            err.partial_log = recorder.log() if len(recorder) else None  # type: ignore[attr-defined]
+            if log_to is not None and len(recorder):
+                where += f" and written to {str(log_to)!r}"
+        except Exception as failure:  # e.g. a full disk: report it, raise the run's error
+            err.partial_log = None  # type: ignore[attr-defined]
+            where = f"not saved ({type(failure).__name__}: {failure})"
+        finally:
+            recorder.discard()  # the parts of a streamed log that was not written
         if hasattr(err, "add_note"):
             err.add_note(
-                f"hic.simulate: stopped after {len(recorder)} ticks; the log so far is "
-                "attached as err.partial_log"
+                f"hic.simulate: stopped after {recorder.ticks} ticks; the log so far is {where}"
             )
         raise
     return recorder.log()
+
+
+def _log_path(log_to: object) -> str | os.PathLike[str] | None:
+    """``log_to``, checked to be None or a path ending in ``.npz``."""
+    if log_to is None:
+        return None
+    if not isinstance(log_to, (str, os.PathLike)) or not os.fspath(log_to).lower().endswith(".npz"):
+        raise InvalidInput("log_to", "a file path ending in .npz, or None", describe(log_to))
+    return log_to
 
 
 __all__ = [

@@ -138,7 +138,7 @@ def test_simulating_1e12_seconds_is_refused_before_the_first_tick(planar_robot, 
 
 def test_a_log_beyond_the_memory_limit_is_refused(planar_robot, no_steps):
     controller, plant, trajectory = _loop(planar_robot, _q(planar_robot, FREE_START), substeps=1)
-    duration = 2e4  # 1e7 ticks and substeps: within MAX_PLANT_SUBSTEPS, but ~26 GB of log
+    duration = 2e4  # 1e7 ticks and substeps: within MAX_PLANT_SUBSTEPS, but ~2.3 GB of log
     assert duration * 500 <= MAX_PLANT_SUBSTEPS
     with pytest.raises(ResourceLimitExceeded, match=r"^duration: .*MAX_LOG_BYTES.*GB"):
         simulate(controller, plant, trajectory, duration)
@@ -171,10 +171,10 @@ def test_check_run_size_bounds_are_inclusive():
 
 
 def test_log_estimate_covers_a_measured_log():
-    # tracemalloc measured 2.3 kB per tick (2-link arm) and 3.1 kB (Panda pose task).
-    assert log_bytes_per_tick(2, 2, 2, 2) >= 2328
-    assert log_bytes_per_tick(7, 7, 3, 6) >= 3091
-    assert log_bytes_per_tick(7, 7, 3, 6) <= 2 * 3091
+    # The recorder's arrays hold 219 bytes per tick (2-link arm) and 475 bytes
+    # (Panda pose task); tracemalloc measures them (tests/test_simulation_memory.py).
+    assert 219 <= log_bytes_per_tick(2, 2, 2, 2) <= 1.2 * 219
+    assert 475 <= log_bytes_per_tick(7, 7, 3, 6) <= 1.2 * 475
 
 
 # --------------------------------------------------------------- divergence

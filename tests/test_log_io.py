@@ -55,7 +55,7 @@ def assert_logs_equal(actual: SimulationLog, expected: SimulationLog) -> None:
     assert actual.control_period == expected.control_period
     for field in dataclasses.fields(SimulationLog):
         a, e = getattr(actual, field.name), getattr(expected, field.name)
-        if e is None or field.name == "control_period":
+        if e is None or field.name in ("control_period", "record_every"):
             assert a == e, field.name
             continue
         e = np.asarray(e)
