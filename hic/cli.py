@@ -412,6 +412,14 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         "FILE-<case>.npz); 'hic plot FILE' draws it",
     )
     add(
+        "--log-every",
+        type=int,
+        default=1,
+        metavar="N",
+        help="save one control tick in N to --log (ticks 0, N, 2N, ...; the metrics "
+        "still see every tick; default: %(default)s, every tick)",
+    )
+    add(
         "--quiet",
         action="store_true",
         help="no progress bar (it is shown only on a terminal anyway)",
@@ -812,6 +820,7 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
 
     Raises:
         OutputPathError: Naming the flag, for a path.
+        InvalidInput: ``--log-every``, if not an integer >= 1 or given without ``--log``.
         InvalidParameter: ``--host``.
         MissingDependency: Prefixed with the flag, for a missing extra.
     """
@@ -821,6 +830,9 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
     if args.plot is not None:
         outputs.append(("--plot", args.plot, OUTPUT_MIN_FREE_BYTES["--plot"]))
     log = getattr(args, "log", None)
+    log_every = check_count("--log-every", getattr(args, "log_every", 1))
+    if log_every > 1 and log is None:
+        raise InvalidInput("--log-every", "--log FILE with it (it thins the saved log)", "no --log")
     if log is not None:
         if log.suffix.lower() not in LOG_SUFFIXES:
             raise OutputPathError(
@@ -1349,6 +1361,7 @@ class RunViews:
         self.viewer: Viewer | None = None
         self.last_log: SimulationLog | None = None
         self.log: Path | None = getattr(args, "log", None)
+        self.log_every: int = getattr(args, "log_every", 1)
         self.progress = not getattr(args, "quiet", False) and sys.stderr.isatty()
         self._bar: tqdm | None = None
 
@@ -1433,7 +1446,7 @@ class RunViews:
             from hic.log_io import save_log
 
             target = _html_path(self.log, result.case.name, self.case_count)
-            log = result.log
+            log = result.log.every(self.log_every)
             write_atomically("--log", target, lambda path: save_log(log, path))
             print(f"wrote {target}")
         if self.html is not None:
