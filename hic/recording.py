@@ -9,7 +9,7 @@ step, at most twice the rows in memory). :meth:`LogRecorder.log` returns
 views of the rows written, no copy; ``normal`` is a view of the rotation's
 row. A step costs its numbers only: 219 bytes per row for the 2-link arm
 and 475 for the Panda's pose task (m = 6, nq = 7); ``tracemalloc`` measures
-213 and 474 bytes per tick over whole runs, against 1.6–2.1 kB when each
+209–219 and 471–474 bytes per tick over whole runs, against 1.6–2.1 kB when each
 step was kept as Python objects.
 
 For longer runs, ``every=N`` keeps one step in N, and ``stream_to=PATH``

@@ -112,8 +112,8 @@ def log_bytes_per_tick(nq: int, nv: int, k: int, m: int) -> int:
     8 bytes per logged float (the float64 columns of :class:`LogRecorder`,
     allocated once; ``normal`` is a view of the constraint rotation's row)
     and :data:`LOG_BYTES_PER_TICK_BASE` for the bool columns. Measured with
-    ``tracemalloc`` over whole runs (the growth from 200 to 500 ticks): 213
-    bytes per tick for the 2-link arm (estimate 232), 474 bytes for the
+    ``tracemalloc`` over whole runs (the growth from 200 to 500 ticks): 209–219
+    bytes per tick for the 2-link arm (estimate 232), 471–474 bytes for the
     Panda's pose task (estimate 488); the arrays hold 219 and 475 bytes per
     row.
 
