@@ -101,6 +101,17 @@ try:
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
+
+def __getattr__(name: str) -> object:
+    """``hic.benchmark`` and ``hic.run_benchmark``, imported on first use, not by ``import hic``."""
+    if name in ("benchmark", "run_benchmark"):
+        from importlib import import_module
+
+        module = import_module("hic.benchmark")
+        return module if name == "benchmark" else module.run_benchmark
+    raise AttributeError(f"module 'hic' has no attribute {name!r}")
+
+
 __all__ = [
     "Case",
     "CaseResult",
@@ -199,6 +210,7 @@ __all__ = [
     "paper_cases",
     "plot_log",
     "prepare_scenario",
+    "run_benchmark",
     "run_case",
     "run_scenario",
     "save_log",

@@ -506,6 +506,9 @@ def build_parser() -> argparse.ArgumentParser:
     from hic.cli_sweep import add_sweep_parser
 
     add_sweep_parser(commands)
+    from hic.cli_bench import add_bench_parser
+
+    add_bench_parser(commands)
     plot = commands.add_parser(
         "plot",
         help="draw a saved log (--log FILE of hic paper / hic run, or hic.save_log)",
@@ -1482,6 +1485,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             from hic.cli_sweep import run_sweep_command
 
             return run_sweep_command(args)
+        if args.command == "bench":
+            from hic.cli_bench import run_bench_command
+
+            return run_bench_command(args)
     except PlantDiverged as err:
         print(
             f"hic: error: {err} (on the command line: more --substeps, or a softer "

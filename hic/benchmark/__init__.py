@@ -1,0 +1,37 @@
+"""``hic bench``: the control step, its Pinocchio floor and the plant, timed on recorded inputs.
+
+The inputs are recorded from each case's real closed loop in contact
+(:mod:`hic.benchmark.recording`); step and floor are timed interleaved,
+round by round, in one process (:mod:`hic.benchmark.timing`); the report is a
+frozen dataclass with a JSON form and Markdown tables
+(:mod:`hic.benchmark.report`)::
+
+    report = hic.benchmark.run_benchmark(["paper"], rounds=15)
+    print(report.format_markdown())
+
+Nothing here is imported by ``import hic``.
+"""
+
+from hic.benchmark.cases import BenchCase, build_cases, case_groups, case_names, select_cases
+from hic.benchmark.recording import RecordedInputs, StepInput, record_inputs, replay
+from hic.benchmark.report import BenchmarkReport, CaseReport, GrowthRow, MachineInfo
+from hic.benchmark.runner import run_benchmark
+from hic.benchmark.timing import Spread
+
+__all__ = [
+    "BenchCase",
+    "BenchmarkReport",
+    "CaseReport",
+    "GrowthRow",
+    "MachineInfo",
+    "RecordedInputs",
+    "Spread",
+    "StepInput",
+    "build_cases",
+    "case_groups",
+    "case_names",
+    "record_inputs",
+    "replay",
+    "run_benchmark",
+    "select_cases",
+]

@@ -1,0 +1,58 @@
+"""``hic bench``: the quick run prints the tables and writes JSON; bad flags are named."""
+
+import json
+
+import pytest
+
+from hic.benchmark import BenchmarkReport
+from hic.cli import main
+
+
+def test_the_quick_run_prints_the_tables_and_writes_json(tmp_path, capsys):
+    target = tmp_path / "out" / "bench.json"
+    argv = ["bench", "--quick", "--cases", "ideal-model-based", "--json", str(target)]
+    assert main(argv) == 0
+    out = capsys.readouterr()
+    assert "| case | robot | law | step µs (reference) | step µs (fast) | floor µs |" in out.out
+    assert "| ideal-model-based | planar_2link xy | model_based |" in out.out
+    assert "| robot | nv | step µs ref / fast (× smallest) |" in out.out
+    assert "machine: " in out.out and "pinocchio" in out.out
+    assert f"wrote {target}" in out.out
+    assert "ideal-model-based: recording" in out.err  # progress goes to stderr
+    report = BenchmarkReport.from_dict(json.loads(target.read_text()))
+    assert [case.case for case in report.cases] == ["ideal-model-based"]
+    assert report.rounds == 3
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag"),
+    [
+        (["--rounds", "0"], "--rounds"),
+        (["--calls", "-5"], "--calls"),
+        (["--plant-periods", "0"], "--plant-periods"),
+        (["--seed", "-1"], "--seed"),
+        (["--cases", "ideal-model-based", "no_such_case"], "--cases"),
+    ],
+)
+def test_bad_values_are_named_errors_before_any_run(argv, flag, capsys):
+    assert main(["bench", "--quick", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"hic: error: {flag}: expected")
+    assert "recording" not in err  # refused before any run
+
+
+def test_a_json_path_that_is_a_directory_is_refused(tmp_path, capsys):
+    assert main(["bench", "--quick", "--json", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "--json" in err and "recording" not in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "flag"), [(["--rounds", "many"], "--rounds"), (["--seed", "1.5"], "--seed")]
+)
+def test_malformed_flags_are_usage_errors_naming_the_flag(argv, flag, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["bench", *argv])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err
+    assert "usage: hic bench" in err and f"argument {flag}: invalid int value" in err
