@@ -83,6 +83,7 @@ def _measure_case(
             periods[0].v,
             control_period=case.control_period,
             substeps=case.substeps,
+            check_start=False,  # a state of the run (whose start was checked)
         )
 
     check = make_plant()
