@@ -16,9 +16,7 @@ from hic.exceptions import InvalidInput, InvalidParameter
 
 
 def add_bench_parser(commands: argparse._SubParsersAction) -> None:
-    """Register the ``bench`` sub-command on ``commands``."""
-    from hic.benchmark.runner import DEFAULT_CALLS, DEFAULT_PLANT_PERIODS, DEFAULT_ROUNDS
-
+    """Register the ``bench`` sub-command on ``commands`` (imports nothing of hic.benchmark)."""
     parser = commands.add_parser(
         "bench",
         help="time the control step against its Pinocchio floor, the plant and whole runs",
@@ -33,20 +31,20 @@ def add_bench_parser(commands: argparse._SubParsersAction) -> None:
         "--rounds",
         type=int,
         default=None,
-        help=f"interleaved rounds per timing (default: {DEFAULT_ROUNDS}; 3 with --quick)",
+        help="interleaved rounds per timing (default: 15; 3 with --quick)",
     )
     add(
         "--calls",
         type=int,
         default=None,
-        help=f"recorded inputs in contact per case, the calls of a block (default: "
-        f"{DEFAULT_CALLS}; 40 with --quick)",
+        help="recorded inputs in contact per case, the calls of a block (default: 400; "
+        "40 with --quick)",
     )
     add(
         "--plant-periods",
         type=int,
         default=None,
-        help=f"control periods per plant block (default: {DEFAULT_PLANT_PERIODS}; 2 with --quick)",
+        help="control periods per plant block (default: 20; 2 with --quick)",
     )
     add(
         "--cases",

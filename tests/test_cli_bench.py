@@ -1,10 +1,13 @@
 """``hic bench``: the quick run prints the tables and writes JSON; bad flags are named."""
 
 import json
+import subprocess
+import sys
 
 import pytest
 
 from hic.benchmark import BenchmarkReport
+from hic.benchmark.runner import DEFAULT_CALLS, DEFAULT_PLANT_PERIODS, DEFAULT_ROUNDS, QUICK
 from hic.cli import main
 
 
@@ -56,3 +59,25 @@ def test_malformed_flags_are_usage_errors_naming_the_flag(argv, flag, capsys):
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
     assert "usage: hic bench" in err and f"argument {flag}: invalid int value" in err
+
+
+def test_the_help_states_the_library_s_defaults(capsys):
+    with pytest.raises(SystemExit):
+        main(["bench", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    for flag, default, quick in (
+        ("--rounds", DEFAULT_ROUNDS, QUICK["rounds"]),
+        ("--calls", DEFAULT_CALLS, QUICK["calls"]),
+        ("--plant-periods", DEFAULT_PLANT_PERIODS, QUICK["plant_periods"]),
+    ):
+        assert f"(default: {default}; {quick} with --quick)" in text, flag
+    assert f"{QUICK['duration_s']:g} s real-time runs" in text
+
+
+def test_the_parser_does_not_import_the_benchmark():
+    code = (
+        "import sys; from hic.cli import build_parser; build_parser(); "
+        "print('hic.benchmark' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
