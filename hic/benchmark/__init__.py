@@ -12,7 +12,8 @@ frozen dataclass with a JSON form and Markdown tables
 Nothing here is imported by ``import hic``.
 """
 
-from hic.benchmark.cases import BenchCase, build_cases, case_groups, case_names, select_cases
+from hic.benchmark.case import BenchCase
+from hic.benchmark.cases import build_cases, case_groups, case_names, select_cases
 from hic.benchmark.recording import RecordedInputs, StepInput, record_inputs, replay
 from hic.benchmark.report import BenchmarkReport, CaseReport, GrowthRow, MachineInfo
 from hic.benchmark.runner import run_benchmark

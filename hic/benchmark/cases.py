@@ -9,32 +9,23 @@ of the recorded inputs checks that the copy is faithful: its torques must
 equal the run's (:mod:`hic.benchmark.recording`).
 
 Besides the paper's three cases and every scenario of ``hic run`` (both
-laws), :data:`LARGE_ARM_CASE` is the Baxter of example-robot-data (nv = 19:
-the head, both arms and their grippers; the task is the left gripper's
-position, m = 3, the other 16 joints held by the null-space posture)
-pressing 20 N on a horizontal plane while sliding 10 cm: the large robot of
-the growth table.
+laws), :data:`~hic.benchmark.large_arm.LARGE_ARM_CASE` is a 19-joint Baxter
+(:mod:`hic.benchmark.large_arm`): the large robot of the growth table.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import warnings
-from collections.abc import Callable
-from dataclasses import dataclass
 
-import numpy as np
-import pinocchio as pin
-
+from hic.benchmark.case import BenchCase
+from hic.benchmark.large_arm import LARGE_ARM_CASE, large_arm_case
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
-from hic.gains import ImpedanceGains, ObserverParams
-from hic.kinematics import solve_position_ik
+from hic.gains import ObserverParams
 from hic.laws import make_law
-from hic.plants import make_plant
 from hic.posture import NullSpacePosture
-from hic.robot import RobotModel
 from hic.robots import load_robot
 from hic.scenarios import (
     SCENARIOS,
@@ -44,56 +35,8 @@ from hic.scenarios import (
     run_scenario,
     scenario_cases,
 )
-from hic.simulation import TickCallback, simulate
-from hic.stability import design_force_damping, effective_normal_inertia
+from hic.simulation import TickCallback
 from hic.study import PAPER_SURFACE, Case, StudyConfig, case_gains, paper_cases, run_case
-from hic.surfaces import Plane, Surface
-from hic.trajectory import LineTrajectory, Trajectory, approach_then
-
-RunLoop = Callable[[str, "float | None", "TickCallback | None"], None]
-"""Runs a case's closed loop: ``(plant name, duration [s] or None, on_tick)``."""
-
-LARGE_ARM_CASE = "baxter_plane/model-based"
-"""Name of the large-robot case of the growth table (see the module docstring)."""
-
-
-@dataclass(frozen=True)
-class BenchCase:
-    """One closed loop to record and time.
-
-    Attributes:
-        name: Identifier in tables, JSON and ``--cases``.
-        group: The paper study (``"paper"``), a scenario's name, or ``"baxter_plane"``.
-        robot: Robot label for the tables (name and task axes).
-        law: ``"model_based"`` or ``"dob"``.
-        mass_scale: Nominal-model mass scale (1 = perfect model).
-        duration_s: Simulated time of the whole run [s].
-        substeps: Plant substeps per control period of the run.
-        control_period: Control period [s].
-        true_robot: The plant's robot.
-        environment: The plant's spring environment.
-        make_controller: A fresh controller built as the run builds its own;
-            the argument is ``fast``.
-        run: Runs the real closed loop (:data:`RunLoop`).
-    """
-
-    name: str
-    group: str
-    robot: str
-    law: str
-    mass_scale: float
-    duration_s: float
-    substeps: int
-    control_period: float
-    true_robot: RobotModel
-    environment: SpringEnvironment
-    make_controller: Callable[[bool], HybridImpedanceController]
-    run: RunLoop
-
-    @property
-    def reference_case(self) -> bool:
-        """Whether this is the growth table's row of its robot (model-based, perfect model)."""
-        return self.law == "model_based" and self.mass_scale == 1.0
 
 
 def _paper_case(config: StudyConfig, case: Case) -> BenchCase:
@@ -180,78 +123,6 @@ def _scenario_case(prepared: PreparedScenario, case: Case) -> BenchCase:
     )
 
 
-_BAXTER_BENT = {"s0": 0.6, "s1": -0.6, "e1": 1.6, "w1": 0.9}
-"""Baxter's arms bent in front of it [rad] (mirrored for the right arm): the start."""
-
-
-def _large_arm_case() -> BenchCase:
-    """The Baxter presses 20 N on a horizontal plane 4 cm below its left gripper and slides."""
-    robot = load_robot("baxter", "xyz", end_effector_frame="left_gripper")
-    model = robot.model
-    q_start = pin.neutral(model)
-    for index in range(1, model.njoints):
-        name = str(model.names[index])
-        for side, sign in (("left_", 1.0), ("right_", -1.0)):
-            joint = name.removeprefix(side)
-            if name.startswith(side) and joint in _BAXTER_BENT:
-                value = _BAXTER_BENT[joint]
-                q_start[model.joints[index].idx_q] = sign * value if joint == "s0" else value
-    start = robot.frame_position(q_start)
-    normal = np.array([0.0, 0.0, -1.0])  # into the table, below the gripper
-    contact = start + 0.04 * normal
-    surface: Surface = Plane(normal, -float(normal @ contact))
-    depth = 0.003 * normal  # the path runs 3 mm inside the surface: λ_d = 20 N needs 0.2 mm
-    path: Trajectory = LineTrajectory(
-        contact + depth, contact + depth + (0.1, 0.0, 0.0), 2.0, start_time=1.7, force_normal=20.0
-    )
-    trajectory = approach_then(path, start, 1.5, start_time=0.2)
-    stiffness, period, duration = 1.0e5, 1.0 / 500.0, 4.0
-    q_contact = solve_position_ik(robot, contact, q_start)
-    inertia = effective_normal_inertia(
-        robot.compute_task_dynamics(q_contact, np.zeros(robot.nv)).inertia, normal
-    )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        design = design_force_damping(1.0, 0.8, stiffness, (inertia, inertia), period)
-    gains = ImpedanceGains(
-        alpha=0.8, damping_position=80.0, damping_force=design.damping_force, stiffness=1600.0
-    )
-    environment = SpringEnvironment(surface, stiffness)
-
-    def make_controller(fast: bool) -> HybridImpedanceController:
-        return HybridImpedanceController(
-            robot,
-            surface,
-            gains,
-            "model_based",
-            control_period=period,
-            posture=NullSpacePosture(robot, q_start),
-            fast=fast,
-        )
-
-    def run(plant: str, duration_s: float | None, on_tick: TickCallback | None) -> None:
-        controller = make_controller(False)
-        simulated = make_plant(
-            plant, robot, environment, q_start, control_period=period, substeps=50
-        )
-        simulate(controller, simulated, trajectory, duration_s or duration, on_tick=on_tick)
-
-    return BenchCase(
-        name=LARGE_ARM_CASE,
-        group="baxter_plane",
-        robot="baxter xyz",
-        law="model_based",
-        mass_scale=1.0,
-        duration_s=duration,
-        substeps=50,
-        control_period=period,
-        true_robot=robot,
-        environment=environment,
-        make_controller=make_controller,
-        run=run,
-    )
-
-
 def case_names() -> list[str]:
     """Every case :func:`build_cases` knows, in table order (cheap: nothing is loaded)."""
     names = [case.name for case in paper_cases()]
@@ -315,14 +186,11 @@ def build_cases(names: list[str]) -> list[BenchCase]:
             for case in cases:
                 built[case.name] = _scenario_case(prepared, case)
     if LARGE_ARM_CASE in names:
-        built[LARGE_ARM_CASE] = _large_arm_case()
+        built[LARGE_ARM_CASE] = large_arm_case()
     return [built[name] for name in names]
 
 
 __all__ = [
-    "LARGE_ARM_CASE",
-    "BenchCase",
-    "RunLoop",
     "build_cases",
     "case_groups",
     "case_names",

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hic.benchmark.cases import BenchCase
+from hic.benchmark.case import BenchCase
 from hic.controller import HybridImpedanceController
 from hic.exceptions import InvalidParameter
 from hic.reference import TaskReference

@@ -7,7 +7,8 @@ import warnings
 from collections.abc import Callable, Sequence
 
 from hic._validation import check_count
-from hic.benchmark.cases import BenchCase, build_cases, select_cases
+from hic.benchmark.case import BenchCase
+from hic.benchmark.cases import build_cases, select_cases
 from hic.benchmark.recording import RecordedInputs, record_inputs, replay
 from hic.benchmark.report import BenchmarkReport, CaseReport, GrowthRow, MachineInfo
 from hic.benchmark.timing import (
