@@ -92,6 +92,8 @@ def test_cases_select_by_name_and_group():
     assert "baxter_plane/model-based" in select_cases(None)
     with pytest.raises(hic.InvalidInput, match="cases"):
         select_cases(["no_such_case"])
+    with pytest.raises(hic.InvalidInput, match="'p'"):  # a string is not a list of names
+        select_cases("paper")  # type: ignore[arg-type]
 
 
 def test_the_report_has_one_case_and_its_growth_row(report):

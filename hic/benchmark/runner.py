@@ -198,8 +198,8 @@ def run_benchmark(
     stage); no timing is asserted anywhere.
 
     Args:
-        cases: Case or group names (:func:`hic.benchmark.cases.select_cases`);
-            None for all.
+        cases: Case or group names (:func:`hic.benchmark.cases.select_cases`),
+            or one such name; None for all.
         rounds: Rounds per timing; :data:`DEFAULT_ROUNDS` (or the quick one).
         calls: Recorded inputs per case; :data:`DEFAULT_CALLS` (or the quick one).
         plant_periods: Control periods per plant block; :data:`DEFAULT_PLANT_PERIODS`.
@@ -232,7 +232,9 @@ def run_benchmark(
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InvalidParameter("seed", "an integer >= 0", repr(seed))
     duration_s = defaults.get("duration_s")
-    names = select_cases(None if cases is None else list(cases))
+    names = select_cases(
+        None if cases is None else [cases] if isinstance(cases, str) else list(cases)
+    )
     say = progress or (lambda line: None)
     notes: list[str] = []
     reports: list[CaseReport] = []
