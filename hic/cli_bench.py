@@ -56,6 +56,13 @@ def add_bench_parser(commands: argparse._SubParsersAction) -> None:
     )
     add("--seed", type=int, default=0, help="seed of the candidates' order (default: 0)")
     add(
+        "--clock",
+        choices=("cpu", "wall"),
+        default="cpu",
+        help="time the blocks in this thread's CPU time (default; robust on a shared machine) "
+        "or in wall time",
+    )
+    add(
         "--quick",
         action="store_true",
         help="few rounds and calls, and 0.4 s real-time runs: checks the command, not the speed",
@@ -103,6 +110,7 @@ def run_bench_command(args: argparse.Namespace) -> int:
         calls=args.calls,
         plant_periods=args.plant_periods,
         seed=args.seed,
+        clock=args.clock,
         quick=args.quick,
         mujoco=not args.no_mujoco,
         progress=lambda line: print(f"hic bench: {line}", file=sys.stderr, flush=True),

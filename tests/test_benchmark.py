@@ -17,9 +17,9 @@ from hic.benchmark import (
     run_benchmark,
     select_cases,
 )
+from hic.benchmark.growth import growth_rows
 from hic.benchmark.recording import SETTLE_TICKS, SLIDING_SPEED_M_S
-from hic.benchmark.runner import growth_rows
-from hic.benchmark.timing import Block, interleave
+from hic.benchmark.timing import Block, interleave, interleave_groups
 
 FORCE_TOLERANCE_N = 1.0
 """|λ − λ_d| allowed in a recorded window (after the impact, sliding at 20 N)."""
@@ -97,7 +97,7 @@ def test_cases_select_by_name_and_group():
 
 
 def test_the_report_has_one_case_and_its_growth_row(report):
-    assert report.rounds == 3 and report.seed == 0
+    assert report.rounds == 3 and report.seed == 0 and report.clock == "cpu"
     (case,) = report.cases
     assert case.case == "ideal-model-based" and case.nv == 2 and case.law == "model_based"
     assert case.inputs == report.calls
@@ -152,6 +152,23 @@ def test_interleave_rotates_the_order_every_round():
     assert len({r[0] for r in rounds}) == 3  # each candidate goes first once
 
 
+def test_interleave_groups_visits_every_case_each_round_keeping_its_blocks_together():
+    calls: list[str] = []
+
+    def block(label):
+        return Block(lambda: calls.append(label), 2)
+
+    groups = {case: {name: block(f"{case}.{name}") for name in "xy"} for case in "ABC"}
+    samples = interleave_groups(groups, rounds=3, seed=0)
+    assert all(len(samples[case][name]) == 3 for case in "ABC" for name in "xy")
+    rounds = [calls[i : i + 6] for i in range(0, 18, 6)]
+    for visited in rounds:
+        cases = [label[0] for label in visited]
+        assert sorted(cases) == sorted("AABBCC")
+        assert all(cases[i] == cases[i + 1] for i in range(0, 6, 2))  # a case's blocks adjacent
+    assert len({r[0][0] for r in rounds}) == 3  # each case goes first once
+
+
 @pytest.mark.parametrize(
     ("kwargs", "name"),
     [
@@ -160,6 +177,7 @@ def test_interleave_rotates_the_order_every_round():
         ({"plant_periods": -1}, "plant_periods"),
         ({"seed": -1}, "seed"),
         ({"quick": "yes"}, "quick"),
+        ({"clock": "sundial"}, "clock"),
         ({"cases": ["nope"]}, "cases"),
     ],
 )

@@ -24,7 +24,8 @@ def test_the_quick_run_prints_the_tables_and_writes_json(tmp_path, capsys):
     assert "ideal-model-based: recording" in out.err  # progress goes to stderr
     report = BenchmarkReport.from_dict(json.loads(target.read_text()))
     assert [case.case for case in report.cases] == ["ideal-model-based"]
-    assert report.rounds == 3
+    assert report.rounds == 3 and report.clock == "cpu"
+    assert "this thread's CPU time" in out.out
 
 
 @pytest.mark.parametrize(
@@ -51,14 +52,19 @@ def test_a_json_path_that_is_a_directory_is_refused(tmp_path, capsys):
 
 
 @pytest.mark.parametrize(
-    ("argv", "flag"), [(["--rounds", "many"], "--rounds"), (["--seed", "1.5"], "--seed")]
+    ("argv", "message"),
+    [
+        (["--rounds", "many"], "argument --rounds: invalid int value"),
+        (["--seed", "1.5"], "argument --seed: invalid int value"),
+        (["--clock", "sundial"], "argument --clock: invalid choice"),
+    ],
 )
-def test_malformed_flags_are_usage_errors_naming_the_flag(argv, flag, capsys):
+def test_malformed_flags_are_usage_errors_naming_the_flag(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["bench", *argv])
     assert exit_info.value.code == 2
     err = capsys.readouterr().err
-    assert "usage: hic bench" in err and f"argument {flag}: invalid int value" in err
+    assert "usage: hic bench" in err and message in err
 
 
 def test_the_help_states_the_library_s_defaults(capsys):

@@ -171,6 +171,7 @@ class BenchmarkReport:
         calls: Requested recorded inputs per case (a block's calls).
         plant_periods: Control periods of a plant block.
         seed: Seed of the candidates' order.
+        clock: ``"cpu"`` (thread CPU time) or ``"wall"``: the clock of the µs.
         cases: One report per case.
         growth: One row per robot (model-based law, perfect model), by nv.
         notes: Anything left out, and why.
@@ -181,6 +182,7 @@ class BenchmarkReport:
     calls: int
     plant_periods: int
     seed: int
+    clock: str
     cases: tuple[CaseReport, ...]
     growth: tuple[GrowthRow, ...]
     notes: tuple[str, ...] = ()
@@ -207,6 +209,7 @@ class BenchmarkReport:
             calls=data["calls"],
             plant_periods=data["plant_periods"],
             seed=data["seed"],
+            clock=data["clock"],
             cases=tuple(cases),
             growth=tuple(GrowthRow(**row) for row in data["growth"]),
             notes=tuple(data["notes"]),
@@ -259,13 +262,16 @@ def _growth_table(report: BenchmarkReport) -> list[str]:
 
 def _machine_lines(report: BenchmarkReport) -> list[str]:
     m = report.machine
+    clock = "this thread's CPU time" if report.clock == "cpu" else "wall time"
     lines = [
         f"machine: {m.cpu}, {m.cores} cores, {m.platform}; Python {m.python}, numpy {m.numpy}, "
         f"pinocchio {m.pinocchio}, numba {m.numba or 'not installed'}, "
         f"mujoco {m.mujoco or 'not installed'}",
         f"timing: {report.rounds} rounds interleaved, up to {report.calls} recorded inputs in "
         f"contact per case, {report.plant_periods} control periods per plant block, "
-        f"seed {report.seed}; medians [p25–p75] per call",
+        f"seed {report.seed}; medians [p25–p75] per call of "
+        f"{clock}; "
+        "real-time factors in wall time",
     ]
     lines += [f"note: {note}" for note in report.notes]
     return lines

@@ -5,24 +5,28 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 
 from hic._validation import check_count
 from hic.benchmark.case import BenchCase
 from hic.benchmark.cases import build_cases, select_cases
+from hic.benchmark.growth import growth_rows
 from hic.benchmark.recording import RecordedInputs, record_inputs, replay
-from hic.benchmark.report import BenchmarkReport, CaseReport, GrowthRow, MachineInfo
+from hic.benchmark.report import BenchmarkReport, CaseReport, MachineInfo
 from hic.benchmark.timing import (
+    CLOCKS,
     Block,
     Spread,
     aba_block,
     floor_block,
-    interleave,
+    interleave_groups,
     median_ratio,
     plant_block,
     step_block,
 )
 from hic.exceptions import HicError, InvalidInput, InvalidParameter, MissingDependency
 from hic.plant import Plant
+from hic.robot import RobotModel
 
 DEFAULT_ROUNDS = 15
 """Rounds of every interleaved timing."""
@@ -44,17 +48,25 @@ def _realtime(case: BenchCase, plant: str, duration_s: float | None) -> float:
     return (time.perf_counter() - start) / (duration_s or case.duration_s)
 
 
-def _measure_case(
-    case: BenchCase,
-    recorded: RecordedInputs,
-    rounds: int,
-    plant_periods: int,
-    seed: int,
-    duration_s: float | None,
-    mujoco: bool,
-    notes: list[str],
-) -> CaseReport:
-    """Time one case's step, floor and plant on its recorded window; its real-time factors."""
+@dataclass(frozen=True)
+class _Prepared:
+    """A case ready to time: its inputs, its controllers replayed, its blocks."""
+
+    case: BenchCase
+    recorded: RecordedInputs
+    robot: RobotModel
+    blocks: dict[str, Block]
+    replay_error: float
+    fast_replay_error: float | None
+    fast_note: str | None
+    substeps: int
+    plant_in_contact: bool
+
+
+def _prepare_case(
+    case: BenchCase, recorded: RecordedInputs, plant_periods: int, notes: list[str]
+) -> _Prepared:
+    """Replay the inputs into fresh controllers; the blocks of step, floor, plant and aba."""
     window = recorded.window
     reference = case.make_controller(False)
     replay_error = replay(reference, recorded)
@@ -65,15 +77,7 @@ def _measure_case(
         fast_note = str(err)
         notes.append(f"{case.name}: no fast step: {err}")
     if fast is not None:
-        fast_error = replay(fast, recorded)
-    blocks: dict[str, Block] = {
-        "reference": step_block(reference, window),
-        "floor": floor_block(reference.robot, window),
-    }
-    if fast is not None:
-        blocks["fast"] = step_block(fast, window)
-    steps = interleave(blocks, rounds, seed)
-
+        fast_error = replay(fast, recorded)  # also compiles the kernel (cached), untimed
     periods = window[: min(plant_periods, len(window))]
 
     def make_plant() -> Plant:
@@ -89,12 +93,31 @@ def _measure_case(
 
     check = make_plant()
     in_contact = all(check.step(tick.tau).force_normal > 0.0 for tick in periods)
-    substeps = int(getattr(check, "substeps", case.substeps))
-    plant = interleave(
-        {"substep": plant_block(make_plant, periods), "aba": aba_block(case.true_robot, window)},
-        rounds,
-        seed,
+    blocks: dict[str, Block] = {
+        "reference": step_block(reference, window),
+        "floor": floor_block(reference.robot, window),
+        "substep": plant_block(make_plant, periods),
+        "aba": aba_block(case.true_robot, window),
+    }
+    if fast is not None:
+        blocks["fast"] = step_block(fast, window)
+    return _Prepared(
+        case=case,
+        recorded=recorded,
+        robot=reference.robot,
+        blocks=blocks,
+        replay_error=replay_error,
+        fast_replay_error=fast_error,
+        fast_note=fast_note,
+        substeps=int(getattr(check, "substeps", case.substeps)),
+        plant_in_contact=in_contact,
     )
+
+
+def _realtime_factors(
+    case: BenchCase, duration_s: float | None, mujoco: bool, notes: list[str]
+) -> tuple[float, float | None]:
+    """The real-time factors of the case's whole run on hic's plant and on MuJoCo's."""
     realtime_mujoco = None
     if mujoco:
         try:
@@ -103,8 +126,18 @@ def _measure_case(
             notes.append(f"{case.name}: no MuJoCo real-time factor: mujoco is not installed")
         except HicError as err:
             notes.append(f"{case.name}: no MuJoCo real-time factor: {err}")
-    realtime_hic = _realtime(case, "hic", duration_s)
-    robot = reference.robot
+    return _realtime(case, "hic", duration_s), realtime_mujoco
+
+
+def _case_report(
+    prepared: _Prepared,
+    samples: dict[str, list[float]],
+    realtime: tuple[float, float | None],
+    duration_s: float | None,
+) -> CaseReport:
+    """The report of one case from its timing samples and real-time factors."""
+    case, window, robot = prepared.case, prepared.recorded.window, prepared.robot
+    fast = samples.get("fast")
     return CaseReport(
         case=case.name,
         robot=case.robot,
@@ -114,63 +147,23 @@ def _measure_case(
         inputs=len(window),
         rotation_rate_ticks=sum(tick.rotation_rate > 0.0 for tick in window),
         force_error_n=max(abs(t.force_normal - t.reference.force_normal) for t in window),
-        replay_error=replay_error,
-        fast_replay_error=fast_error,
-        step_reference=Spread.of(steps["reference"]),
-        step_fast=Spread.of(steps["fast"]) if fast is not None else None,
-        fast_note=fast_note,
-        floor=Spread.of(steps["floor"]),
-        ratio_reference=median_ratio(steps["reference"], steps["floor"]),
-        ratio_fast=median_ratio(steps["fast"], steps["floor"]) if fast is not None else None,
-        substep=Spread.of(plant["substep"]),
-        aba=Spread.of(plant["aba"]),
-        ratio_substep=median_ratio(plant["substep"], plant["aba"]),
-        substeps=substeps,
-        plant_in_contact=in_contact,
-        realtime_hic=realtime_hic,
-        realtime_mujoco=realtime_mujoco,
+        replay_error=prepared.replay_error,
+        fast_replay_error=prepared.fast_replay_error,
+        step_reference=Spread.of(samples["reference"]),
+        step_fast=None if fast is None else Spread.of(fast),
+        fast_note=prepared.fast_note,
+        floor=Spread.of(samples["floor"]),
+        ratio_reference=median_ratio(samples["reference"], samples["floor"]),
+        ratio_fast=None if fast is None else median_ratio(fast, samples["floor"]),
+        substep=Spread.of(samples["substep"]),
+        aba=Spread.of(samples["aba"]),
+        ratio_substep=median_ratio(samples["substep"], samples["aba"]),
+        substeps=prepared.substeps,
+        plant_in_contact=prepared.plant_in_contact,
+        realtime_hic=realtime[0],
+        realtime_mujoco=realtime[1],
         simulated_s=duration_s or case.duration_s,
     )
-
-
-def growth_rows(cases: Sequence[CaseReport], reference_cases: Sequence[str]) -> list[GrowthRow]:
-    """One row per robot, its model-based perfect-model case, by nv; growth over the smallest.
-
-    Args:
-        cases: The measured cases.
-        reference_cases: Names of the cases that stand for their robot.
-    """
-    chosen: dict[str, CaseReport] = {}
-    for case in cases:
-        if case.case in reference_cases and case.robot not in chosen:
-            chosen[case.robot] = case
-    ordered = sorted(chosen.values(), key=lambda case: case.nv)
-    if not ordered:
-        return []
-    base = ordered[0]
-
-    def over(value: Spread | None, of: Spread | None) -> float | None:
-        return None if value is None or of is None else value.median / of.median
-
-    rows = []
-    for case in ordered:
-        rows.append(
-            GrowthRow(
-                robot=case.robot,
-                nv=case.nv,
-                step_reference=case.step_reference.median,
-                step_fast=None if case.step_fast is None else case.step_fast.median,
-                floor=case.floor.median,
-                substep=case.substep.median,
-                aba=case.aba.median,
-                growth_reference=case.step_reference.median / base.step_reference.median,
-                growth_fast=over(case.step_fast, base.step_fast),
-                growth_floor=case.floor.median / base.floor.median,
-                growth_substep=case.substep.median / base.substep.median,
-                growth_aba=case.aba.median / base.aba.median,
-            )
-        )
-    return rows
 
 
 def run_benchmark(
@@ -180,6 +173,7 @@ def run_benchmark(
     calls: int | None = None,
     plant_periods: int | None = None,
     seed: int = 0,
+    clock: str = "cpu",
     quick: bool = False,
     mujoco: bool = True,
     progress: Callable[[str], None] | None = None,
@@ -189,12 +183,13 @@ def run_benchmark(
     For every case: record the real closed loop's inputs up to a window of
     ``calls`` ticks in contact and sliding (:mod:`hic.benchmark.recording`);
     drive a fresh controller, built as the run's, through them in order
-    (the reference path and, when numba is installed, ``fast=True``); then
-    time ``compute`` and the bare Pinocchio floor interleaved, ``rounds``
-    rounds of one block of ``calls`` calls each (:mod:`hic.benchmark.timing`);
-    time hic's plant in contact per substep against bare ``pin.aba``, also
-    interleaved; and time the whole closed loop per simulated second with
-    hic's plant and MuJoCo's. Prints nothing (``progress`` gets a line per
+    (the reference path and, when numba is installed, ``fast=True``). Then
+    time, interleaved in ``rounds`` rounds that each visit every case
+    (:func:`hic.benchmark.timing.interleave_groups`), one block of each
+    candidate: ``compute`` over the ``calls`` inputs, the bare Pinocchio
+    floor on them, hic's plant in contact (per substep) and bare ``pin.aba``.
+    Last, time the whole closed loop per simulated second with hic's plant
+    and MuJoCo's. Prints nothing (``progress`` gets a line per
     stage); no timing is asserted anywhere.
 
     Args:
@@ -205,6 +200,9 @@ def run_benchmark(
         plant_periods: Control periods per plant block; :data:`DEFAULT_PLANT_PERIODS`.
         seed: Seeds the candidates' order in the rounds (the inputs are
             deterministic closed-loop runs).
+        clock: ``"cpu"``, this thread's CPU time (robust on a shared
+            machine), or ``"wall"`` (:data:`hic.benchmark.timing.CLOCKS`).
+            The real-time factors are always wall time.
         quick: Few rounds and calls, and real-time runs of
             ``QUICK["duration_s"]`` instead of the whole run: for tests.
         mujoco: Also time the closed loop on MuJoCo's plant (if installed).
@@ -215,7 +213,8 @@ def run_benchmark(
 
     Raises:
         InvalidInput: ``cases`` on an unknown name; ``rounds``, ``calls`` or
-            ``plant_periods`` not an integer >= 1; ``quick`` or ``mujoco`` not a bool.
+            ``plant_periods`` not an integer >= 1; ``quick`` or ``mujoco`` not
+            a bool; an unknown ``clock``.
         InvalidParameter: ``seed`` not an integer >= 0.
     """
     for name, flag in (("quick", quick), ("mujoco", mujoco)):
@@ -231,30 +230,39 @@ def run_benchmark(
     plant_periods = count("plant_periods", plant_periods, DEFAULT_PLANT_PERIODS)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise InvalidParameter("seed", "an integer >= 0", repr(seed))
+    if clock not in CLOCKS:
+        raise InvalidInput("clock", f"one of {list(CLOCKS)}", repr(clock))
     duration_s = defaults.get("duration_s")
     names = select_cases(
         None if cases is None else [cases] if isinstance(cases, str) else list(cases)
     )
     say = progress or (lambda line: None)
     notes: list[str] = []
-    reports: list[CaseReport] = []
+    prepared: list[_Prepared] = []
+    realtime: dict[str, tuple[float, float | None]] = {}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # hic run reports the scenarios' warnings
         built = build_cases(names)
         for case in built:
-            say(f"{case.name}: recording the closed loop")
+            say(f"{case.name}: recording the closed loop and replaying it")
             recorded = record_inputs(case, calls)
             if len(recorded.window) < calls:
                 notes.append(
                     f"{case.name}: {len(recorded.window)} ticks slide in contact, "
                     f"fewer than the {calls} asked"
                 )
-            say(f"{case.name}: timing {rounds} rounds of {len(recorded.window)} calls")
-            reports.append(
-                _measure_case(
-                    case, recorded, rounds, plant_periods, seed, duration_s, mujoco, notes
-                )
-            )
+            prepared.append(_prepare_case(case, recorded, plant_periods, notes))
+        say(f"timing {rounds} rounds, every case in each, interleaved ({clock} time)")
+        samples = interleave_groups(
+            {item.case.name: item.blocks for item in prepared}, rounds, seed, clock
+        )
+        for case in built:
+            say(f"{case.name}: whole runs for the real-time factor")
+            realtime[case.name] = _realtime_factors(case, duration_s, mujoco, notes)
+    reports = [
+        _case_report(item, samples[item.case.name], realtime[item.case.name], duration_s)
+        for item in prepared
+    ]
     growth = growth_rows(reports, [case.name for case in built if case.reference_case])
     return BenchmarkReport(
         machine=MachineInfo.current(),
@@ -262,6 +270,7 @@ def run_benchmark(
         calls=calls,
         plant_periods=plant_periods,
         seed=seed,
+        clock=clock,
         cases=tuple(reports),
         growth=tuple(growth),
         notes=tuple(notes),
@@ -273,6 +282,5 @@ __all__ = [
     "DEFAULT_PLANT_PERIODS",
     "DEFAULT_ROUNDS",
     "QUICK",
-    "growth_rows",
     "run_benchmark",
 ]

@@ -1,11 +1,12 @@
 """Interleaved timing: candidates and their floor in one process, round by round.
 
 Each candidate is a :class:`Block`: a loop over the recorded inputs, timed
-as a whole with :func:`time.perf_counter` (an optional untimed ``setup``
-runs first). :func:`interleave` runs ``rounds`` rounds; in each it times one
-block of every candidate, in an order that rotates by one each round
-(starting from a seeded shuffle), so that drift of a shared machine (other
-processes, clock changes) falls on all candidates alike. A block's time
+as a whole, by default in this thread's CPU time (:data:`CLOCKS`; an
+optional untimed ``setup`` runs first). :func:`interleave_groups` runs ``rounds`` rounds; in each it
+times one block of every candidate of every group (a case), in orders that
+rotate by one each round (starting from a seeded shuffle), so that drift of
+a shared machine (other processes, clock changes) falls on all candidates
+and all cases alike. A block's time
 divided by its calls is one sample in µs per call; the report gives the
 median over the rounds and the quartiles (:class:`Spread`), and ratios as
 the median of the per-round ratios.
@@ -28,6 +29,16 @@ import pinocchio as pin
 from hic.benchmark.recording import StepInput
 from hic.controller import HybridImpedanceController
 from hic.robot import RobotModel
+
+CLOCKS: dict[str, Callable[[], float]] = {"cpu": time.thread_time, "wall": time.perf_counter}
+"""The clocks a block can be timed with [s].
+
+``"cpu"`` (the default) is this thread's CPU time (``CLOCK_THREAD_CPUTIME_ID``):
+on a machine shared with other work it leaves out the time the process
+waits while preempted, which otherwise falls unevenly on long blocks (a
+step's 400 calls take 100 ms, the floor's 2 ms) and biases the ratios.
+``"wall"`` is :func:`time.perf_counter`: what a loop on an idle machine sees.
+"""
 
 
 @dataclass(frozen=True)
@@ -70,31 +81,63 @@ class Block:
     setup: Callable[[], None] | None = None
 
 
-def interleave(blocks: dict[str, Block], rounds: int, seed: int = 0) -> dict[str, list[float]]:
-    """Time every block once per round, in a rotating order; µs per call per round.
+def _rotated(items: list[str], shift: int) -> list[str]:
+    shift %= len(items)
+    return items[shift:] + items[:shift]
+
+
+def interleave_groups(
+    groups: dict[str, dict[str, Block]],
+    rounds: int,
+    seed: int = 0,
+    clock: str = "cpu",
+) -> dict[str, dict[str, list[float]]]:
+    """Time every block of every group once per round; µs per call per round.
+
+    In each round the groups come in an order that rotates by one each
+    round, and within a group its blocks do too (both orders start from a
+    seeded shuffle): a group's candidates (a case's step, floor, plant) are
+    timed next to each other, and every group is sampled in every round, so
+    that groups are compared under the same drift of a shared machine.
 
     Args:
-        blocks: The candidates by name.
+        groups: Blocks by name, by group name.
         rounds: Rounds to run.
-        seed: Seeds the first round's order (then it rotates by one per round).
+        seed: Seeds the first round's orders.
+        clock: ``"cpu"`` (this thread's CPU time) or ``"wall"`` (see :data:`CLOCKS`).
 
     Returns:
-        For each candidate, one sample per round [µs per call].
+        For each group and block, one sample per round [µs per call].
     """
-    names = list(blocks)
-    order = [names[i] for i in np.random.default_rng(seed).permutation(len(names))]
-    samples: dict[str, list[float]] = {name: [] for name in names}
+    now = CLOCKS[clock]
+    rng = np.random.default_rng(seed)
+    names = list(groups)
+    group_order = [names[i] for i in rng.permutation(len(names))]
+    orders = {}
+    for group in names:
+        members = list(groups[group])
+        orders[group] = [members[i] for i in rng.permutation(len(members))]
+    samples: dict[str, dict[str, list[float]]] = {
+        group: {name: [] for name in blocks} for group, blocks in groups.items()
+    }
     for index in range(rounds):
-        shift = index % len(order)
-        for name in order[shift:] + order[:shift]:
-            block = blocks[name]
-            if block.setup is not None:
-                block.setup()
-            start = time.perf_counter()
-            block.run()
-            elapsed = time.perf_counter() - start
-            samples[name].append(1e6 * elapsed / block.calls)
+        for group in _rotated(group_order, index):
+            for name in _rotated(orders[group], index):
+                block = groups[group][name]
+                if block.setup is not None:
+                    block.setup()
+                start = now()
+                block.run()
+                elapsed = now() - start
+                samples[group][name].append(1e6 * elapsed / block.calls)
     return samples
+
+
+def interleave(
+    blocks: dict[str, Block], rounds: int, seed: int = 0, clock: str = "cpu"
+) -> dict[str, list[float]]:
+    """:func:`interleave_groups` for one group: the blocks' samples [µs per call]."""
+    return interleave_groups({"": blocks}, rounds, seed, clock)[""]
 
 
 def median_ratio(numerator: Sequence[float], denominator: Sequence[float]) -> float:
@@ -173,11 +216,13 @@ def plant_block(make_plant: Callable[[], object], window: Sequence[StepInput]) -
 
 
 __all__ = [
+    "CLOCKS",
     "Block",
     "Spread",
     "aba_block",
     "floor_block",
     "interleave",
+    "interleave_groups",
     "median_ratio",
     "plant_block",
     "step_block",
