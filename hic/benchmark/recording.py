@@ -116,6 +116,7 @@ def record_inputs(case: BenchCase, calls: int) -> RecordedInputs:
         k = len(tick.reference.position)
         normal = np.asarray(output.rotation)[k - 1, :k]  # n̂, the last row of R (Eq. 5)
         velocity = np.asarray(tick.reference.velocity[:k], dtype=float)
+        rate = getattr(output, "rotation_rate", None)  # None: a step that skipped Ṙ
         recorded = StepInput(
             q=np.array(tick.state.q, dtype=float),
             v=np.array(tick.state.v, dtype=float),
@@ -124,7 +125,7 @@ def record_inputs(case: BenchCase, calls: int) -> RecordedInputs:
             tau=np.array(output.tau, dtype=float),
             in_contact=bool(output.in_contact),
             force_normal=float(output.force_normal),
-            rotation_rate=float(np.abs(output.rotation_rate).max()),
+            rotation_rate=0.0 if rate is None else float(np.abs(rate).max()),
             sliding_speed=float(np.linalg.norm(velocity - (velocity @ normal) * normal)),
         )
         ticks.append(recorded)

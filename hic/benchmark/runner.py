@@ -85,7 +85,7 @@ def _prepare_case(
             case.true_robot,
             case.environment,
             periods[0].q,
-            periods[0].v,
+            v0=periods[0].v,
             control_period=case.control_period,
             substeps=case.substeps,
             check_start=False,  # a state of the run (whose start was checked)
