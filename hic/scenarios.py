@@ -571,6 +571,20 @@ def _sphere_circle(rotation: np.ndarray | None) -> Trajectory:
     )
 
 
+CYLINDER_ARC_DURATION_S = 5.5
+"""Travel time of the cylinder arc [s] (peak speed 52 mm/s).
+
+Under friction the arm sticks at the start until the path has run
+α μλ / K_d ahead (5 mm at μ = 0.5), then breaks away and catches up with
+the path at a tangential acceleration of about B_pd Δv / W_tt, Δv being the
+path's speed at breakaway. With M_d = W_c the normal row of Eq. (10)
+carries W_nt ë_t, so λ moves by about −W_nt ë_t / α. Where this arc starts
+the Panda's W_nt / W_tt is 0.8 (2.25 kg / 2.84 kg; 0.15–0.22 on the other
+Panda scenarios), and the quintic start of a 3 s arc reaches 27 mm/s at
+breakaway: λ rose by 0.6 N. Δv falls as 1/duration: 5.5 s brings it
+under 0.4 N for μ ≤ 0.5 (docs/friction_notes.md)."""
+
+
 def _cylinder_arc(rotation: np.ndarray | None) -> Trajectory:
     # An arc over the top of a cylinder lying along x, from 30° on one side of
     # the top to 30° on the other, in the y-z plane.
@@ -578,7 +592,7 @@ def _cylinder_arc(rotation: np.ndarray | None) -> Trajectory:
         _PANDA_CYLINDER.point,
         _PANDA_CYLINDER.axis,
         _PANDA_CYLINDER.radius - 0.003,
-        3.0,
+        CYLINDER_ARC_DURATION_S,
         reference_direction=(0.0, 0.0, 1.0),
         start_angle=math.radians(30.0),
         turns=-60.0 / 360.0,
