@@ -165,7 +165,7 @@ def prepared():
         warnings.simplefilter("ignore")
         return {
             name: prepare_scenario(get_scenario(name))
-            for name in ("panda_tilted_plane", "panda_sphere_circle")
+            for name in ("panda_tilted_plane", "panda_sphere_circle", "panda_cylinder_arc")
         }
 
 
@@ -186,6 +186,42 @@ def test_panda_holds_contact_with_stiff_friction(prepared, name, mu, plant):
             friction_slope=STIFF_SLOPE,
         )
         _check_contact(result.metrics, f"{plant} {case.name} μ = {mu}")
+
+
+CYLINDER_BREAKAWAY_S = 1.5
+"""Time the cylinder tests cover after the sliding window starts [s]: the arm
+breaks away from sticking within about 1.1 s of the start of its 5.5 s arc
+(μ = 0.3–0.5), and the transient of λ there (−W_nt ë_t / α,
+docs/friction_notes.md) is the largest error of the slide."""
+
+
+@pytest.mark.parametrize("mode", ["measured", "normal_only"])
+@pytest.mark.parametrize(
+    ("plant", "mu"), [("hic", 0.3), ("hic", 0.5), ("mujoco", 0.3), ("mujoco", 0.5)]
+)
+def test_panda_cylinder_arc_holds_contact_through_breakaway(prepared, plant, mu, mode):
+    """Stiff friction on the cylinder: the breakaway stays under the 0.5 N bound."""
+    _mujoco_or_skip(plant)
+    scenario = prepared["panda_cylinder_arc"]
+    start, _ = scenario.steady_interval_s
+    for case in scenario_cases(scenario.scenario):
+        result = run_scenario(
+            scenario,
+            case,
+            substeps=SUBSTEPS,
+            duration_s=start + CYLINDER_BREAKAWAY_S,
+            plant=plant,
+            friction=mu,
+            friction_slope=STIFF_SLOPE,
+            tangential_force_feedback=mode,
+        )
+        what = f"{plant} {case.name} {mode} μ = {mu}"
+        _check_contact(result.metrics, what)
+        log = result.log
+        window = log.time >= start
+        # The breakaway is inside the window: the arm slides at its end.
+        speed = np.linalg.norm(np.diff(log.position[window], axis=0), axis=1)
+        assert speed[-50:].mean() / log.control_period > 0.02, what  # [m/s]
 
 
 @pytest.mark.parametrize("plant", ["hic", "mujoco"])
