@@ -6,7 +6,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+import hic
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -17,6 +20,7 @@ CASES = {
     "sphere_circle.py": ["--circle-duration", "0.2", "--substeps", "10"],
     "noisy_sensor.py": ["--duration", "0.3", "--substeps", "5"],
     "design_gains.py": ["--duration", "0.1"],
+    "your_own_robot.py": ["--out", "{tmp}/own", "--duration", "0.1"],
 }
 
 
@@ -36,3 +40,25 @@ def test_example_runs(script, tmp_path):
     )
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip()
+
+
+def test_your_own_robot_presses_the_table_and_writes_its_plot_and_log(tmp_path):
+    """The walk-through (README, "Your own robot"): the Kinova in contact at λ_d = 20 N."""
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(EXAMPLES / "your_own_robot.py"),
+            *("--out", str(tmp_path), "--duration", "1.8"),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr
+    assert (tmp_path / "kinova_table.png").stat().st_size > 10_000
+    log = hic.load_log(tmp_path / "kinova_table.npz")
+    first = int(np.argmax(log.in_contact))
+    assert log.in_contact[first:].all()  # contact made (at about 1.34 s) and held
+    last = log.time >= log.time[-1] - 0.1
+    np.testing.assert_allclose(log.force_normal[last], 20.0, atol=0.5)  # λ_d [N]
