@@ -579,7 +579,7 @@ Under friction the arm sticks at the start until the path has run
 the path at a tangential acceleration of about B_pd Δv / W_tt, Δv being the
 path's speed at breakaway. With M_d = W_c the normal row of Eq. (10)
 carries W_nt ë_t, so λ moves by about −W_nt ë_t / α. Where this arc starts
-the Panda's W_nt / W_tt is 0.8 (2.25 kg / 2.84 kg; 0.15–0.22 on the other
+the Panda's |W_nt| / W_tt is 0.8 (2.25 kg / 2.84 kg; 0.15–0.22 on the other
 Panda scenarios), and the quintic start of a 3 s arc reaches 27 mm/s at
 breakaway: λ rose by 0.6 N. Δv falls as 1/duration: 5.5 s brings it
 under 0.4 N for μ ≤ 0.5 (docs/friction_notes.md)."""
