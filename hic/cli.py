@@ -59,8 +59,14 @@ from hic.exceptions import (
 )
 from hic.laws import LAW_NAMES
 from hic.log_io import SUFFIXES as LOG_SUFFIXES
-from hic.plant import MAX_SUBSTEPS_PER_PERIOD, resource_limits
-from hic.plants import PLANTS
+from hic.plant import (
+    DEFAULT_INTEGRATOR,
+    DEFAULT_SUBSTEPS,
+    INTEGRATORS,
+    MAX_SUBSTEPS_PER_PERIOD,
+    resource_limits,
+)
+from hic.plants import MUJOCO_SUBSTEPS, PLANTS
 from hic.robot import RobotModel
 from hic.sensing import SensorFaults, bias_along
 from hic.simulation import SimulationLog, Tick, TickCallback, check_run_size, log_bytes_per_tick
@@ -80,7 +86,7 @@ from hic.trajectory import Trajectory
 if TYPE_CHECKING:
     from tqdm import tqdm
 
-    from hic.scenarios import Scenario
+    from hic.scenarios import PreparedScenario, Scenario
     from hic.visualization import Viewer
 
 PROGRESS_EVERY = 25
@@ -155,8 +161,8 @@ def _add_paper_arguments(parser: argparse.ArgumentParser) -> None:
     add(
         "--substeps",
         type=int,
-        default=defaults.substeps,
-        help="plant integration steps per control period (default: %(default)s)",
+        default=None,
+        help=f"plant integration steps per control period (default: {_SUBSTEPS_DEFAULT})",
     )
     add(
         "--q-cutoff",
@@ -432,6 +438,14 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         "(pip install 'hic[mujoco]') (default: %(default)s)",
     )
     add(
+        "--integrator",
+        choices=INTEGRATORS,
+        default=DEFAULT_INTEGRATOR,
+        help="hic's plant integrator: classical RK4 (4 steps per control period, more for a "
+        "stiff wall or friction) or semi-implicit Euler (100 substeps, the paper's) "
+        "(default: %(default)s)",
+    )
+    add(
         "--host",
         default="127.0.0.1",
         help="interface the MeshCat server binds to: an IP address or host name of this "
@@ -467,7 +481,7 @@ def _add_run_arguments(parser: argparse.ArgumentParser) -> None:
         "--substeps",
         type=int,
         default=None,
-        help="plant integration steps per control period (default: the scenario's)",
+        help=f"plant integration steps per control period (default: {_SUBSTEPS_DEFAULT})",
     )
     _add_environment_stiffness(parser, None)
     add("--alpha", type=float, default=None, help="α of Eq. (10) (default: the scenario's)")
@@ -922,6 +936,17 @@ def _blame(factors: Mapping[str, float]) -> str:
     return max(factors, key=lambda flag: factors[flag])
 
 
+_SUBSTEPS_DEFAULT = (
+    "the integrator's: rk4 4, more when the wall is stiff, with friction or joint damping "
+    "(omega dt <= 0.3, c dt / W <= 1 at the start: hic.plant.default_substeps); euler 100"
+)
+
+
+def _substeps_estimate(substeps: int | None, integrator: str) -> int:
+    """The substeps a run will use, at least: the flag's, or the integrator's default."""
+    return DEFAULT_SUBSTEPS[integrator] if substeps is None else substeps
+
+
 def _check_substeps(flag: str, substeps: int) -> None:
     if substeps > MAX_SUBSTEPS_PER_PERIOD:
         raise ResourceLimitExceeded(
@@ -948,15 +973,16 @@ def _check_paper_size(args: argparse.Namespace, config: StudyConfig, case_count:
     ticks = _count_ticks(config.duration_s, config.control_period, ", 1 / --control-rate")
     if args.no_resource_limits:
         return
-    _check_substeps("--substeps", config.substeps)
+    per_tick = _substeps_estimate(config.substeps, config.integrator)
+    _check_substeps("--substeps", per_tick)
     defaults = StudyConfig()
     rate = config.control_rate_hz / defaults.control_rate_hz
     duration = config.duration_s / defaults.duration_s
-    substeps = config.substeps / defaults.substeps
+    substeps = per_tick / DEFAULT_SUBSTEPS[config.integrator]
     check_run_size(
         _blame({"--duration": duration, "--control-rate": rate, "--substeps": substeps}),
         ticks * case_count,
-        config.substeps,
+        per_tick,
         log_bytes_per_tick(2, 2, 2, 2),
         memory_argument=_blame({"--duration": duration, "--control-rate": rate}),
         override="--no-resource-limits",
@@ -1021,6 +1047,7 @@ def _paper_config(
         damping_ratio=args.damping_ratio,
         elbow_guess=ELBOW_GUESSES[args.elbow],
         plant=args.plant,
+        integrator=args.integrator,
         friction=args.friction,
         friction_slope=args.friction_slope,
         tangential_force_feedback=args.tangential_feedback,
@@ -1144,11 +1171,12 @@ def _check_scenario_size(
     ticks = _count_ticks(duration, scenario.control_period, ", the scenario's control period")
     if args.no_resource_limits:
         return
-    substeps = scenario.substeps if args.substeps is None else args.substeps
+    default_substeps = _substeps_estimate(scenario.substeps, args.integrator)
+    substeps = default_substeps if args.substeps is None else args.substeps
     _check_substeps("--substeps", substeps)
     factors = {
         "--duration": duration / default_duration,
-        "--substeps": substeps / scenario.substeps,
+        "--substeps": substeps / default_substeps,
     }
     bytes_per_tick = 0
     if robot is not None:
@@ -1220,6 +1248,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     case,
                     rotating_frame_terms=rotating,
                     substeps=args.substeps,
+                    integrator=args.integrator,
                     duration_s=duration,
                     on_tick=views.start(case.name, prepared.trajectory, duration),
                     sensor_faults=faults,
@@ -1241,7 +1270,8 @@ def _run_scenario(args: argparse.Namespace) -> int:
         settings = {
             "scenario": scenario.name,
             "rotating_frame_terms": rotating,
-            "substeps": scenario.substeps if args.substeps is None else args.substeps,
+            "integrator": args.integrator,
+            "substeps": _scenario_substeps(args, prepared, scenario),
             "duration_s": duration,
             "steady_interval_s": [start, end] if start < end else None,
             "sensor": _sensor_summary(faults, detection),
@@ -1249,6 +1279,34 @@ def _run_scenario(args: argparse.Namespace) -> int:
         }
         report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0
+
+
+def _scenario_substeps(
+    args: argparse.Namespace, prepared: PreparedScenario, scenario: Scenario
+) -> int:
+    """The plant substeps per control period the scenario's runs used."""
+    if args.substeps is not None:
+        return int(args.substeps)
+    if scenario.substeps is not None:
+        return int(scenario.substeps)
+    if args.plant != "hic":
+        return MUJOCO_SUBSTEPS
+    from hic.environment import SpringEnvironment
+    from hic.plant import default_substeps
+
+    environment = SpringEnvironment(
+        scenario.surface,
+        scenario.environment_stiffness,
+        friction=args.friction,
+        friction_slope=args.friction_slope,
+    )
+    return default_substeps(
+        prepared.robot,
+        environment,
+        prepared.q_start,
+        control_period=scenario.control_period,
+        integrator=args.integrator,
+    )
 
 
 def _sensor_summary(faults: SensorFaults, detection: ContactDetection | None) -> dict[str, object]:

@@ -1,13 +1,30 @@
 """The simulated plant: forward dynamics of the true robot against a spring.
 
 Torques are held constant over a control period (zero-order hold) and the
-state is integrated with ``substeps`` semi-implicit Euler steps of Pinocchio's
-ABA (the paper: 500 Hz control, integration 100 times faster). The plant
-applies actuator saturation and computes the contact force of the
+state is integrated with Pinocchio's ABA by one of two integrators
+(:mod:`hic._integrators`):
+
+* ``integrator="rk4"`` (the default): classical fourth-order Runge–Kutta,
+  ``substeps`` steps per control period, by default 4 (16 ABA calls per
+  2 ms tick), more when the wall is stiff, the friction stiff or the joints
+  damped (:func:`~hic._integrators.automatic_substeps` keeps ω dt ≤ 0.3 and
+  c dt / W ≤ 1). The contact force, friction and joint damping are
+  evaluated at every stage.
+* ``integrator="euler"``: semi-implicit Euler, by default 100 substeps per
+  control period: the paper's "integration 100 times faster" than the
+  500 Hz control (Section 4), and hic's plant before RK4, kept bit for bit.
+
+Judged against a converged reference (RK4 at 64 steps per control period,
+itself within 1e-4 N of 128), the default RK4 follows the contact force λ of
+the paper's three cases to within 0.01 N over the whole run
+(``tests/test_plant_accuracy.py``); the paper's 100 Euler substeps are
+about 0.06 N off, for six times the ABA calls.
+
+The plant applies actuator saturation and computes the contact force of the
 :class:`~hic.environment.SpringEnvironment`, with its Coulomb friction when
-μ > 0 (evaluated at the end effector's velocity J q̇ at each substep), and,
-when asked, joint viscous friction ``τ_f = −D q̇``. It knows nothing of the
-controller; sensing is separate (:mod:`hic.sensing`).
+μ > 0 (evaluated at the end effector's velocity J q̇), and, when asked, joint
+viscous friction ``τ_f = −D q̇``. It knows nothing of the controller; sensing
+is separate (:mod:`hic.sensing`).
 
 Bad input and runaway physics are reported, not simulated:
 
@@ -22,7 +39,9 @@ Bad input and runaway physics are reported, not simulated:
   :data:`MAX_KINETIC_ENERGY_J`, penetration at most :data:`MAX_PENETRATION_M`
   and λ at most :data:`~hic._validation.MAX_FORCE`; otherwise
   :class:`~hic.exceptions.PlantDiverged` names the likely cause (usually a
-  wall too stiff for the substep, ω dt = √(k_e / W_nn) dt too large).
+  wall too stiff for the substep, ω dt = √(k_e / W_nn) dt beyond the
+  integrator's limit :data:`STABLE_OMEGA_DT`, or stick friction too stiff,
+  c dt / W beyond :data:`STABLE_DECAY_DT`) and the substeps that would hold.
 """
 
 from __future__ import annotations
@@ -37,6 +56,22 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from hic._integrators import (
+    DEFAULT_INTEGRATOR,
+    DEFAULT_SUBSTEPS,
+    INTEGRATORS,
+    STABLE_DECAY_DT,
+    STABLE_OMEGA_DT,
+    SUGGESTED_DECAY_DT,
+    SUGGESTED_OMEGA_DT,
+    Contact,
+    NonFiniteStage,
+    automatic_substeps,
+    check_integrator,
+    is_vector_space,
+    make_contact_function,
+    rk4_steps,
+)
 from hic._validation import (
     MAX_FORCE,
     as_effort_limit,
@@ -59,10 +94,12 @@ from hic.robot import RobotModel
 MAX_SUBSTEPS_PER_PERIOD = 100_000
 """Most integration substeps per control period a :class:`Plant` accepts by default.
 
-The paper uses 100; stiff walls need a few thousand (ω dt = √(k_e / W_nn) dt
-small, see :class:`~hic.exceptions.PlantDiverged`). At about 6 µs per
-substep (measured, 2-link arm and Panda), 1e5 substeps make one control
-period last 0.6 s of wall time: a 3 s run at 500 Hz would take 15 minutes.
+The paper uses 100 (Euler); RK4 needs 4, a dozen for a stiff wall, and Euler
+on stiff walls a few thousand (ω dt = √(k_e / W_nn) dt small, see
+:class:`~hic.exceptions.PlantDiverged`). At about 6 µs per Euler substep
+(measured, 2-link arm and Panda; an RK4 step is four such evaluations), 1e5
+substeps make one control period last 0.6 s of wall time: a 3 s run at
+500 Hz would take 15 minutes.
 Beyond that a value is a typo (``--substeps 1000000000`` would take hours
 per control period). ``resource_limits=False`` goes past it.
 """
@@ -82,11 +119,6 @@ A megajoule is a tonne at 160 km/h, far beyond any arm hic drives (the
 Panda at full speed has tens of joules); the state is also checked finite.
 """
 
-STABLE_OMEGA_DT = 2.0
-"""Semi-implicit Euler is stable on an undamped spring only for ω dt below this."""
-
-SUGGESTED_OMEGA_DT = 0.5
-"""The ω dt the divergence message suggests (a 4× margin to :data:`STABLE_OMEGA_DT`)."""
 
 _RESOURCE_LIMITS: contextvars.ContextVar[bool] = contextvars.ContextVar(
     "hic_resource_limits", default=True
@@ -176,7 +208,15 @@ class Plant:
         v0: Initial velocity, shape (nv,); zero if None.
         control_period: Time a torque is held [s].
         substeps: Integration steps per control period, at most
-            :data:`MAX_SUBSTEPS_PER_PERIOD` unless the resource limits are off.
+            :data:`MAX_SUBSTEPS_PER_PERIOD` unless the resource limits are
+            off; None (default) for the integrator's: RK4 4, or more for a
+            stiff wall, friction or joint damping
+            (:func:`~hic._integrators.automatic_substeps`: ω dt ≤ 0.3 and
+            c dt / W ≤ 1 at ``q0``), Euler 100 (the paper's).
+        integrator: ``"rk4"`` (default, classical Runge–Kutta, the stage
+            forces evaluated at every stage) or ``"euler"`` (semi-implicit
+            Euler, hic's plant before RK4, bit for bit); see
+            :mod:`hic._integrators`.
         effort_limit: Actuator limits [N m]; the URDF's if None.
         joint_damping: Joint viscous friction D of ``τ_f = −D q̇``
             [N m s/rad]: None (default) for none, ``"urdf"`` for the URDF's
@@ -195,6 +235,7 @@ class Plant:
             :func:`hic.simulate` asks a closed-loop run to start in free space.
 
     Raises:
+        InvalidInput: ``integrator`` not one of ``"rk4"``, ``"euler"``.
         InvalidParameter: ``q0`` naming the joint outside its limits or the
             penetration depth; ``v0`` naming the kinetic energy.
         ResourceLimitExceeded: ``substeps`` above the limit.
@@ -208,7 +249,8 @@ class Plant:
         v0: npt.ArrayLike | None = None,
         *,
         control_period: float = 1.0 / 500.0,
-        substeps: int = 100,
+        substeps: int | None = None,
+        integrator: str = DEFAULT_INTEGRATOR,
         effort_limit: npt.ArrayLike | None = None,
         resource_limits: bool | None = None,
         check_start: bool = True,
@@ -229,7 +271,23 @@ class Plant:
             raise InvalidInput(
                 "environment", "a hic.SpringEnvironment or None", type(environment).__name__
             )
+        self.integrator = check_integrator(integrator)
+        """``"rk4"`` or ``"euler"``."""
+        self.joint_damping = _joint_damping(joint_damping, robot)
+        """D [N m s/rad], shape (nv,), or None (no joint friction)."""
+        self._q = as_vector("q0", q0, robot.nq).copy()
+        self._v = np.zeros(robot.nv) if v0 is None else as_vector("v0", v0, robot.nv).copy()
+        if substeps is None:
+            substeps = default_substeps(
+                robot,
+                environment,
+                self._q,
+                control_period=self.control_period,
+                integrator=self.integrator,
+                joint_damping=self.joint_damping,
+            )
         self.substeps = check_count("substeps", substeps)
+        """Integration steps per control period (RK4 steps or Euler substeps)."""
         limited = resource_limits_enabled(resource_limits)
         if self.substeps > MAX_SUBSTEPS_PER_PERIOD and limited:
             raise ResourceLimitExceeded(
@@ -242,14 +300,14 @@ class Plant:
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
-        self.joint_damping = _joint_damping(joint_damping, robot)
-        """D [N m s/rad], shape (nv,), or None (no joint friction)."""
-        self._q = as_vector("q0", q0, robot.nq).copy()
-        self._v = np.zeros(robot.nv) if v0 is None else as_vector("v0", v0, robot.nv).copy()
         self._time = 0.0
         self._saturated = False
-        self._contact = (0.0, np.zeros(3), 0.0, np.zeros(3))
-        self._update_contact()
+        self._vector_space = is_vector_space(self._model)
+        self._contact_at = make_contact_function(
+            self._model, self._data, self._frame_id, environment
+        )
+        self._contact = Contact(0.0, np.zeros(3), 0.0, np.zeros(3), None)
+        self._evaluate_contact()
         if check_start:
             self._check_start()
 
@@ -261,7 +319,7 @@ class Plant:
             raise InvalidParameter(
                 "q0", f"a configuration within the joint limits{hint}", violation
             )
-        force_normal, _, penetration, _ = self._contact
+        force_normal, _, penetration, _, _ = self._contact
         if not (penetration <= MAX_PENETRATION_M and force_normal <= MAX_FORCE):
             raise InvalidParameter(
                 "q0",
@@ -279,13 +337,20 @@ class Plant:
                 f"{energy:.4g} J",
             )
 
+    def _evaluate_contact(self) -> None:
+        """The contact at the current state, as the integrator computes it."""
+        if self.integrator == "euler":
+            self._update_contact()
+        else:
+            self._contact = self._contact_at(self._q, self._v)
+
     def _update_contact(self) -> None:
-        """Kinematics, contact force and (in contact) Jacobians at the current q."""
+        """Kinematics, contact force and (in contact) Jacobians at the current q (Euler)."""
         model, data, frame_id = self._model, self._data, self._frame_id
         pin.forwardKinematics(model, data, self._q)
         position = pin.updateFramePlacement(model, data, frame_id).translation.copy()
         if self.environment is None:
-            self._contact = (0.0, np.zeros(3), 0.0, position)
+            self._contact = Contact(0.0, np.zeros(3), 0.0, position, None)
             return
         force_normal, force = self.environment.contact_force(position)
         penetration = force_normal / self.environment.stiffness
@@ -297,12 +362,12 @@ class Plant:
                 force_normal, force = self.environment.contact_force(
                     position, jacobian[:3] @ self._v
                 )
-        self._contact = (force_normal, force, penetration, position)
+        self._contact = Contact(force_normal, force, penetration, position, None)
 
     @property
     def state(self) -> PlantState:
         """The current state."""
-        force_normal, force, penetration, position = self._contact
+        force_normal, force, penetration, position, _ = self._contact
         return PlantState(
             time=self._time,
             q=self._q.copy(),
@@ -343,6 +408,25 @@ class Plant:
         dt = self.dt if duration is None else held / self.substeps
         q, v = self._q, self._v
         q_start, v_start = q, v  # never written in place: the loop rebinds q and v
+        if self.integrator == "rk4":
+            try:
+                q, v, self._contact = rk4_steps(
+                    model,
+                    data,
+                    self._contact_at,
+                    q,
+                    v,
+                    self._contact,
+                    applied,
+                    self.joint_damping,
+                    dt,
+                    self.substeps,
+                    self._vector_space,
+                )
+            except NonFiniteStage as err:
+                raise self._diverged(q_start, v_start, held, dt, math.nan) from err.__cause__
+            self._q, self._v = q, v
+            return self._finish(q_start, v_start, held, dt)
         try:
             for _ in range(self.substeps):
                 force = self._contact[1]
@@ -362,8 +446,13 @@ class Plant:
             if np.isfinite(self._q).all() and np.isfinite(self._v).all():
                 raise
             raise self._diverged(q_start, v_start, held, dt, math.nan) from err
-        # Divergence check, once per control period.
-        energy = pin.computeKineticEnergy(model, self._check_data, q, v)
+        return self._finish(q_start, v_start, held, dt)
+
+    def _finish(
+        self, q_start: np.ndarray, v_start: np.ndarray, held: float, dt: float
+    ) -> PlantState:
+        """The divergence check, once per control period; then the clock and the state."""
+        energy = pin.computeKineticEnergy(self._model, self._check_data, self._q, self._v)
         if not (
             energy <= MAX_KINETIC_ENERGY_J
             and self._contact[2] <= MAX_PENETRATION_M
@@ -378,7 +467,7 @@ class Plant:
         self, q_start: np.ndarray, v_start: np.ndarray, held: float, dt: float, energy: float
     ) -> PlantDiverged:
         """The error for a step that left the bounds; restores the start of the step."""
-        force_normal, _, penetration, _ = self._contact
+        force_normal, _, penetration, _, _ = self._contact
         finite = bool(np.isfinite(self._q).all() and np.isfinite(self._v).all())
         if not finite or math.isnan(energy):
             what = "the joint state (positions, velocities) is no longer finite"
@@ -398,12 +487,13 @@ class Plant:
                 "(hic._validation.MAX_FORCE)"
             )
         self._q, self._v = q_start, v_start
-        self._update_contact()
+        self._evaluate_contact()
         return PlantDiverged(self._time + held, f"{what}; {self._likely_cause(held, dt)}")
 
     def _likely_cause(self, held: float, dt: float) -> str:
-        """The wall's ω dt against the integrator's limit, at the start of the step."""
-        substeps = self.substeps
+        """The wall's ω dt (and friction's c dt / W) against the integrator's limits."""
+        substeps, integrator = self.substeps, self.integrator
+        method = _METHOD_NAMES[integrator]
         if self.environment is None:
             return (
                 f"in free space, so the likely cause is a substep dt = {dt:.3g} s too coarse for "
@@ -411,29 +501,43 @@ class Plant:
                 f"than {substeps}"
             )
         stiffness = self.environment.stiffness
-        inertia = self._normal_inertia()
+        inertias = self._inertias()
+        inertia = None if inertias is None else inertias[0]
         omega = math.nan if inertia is None else math.sqrt(stiffness / inertia)
-        if inertia is None or not omega * dt >= STABLE_OMEGA_DT:
-            shown = "unknown" if inertia is None else f"{omega * dt:.3g}"
+        stable_omega = STABLE_OMEGA_DT[integrator]
+        if inertias is not None and omega * dt >= stable_omega:
+            needed = math.ceil(omega * held / SUGGESTED_OMEGA_DT[integrator])
+            softer = inertias[0] * (SUGGESTED_OMEGA_DT[integrator] / dt) ** 2
             return (
-                f"the wall (k_e = {stiffness:.3g} N/m) gives ω dt = √(k_e/W_nn)·dt = {shown} "
-                f"at the substep dt = {dt:.3g} s ({substeps} substeps), within the integrator's "
-                f"stability limit ({STABLE_OMEGA_DT:g}): the likely cause is the closed loop "
-                "(gains, a control period too slow for this wall) or torques beyond the "
-                "actuators; more substeps or a softer wall may still help"
+                f"likely cause: the wall is too stiff for the substep: ω dt = √(k_e/W_nn)·dt = "
+                f"√({stiffness:.3g} N/m / {inertias[0]:.3g} kg) × {dt:.3g} s = {omega * dt:.3g} "
+                f"with {substeps} substeps per control period ({method} needs ω dt < "
+                f"{stable_omega:.3g}); use at least {needed:,} substeps (ω dt <= "
+                f"{SUGGESTED_OMEGA_DT[integrator]:g}) or a softer wall, k_e <= {softer:.3g} N/m"
             )
-        needed = math.ceil(omega * held / SUGGESTED_OMEGA_DT)
-        softer = inertia * (SUGGESTED_OMEGA_DT / dt) ** 2
+        slope = self.environment.friction_slope
+        decay = math.nan if inertias is None else slope / inertias[1]
+        stable_decay = STABLE_DECAY_DT[integrator]
+        if inertias is not None and self.environment.friction > 0.0 and decay * dt >= stable_decay:
+            needed = math.ceil(decay * held / SUGGESTED_DECAY_DT[integrator])
+            return (
+                f"likely cause: the stick friction is too stiff for the substep: c dt / W = "
+                f"{slope:.3g} N s/m × {dt:.3g} s / {inertias[1]:.3g} kg = {decay * dt:.3g} with "
+                f"{substeps} substeps per control period ({method} needs c dt / W < "
+                f"{stable_decay:.4g}); use at least {needed:,} substeps (c dt / W <= "
+                f"{SUGGESTED_DECAY_DT[integrator]:g}) or a softer friction slope"
+            )
+        shown = "unknown" if inertia is None else f"{omega * dt:.3g}"
         return (
-            f"likely cause: the wall is too stiff for the substep: ω dt = √(k_e/W_nn)·dt = "
-            f"√({stiffness:.3g} N/m / {inertia:.3g} kg) × {dt:.3g} s = {omega * dt:.3g} with "
-            f"{substeps} substeps per control period (semi-implicit Euler needs ω dt < "
-            f"{STABLE_OMEGA_DT:g}); use at least {needed:,} substeps (ω dt <= "
-            f"{SUGGESTED_OMEGA_DT:g}) or a softer wall, k_e <= {softer:.3g} N/m"
+            f"the wall (k_e = {stiffness:.3g} N/m) gives ω dt = √(k_e/W_nn)·dt = {shown} "
+            f"at the substep dt = {dt:.3g} s ({substeps} substeps), within the {method} "
+            f"stability limit ({stable_omega:.3g}): the likely cause is the closed loop "
+            "(gains, a control period too slow for this wall) or torques beyond the "
+            "actuators; more substeps or a softer wall may still help"
         )
 
-    def _normal_inertia(self) -> float | None:
-        """W_nn = 1 / (n̂ᵀ J M⁻¹ Jᵀ n̂) at the current state [kg], or None if undefined."""
+    def _inertias(self) -> tuple[float, float] | None:
+        """W_nn = 1 / (n̂ᵀ J M⁻¹ Jᵀ n̂) and the lightest 1 / λ_max(J M⁻¹ Jᵀ) [kg], or None."""
         if self.environment is None:
             return None
         model, data = self._model, self._check_data
@@ -444,13 +548,61 @@ class Plant:
             )[:3]
             mass = np.array(pin.crba(model, data, self._q))
             mass = np.triu(mass) + np.triu(mass, 1).T
-            direction = jacobian.T @ normal
-            mobility = float(direction @ np.linalg.solve(mass, direction))
+            mobility_matrix = jacobian @ np.linalg.solve(mass, jacobian.T)
+            mobility = float(normal @ mobility_matrix @ normal)
+            largest = float(np.linalg.eigvalsh(0.5 * (mobility_matrix + mobility_matrix.T))[-1])
         except (HicError, np.linalg.LinAlgError):
             return None
-        if not (math.isfinite(mobility) and mobility > 0.0):
+        if not (math.isfinite(mobility) and mobility > 0.0 and math.isfinite(largest)):
             return None
-        return 1.0 / mobility
+        return 1.0 / mobility, 1.0 / max(largest, mobility)
+
+
+_METHOD_NAMES = {"rk4": "RK4", "euler": "semi-implicit Euler"}
+
+
+def default_substeps(
+    robot: RobotModel,
+    environment: SpringEnvironment | None,
+    q0: npt.ArrayLike,
+    *,
+    control_period: float = 1.0 / 500.0,
+    integrator: str = DEFAULT_INTEGRATOR,
+    joint_damping: str | npt.ArrayLike | None = None,
+) -> int:
+    """The substeps a :class:`Plant` built with ``substeps=None`` uses.
+
+    Euler: 100 (the paper's). RK4: 4, or more so that at ``q0`` the wall's
+    ω dt ≤ 0.3, friction's c dt / W ≤ 1 and the joint damping's
+    dt λ_max(M⁻¹ D) ≤ 1 (:func:`hic._integrators.automatic_substeps`), e.g.
+    4 for the paper's 1e5 N/m, 12 for 1e6 N/m, 12 with the paper's arm on
+    friction of slope 2000 N s/m.
+
+    Args:
+        robot: The true robot.
+        environment: The spring environment, or None.
+        q0: Start configuration, shape (nq,).
+        control_period: Time a torque is held [s].
+        integrator: ``"rk4"`` or ``"euler"``.
+        joint_damping: As :class:`Plant`'s.
+
+    Raises:
+        InvalidInput: On an unknown integrator or a malformed argument.
+    """
+    integrator = check_integrator(integrator)
+    if integrator == "euler":
+        return DEFAULT_SUBSTEPS["euler"]
+    if environment is not None and not isinstance(environment, SpringEnvironment):
+        raise InvalidInput(
+            "environment", "a hic.SpringEnvironment or None", type(environment).__name__
+        )
+    q = as_vector("q0", q0, robot.nq)
+    damping = _joint_damping(joint_damping, robot)
+    period = check_positive("control_period", control_period)
+    try:
+        return automatic_substeps(robot.model, robot.frame_id, environment, q, damping, period)
+    except (HicError, np.linalg.LinAlgError):  # e.g. a singular M: the plant reports it
+        return DEFAULT_SUBSTEPS["rk4"]
 
 
 def _joint_damping(value: str | npt.ArrayLike | None, robot: RobotModel) -> np.ndarray | None:
@@ -471,11 +623,17 @@ def _joint_damping(value: str | npt.ArrayLike | None, robot: RobotModel) -> np.n
 
 
 __all__ = [
+    "DEFAULT_INTEGRATOR",
+    "DEFAULT_SUBSTEPS",
+    "INTEGRATORS",
     "MAX_KINETIC_ENERGY_J",
     "MAX_PENETRATION_M",
     "MAX_SUBSTEPS_PER_PERIOD",
+    "STABLE_DECAY_DT",
+    "STABLE_OMEGA_DT",
     "Plant",
     "PlantState",
+    "default_substeps",
     "resource_limits",
     "resource_limits_enabled",
 ]

@@ -16,6 +16,9 @@ from hic.robot import RobotModel
 PLANTS = ("hic", "mujoco")
 """Names of the plants :func:`make_plant` builds."""
 
+MUJOCO_SUBSTEPS = 100
+"""MuJoCo steps per control period when none are given (``MujocoPlant``'s default)."""
+
 
 def make_plant(
     name: str,
@@ -24,7 +27,8 @@ def make_plant(
     q0: np.ndarray,
     *,
     control_period: float,
-    substeps: int,
+    substeps: int | None,
+    integrator: str = "rk4",
 ) -> Plant:
     """The plant called ``name`` for ``robot`` against ``environment``, starting at ``q0``.
 
@@ -36,19 +40,34 @@ def make_plant(
         environment: The spring environment, or None.
         q0: Start configuration, shape (nq,).
         control_period: Time a torque is held [s].
-        substeps: Integration steps per control period.
+        substeps: Integration steps per control period; None for the
+            plant's default (hic: its integrator's, :class:`hic.Plant`;
+            MuJoCo: 100).
+        integrator: hic's integrator, ``"rk4"`` or ``"euler"`` (MuJoCo
+            uses its own).
 
     Raises:
         InvalidInput: On an unknown name (the message lists the plants).
         MissingDependency: For ``"mujoco"`` without MuJoCo installed.
     """
     if name == "hic":
-        return Plant(robot, environment, q0, control_period=control_period, substeps=substeps)
+        return Plant(
+            robot,
+            environment,
+            q0,
+            control_period=control_period,
+            substeps=substeps,
+            integrator=integrator,
+        )
     if name == "mujoco":
         from hic.mujoco_plant import MujocoPlant  # imports MuJoCo only when it is built
 
         plant: Plant = MujocoPlant(  # type: ignore[assignment]
-            robot, environment, q0, control_period=control_period, substeps=substeps
+            robot,
+            environment,
+            q0,
+            control_period=control_period,
+            substeps=MUJOCO_SUBSTEPS if substeps is None else substeps,
         )
         return plant
     raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(name))

@@ -119,7 +119,9 @@ class Scenario:
         hold_s: Simulated time after the path ends [s].
         dob_mass_scale: Mass scale of the DOB case's nominal model.
         q_cutoff_hz: Q-filter −3 dB frequency [Hz].
-        substeps: Plant integration steps per control period.
+        substeps: Plant integration steps per control period; None
+            (default) for the plant integrator's (:class:`hic.Plant`: RK4 4,
+            more for a stiff wall or friction; Euler 100).
         control_rate_hz: Control rate [Hz]; B_fd is designed for it.
     """
 
@@ -143,7 +145,7 @@ class Scenario:
     hold_s: float = 0.5
     dob_mass_scale: float = 0.7
     q_cutoff_hz: float = 60.0
-    substeps: int = 50
+    substeps: int | None = None
     control_rate_hz: float = 1.0 / CONTROL_PERIOD_S
 
     @property
@@ -179,7 +181,8 @@ class Scenario:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value) or value < 0.0:
                 raise InvalidParameter(name, "a finite time >= 0 [s]", repr(value))
-        check_count("substeps", self.substeps)
+        if self.substeps is not None:
+            check_count("substeps", self.substeps)
         if not isinstance(self.posture, PostureGains):
             raise InvalidInput("posture", "a hic.PostureGains", type(self.posture).__name__)
 
@@ -430,6 +433,7 @@ def run_scenario(
     *,
     rotating_frame_terms: bool = True,
     substeps: int | None = None,
+    integrator: str = "rk4",
     duration_s: float | None = None,
     on_tick: TickCallback | None = None,
     sensor_faults: SensorFaults | None = None,
@@ -445,7 +449,9 @@ def run_scenario(
         prepared: From :func:`prepare_scenario`.
         case: Law and nominal mass scale.
         rotating_frame_terms: Include the Ṙ terms (see :mod:`hic.controller`).
-        substeps: Plant substeps per control period; the scenario's if None.
+        substeps: Plant substeps per control period; the scenario's if None
+            (by default the integrator's, :class:`hic.Plant`).
+        integrator: hic's plant integrator, ``"rk4"`` (default) or ``"euler"``.
         duration_s: Simulated time [s]; the scenario's if None.
         on_tick: Per-tick callback of :func:`hic.simulation.simulate`.
         sensor_faults: Faults of the simulated sensors; ideal if None.
@@ -497,6 +503,7 @@ def run_scenario(
         prepared.q_start,
         control_period=controller.control_period,
         substeps=scenario.substeps if substeps is None else substeps,
+        integrator=integrator,
     )
     duration = prepared.duration_s if duration_s is None else duration_s
     sensor = FaultySensor(sensor_faults or SensorFaults(), 3, controller.control_period)

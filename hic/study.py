@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hic._integrators import check_integrator
 from hic._validation import as_vector, check_count, check_positive
 from hic.contact import ContactDetection
 from hic.controller import HybridImpedanceController
@@ -59,7 +60,11 @@ class StudyConfig:
         environment_stiffness: k_e [N/m] (100 N/mm = 1e5 N/m).
         force_desired: λ_d [N].
         control_rate_hz: Control rate [Hz].
-        substeps: Plant integration steps per control period.
+        substeps: Plant integration steps per control period; None
+            (default) for the integrator's (:class:`hic.Plant`: RK4 4, more
+            for a stiff wall or friction; Euler the paper's 100).
+        integrator: The plant's integrator, ``"rk4"`` (default) or
+            ``"euler"`` (the paper's semi-implicit Euler; :class:`hic.Plant`).
         q_cutoff_hz: −3 dB frequency of the Q-filter, Eq. (19) [Hz].
         mass_scale: Nominal-model masses and inertias as a multiple of the
             true ones, for the model-error cases.
@@ -98,7 +103,8 @@ class StudyConfig:
     environment_stiffness: float = 1.0e5
     force_desired: float = 20.0
     control_rate_hz: float = 500.0
-    substeps: int = 100
+    substeps: int | None = None
+    integrator: str = "rk4"
     q_cutoff_hz: float = 60.0
     mass_scale: float = 0.5
     start: tuple[float, float] = (0.38, -0.03)
@@ -119,7 +125,9 @@ class StudyConfig:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
             check_positive(name, getattr(self, name))
         check_positive("duration_s", self.duration_s)
-        object.__setattr__(self, "substeps", check_count("substeps", self.substeps))
+        if self.substeps is not None:
+            object.__setattr__(self, "substeps", check_count("substeps", self.substeps))
+        check_integrator(self.integrator)
         if self.move_start_s < 0.0 or not np.isfinite(self.move_start_s):
             raise InvalidInput("move_start_s", "a finite time >= 0 [s]", repr(self.move_start_s))
         object.__setattr__(self, "start", tuple(as_vector("start", self.start, 2).tolist()))
@@ -351,6 +359,7 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         q0,
         control_period=config.control_period,
         substeps=config.substeps,
+        integrator=config.integrator,
     )
     sensor = FaultySensor(config.sensor_faults, 2, config.control_period)
     log = simulate(

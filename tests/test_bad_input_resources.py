@@ -222,11 +222,20 @@ def test_a_curved_wall_that_ends_the_run_stiff_is_plant_diverged(planar_robot):
     assert not _mentions_q(str(info.value))
 
 
-def test_a_non_finite_state_inside_the_substeps_is_plant_diverged(planar_robot, monkeypatch):
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+def test_a_non_finite_state_inside_the_substeps_is_plant_diverged(
+    planar_robot, monkeypatch, integrator
+):
     # A NaN state makes the sphere's normal undefined inside the substep loop
-    # (DegenerateSurface there): it is reported as the divergence it is.
+    # (DegenerateSurface there, Euler; RK4 sees the NaN distance first): it is
+    # reported as the divergence it is.
     sphere = Sphere((0.6, 0.0, 0.0), 0.2)
-    plant = Plant(planar_robot, SpringEnvironment(sphere), _q(planar_robot, (0.39, 0.0)))
+    plant = Plant(
+        planar_robot,
+        SpringEnvironment(sphere),
+        _q(planar_robot, (0.39, 0.0)),
+        integrator=integrator,
+    )
     original, calls = pin.aba, []
 
     def aba(*args):
@@ -238,7 +247,8 @@ def test_a_non_finite_state_inside_the_substeps_is_plant_diverged(planar_robot, 
     with pytest.raises(PlantDiverged, match=r"no longer finite") as info:
         plant.step([0.0, 0.0])
     assert not _mentions_q(str(info.value))
-    assert isinstance(info.value.__cause__, DegenerateSurface)
+    if integrator == "euler":
+        assert isinstance(info.value.__cause__, DegenerateSurface)
     assert np.isfinite(plant.state.q).all()  # back at the start of the period
 
 

@@ -174,7 +174,11 @@ def test_no_force_out_of_contact(planar_robot, environment, on_plane_point):
 
 
 def test_contact_force_pushes_the_arm_out(planar_robot, environment, on_plane_point):
-    """First step from rest: v = dt M⁻¹ (τ − g − Jᵀ f), with f on the environment."""
+    """First step from rest: v = dt M⁻¹ (τ − g − Jᵀ f), with f on the environment.
+
+    To first order in dt: RK4 (the default) also sees the force change within
+    the 1 µs step, a relative O(dt ω²)... = 6e-8 from the formula, hence rtol 1e-6.
+    """
     normal = environment.surface.normal(on_plane_point)
     q0 = planar_ik(on_plane_point + 2e-3 * normal)
     model = planar_robot.model
@@ -189,7 +193,7 @@ def test_contact_force_pushes_the_arm_out(planar_robot, environment, on_plane_po
     mass = pin.crba(model, data, q0)
     mass = np.triu(mass) + np.triu(mass, 1).T
     expected = -period * np.linalg.solve(mass, jacobian[:3].T @ force)
-    np.testing.assert_allclose(state.v, expected, rtol=1e-8, atol=1e-15)
+    np.testing.assert_allclose(state.v, expected, rtol=1e-6, atol=1e-15)
     assert (jacobian[:3] @ state.v) @ normal < 0.0
 
 
@@ -258,7 +262,7 @@ def test_plant_effort_limit_is_validated(planar_robot):
         Plant(planar_robot, None, np.zeros(2), effort_limit=[1.0, 2.0, 3.0])
 
 
-@pytest.mark.parametrize("substeps", [None, "a", 0, 2.5, True])
+@pytest.mark.parametrize("substeps", ["a", 0, 2.5, True])
 def test_substeps_must_be_a_whole_number(planar_robot, substeps):
     with pytest.raises(InvalidInput, match=r"^substeps"):
         Plant(planar_robot, None, np.zeros(2), substeps=substeps)

@@ -10,9 +10,9 @@ i.e. the *new* velocity moves q. Explicit Euler (``q₁ = integrate(q₀, dt · 
 conserves energy almost as well at 100 substeps, so the energy tests of
 ``test_plant.py`` cannot tell the two apart; one step can, exactly.
 
-If the plant gains an ``integrator=`` option (e.g. RK4 as the default), these
-tests are about the semi-implicit Euler choice: pass it in
-:func:`semi_implicit_euler_plant`, the one place that builds the plants here.
+These tests are about ``integrator="euler"`` (RK4 is the default and has its
+own tests in ``test_plant_rk4.py``): :func:`semi_implicit_euler_plant` is the
+one place that builds the plants here.
 """
 
 from __future__ import annotations
@@ -41,6 +41,7 @@ def semi_implicit_euler_plant(robot: RobotModel, environment, q0, v0, substeps: 
         v0,
         control_period=DT * substeps,
         substeps=substeps,
+        integrator="euler",
         effort_limit=np.inf,
     )
 
