@@ -11,8 +11,10 @@ in one process:
   + ``getFrameJacobian`` (free space: ``forwardKinematics`` + ``updateFramePlacement``);
 * ``euler``: one semi-implicit Euler substep of :class:`hic.Plant`
   (``Plant.step`` at 100 substeps, divided by 100);
-* ``rk4 stage``: one RK4 stage (``Plant.step`` at 25 RK4 steps, divided by
-  100 evaluations); ``rk4 step`` is four of them.
+* ``rk4 stage``: one RK4 stage of the default plant, compiled
+  (:mod:`hic._plant_kernel`; ``Plant.step`` at 25 RK4 steps, divided by 100
+  evaluations); ``rk4 step`` is four of them;
+* ``numpy stage``: the same with ``compiled=False`` (the NumPy reference).
 
 ``Plant.step``'s once-per-period work (input check, divergence check, the
 ``PlantState``) is included, spread over the substeps. Then the paper's 3-s
@@ -25,9 +27,10 @@ integrator at its default substeps.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import statistics
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import numpy as np
 import pinocchio as pin
@@ -56,6 +59,30 @@ def _holding_torque(robot, environment, q):
     return gravity + jacobian[:3].T @ force
 
 
+@contextlib.contextmanager
+def _timed_plant(compiled: bool | None) -> Iterator[list[float]]:
+    """Within the block, plants are built with ``compiled`` and ``Plant.step`` is timed."""
+    spent = [0.0]
+    original_init, original_step = hic.Plant.__init__, hic.Plant.step
+
+    def init(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        kwargs.setdefault("compiled", compiled)
+        original_init(self, *args, **kwargs)
+
+    def step(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        start = time.perf_counter()
+        try:
+            return original_step(self, *args, **kwargs)
+        finally:
+            spent[0] += time.perf_counter() - start
+
+    hic.Plant.__init__, hic.Plant.step = init, step  # type: ignore[method-assign]
+    try:
+        yield spent
+    finally:
+        hic.Plant.__init__, hic.Plant.step = original_init, original_step  # type: ignore[method-assign]
+
+
 def _cases():
     planar = load_robot("planar_2link")
     panda = load_robot("panda", "xyz")
@@ -76,6 +103,9 @@ def _timers(robot, surface, point, guess, in_contact: bool) -> dict[str, Callabl
     aligned = pin.LOCAL_WORLD_ALIGNED
     euler = hic.Plant(robot, environment, q, substeps=100, integrator="euler", check_start=False)
     rk4 = hic.Plant(robot, environment, q, substeps=25, integrator="rk4", check_start=False)
+    numpy_rk4 = hic.Plant(
+        robot, environment, q, substeps=25, integrator="rk4", check_start=False, compiled=False
+    )
     if in_contact:
         assert rk4.state.force_normal > 0.0
     reps = 200
@@ -109,11 +139,15 @@ def _timers(robot, surface, point, guess, in_contact: bool) -> dict[str, Callabl
     def step_rk4() -> None:
         rk4.step(tau)
 
+    def step_numpy() -> None:
+        numpy_rk4.step(tau)
+
     return {
         "aba": timed(bare, reps),
         "floor": timed(floor, reps),
         "euler substep": timed(step_euler, 100),
         "rk4 stage": timed(step_rk4, 100),
+        "numpy stage": timed(step_numpy, 100),
     }
 
 
@@ -140,7 +174,7 @@ def main() -> None:
     args = parser.parse_args()
     print("µs per evaluation: median [10-90 %] over rounds, interleaved")
     header = f"{'robot':<15}{'state':<9}"
-    names = ["aba", "floor", "euler substep", "rk4 stage"]
+    names = ["aba", "floor", "euler substep", "rk4 stage", "numpy stage"]
     print(header + "".join(f"{n:>21}" for n in names) + f"{'stage/floor':>13}{'rk4 step':>10}")
     for label, robot, surface, point, guess in _cases():
         for in_contact in (True, False):
@@ -157,17 +191,22 @@ def main() -> None:
     case = paper_cases()[0]
     run_case(StudyConfig(duration_s=0.1), case)  # warm up
     print("\nthe paper's 3-s case (ideal model, model-based), wall time of one run [s]:")
-    for integrator in ("euler", "rk4"):
-        times = []
+    for label, integrator, compiled in (
+        ("euler, 100 substeps", "euler", None),
+        ("rk4, 4 steps, numpy", "rk4", False),
+        ("rk4, 4 steps, compiled", "rk4", None),
+    ):
+        times, plant_times = [], []
         for _ in range(3):
-            start = time.perf_counter()
-            result = run_case(StudyConfig(integrator=integrator), case)
-            times.append(time.perf_counter() - start)
-        plant = result.log  # noqa: F841 - the run's log, kept alive as a real run would
-        substeps = hic.plant.DEFAULT_SUBSTEPS[integrator]
+            with _timed_plant(compiled) as spent:
+                start = time.perf_counter()
+                run_case(StudyConfig(integrator=integrator), case)
+                times.append(time.perf_counter() - start)
+            plant_times.append(spent[0])
         print(
-            f"  {integrator:<6}({substeps:>3} substeps): median {statistics.median(times):.3f} s "
-            f"(min {min(times):.3f}, max {max(times):.3f})"
+            f"  {label:<24} run {statistics.median(times):.3f} s "
+            f"(min {min(times):.3f}, max {max(times):.3f}), "
+            f"of it plant.step {statistics.median(plant_times):.3f} s"
         )
 
 

@@ -72,6 +72,7 @@ from hic._integrators import (
     make_contact_function,
     rk4_steps,
 )
+from hic._plant_kernel import CompiledRk4, supports
 from hic._validation import (
     MAX_FORCE,
     as_effort_limit,
@@ -226,6 +227,12 @@ class Plant:
         resource_limits: False to accept more than
             :data:`MAX_SUBSTEPS_PER_PERIOD` substeps on purpose; None follows
             the enclosing :func:`resource_limits` block (on by default).
+        compiled: RK4 through the compiled stage arithmetic
+            (:mod:`hic._plant_kernel`, numba: ``pip install hic[fast]``),
+            the same steps as the NumPy path to round-off: None (default)
+            when numba is installed and the model and surface allow it
+            (vector-space joints; a plane, sphere or cylinder), False for
+            the NumPy path, True to insist.
         check_start: Refuse a ``q0`` outside the joint limits, or deeper in
             the environment than :data:`MAX_PENETRATION_M` (or pressing
             harder than :data:`~hic._validation.MAX_FORCE`), and a ``v0``
@@ -255,6 +262,7 @@ class Plant:
         resource_limits: bool | None = None,
         check_start: bool = True,
         joint_damping: str | npt.ArrayLike | None = None,
+        compiled: bool | None = None,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -306,6 +314,7 @@ class Plant:
         self._contact_at = make_contact_function(
             self._model, self._data, self._frame_id, environment
         )
+        self._compiled = _compiled_rk4(self, compiled)
         self._contact = Contact(0.0, np.zeros(3), 0.0, np.zeros(3), None)
         self._evaluate_contact()
         if check_start:
@@ -341,6 +350,8 @@ class Plant:
         """The contact at the current state, as the integrator computes it."""
         if self.integrator == "euler":
             self._update_contact()
+        elif self._compiled is not None:
+            self._contact = self._compiled.load(self._q, self._v)
         else:
             self._contact = self._contact_at(self._q, self._v)
 
@@ -408,6 +419,15 @@ class Plant:
         dt = self.dt if duration is None else held / self.substeps
         q, v = self._q, self._v
         q_start, v_start = q, v  # never written in place: the loop rebinds q and v
+        if self._compiled is not None:
+            try:
+                q, v, self._contact = self._compiled.steps(applied, dt, self.substeps)
+            except HicError as err:  # a surface normal undefined at a finite point
+                self._q, self._v = q_start, v_start
+                self._evaluate_contact()
+                raise err
+            self._q, self._v = q, v
+            return self._finish(q_start, v_start, held, dt)
         if self.integrator == "rk4":
             try:
                 q, v, self._contact = rk4_steps(
@@ -603,6 +623,26 @@ def default_substeps(
         return automatic_substeps(robot.model, robot.frame_id, environment, q, damping, period)
     except (HicError, np.linalg.LinAlgError):  # e.g. a singular M: the plant reports it
         return DEFAULT_SUBSTEPS["rk4"]
+
+
+def _compiled_rk4(plant: Plant, compiled: bool | None) -> CompiledRk4 | None:
+    """The compiled RK4 for ``plant`` if asked for (or allowed, None) and possible."""
+    if compiled is not None and not isinstance(compiled, bool):
+        raise InvalidInput("compiled", "True, False or None", describe(compiled))
+    if plant.integrator != "rk4" or compiled is False:
+        return None
+    if not supports(plant._model, plant.environment):
+        if compiled:
+            raise InvalidInput(
+                "compiled",
+                "numba installed (pip install hic[fast]), vector-space joints and a plane, "
+                "sphere or cylinder surface",
+                "a plant the compiled RK4 does not support",
+            )
+        return None
+    return CompiledRk4(
+        plant._model, plant._data, plant._frame_id, plant.environment, plant.joint_damping
+    )
 
 
 def _joint_damping(value: str | npt.ArrayLike | None, robot: RobotModel) -> np.ndarray | None:
