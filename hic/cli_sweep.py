@@ -30,10 +30,10 @@ def add_sweep_parser(commands: argparse._SubParsersAction) -> None:
         description="Run a base (the paper's study, or a scenario of 'hic list') at every cell "
         "of a grid of its parameters, each cell one task on Dask: a LocalCluster on this "
         "machine's cores by default, or an existing cluster with --scheduler. Each cell is "
-        "predicted by hic.stability and simulated cheaply (paper: 20 plant substeps, scenarios: "
-        "10; sweep 'substeps' to change it). One row per cell goes to DIR/cells.csv and "
-        "DIR/cells.parquet as cells finish; a rerun with the same --out skips finished cells. "
-        "Needs pip install 'hic[sweep]' (figures: 'hic[plot]').",
+        "predicted by hic.stability and simulated with the plant's default integration (RK4, "
+        "4 steps per tick, more for a stiff wall; sweep 'substeps' to change it). One row per "
+        "cell goes to DIR/cells.csv and DIR/cells.parquet as cells finish; a rerun with the "
+        "same --out skips finished cells. Needs pip install 'hic[sweep]' (figures: 'hic[plot]').",
     )
     add = parser.add_argument
     add("base", help="'paper' or a scenario name (hic list)")

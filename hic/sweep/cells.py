@@ -2,10 +2,11 @@
 
 A *base* is the run every cell starts from: :class:`PaperBase` (the paper's
 2-link study, one law and mass scale) or :class:`ScenarioBase` (a spatial-arm
-scenario of :mod:`hic.scenarios`, by name or a user's object). Cells use a
-cheap simulation by default, fewer plant substeps than ``hic paper`` and
-``hic run`` (:data:`PAPER_SUBSTEPS`, :data:`SCENARIO_SUBSTEPS`) over the
-base's own duration; ``substeps`` is itself a sweepable parameter.
+scenario of :mod:`hic.scenarios`, by name or a user's object). Cells
+simulate with the plant's default integration (RK4, 4 steps per control
+period, more for a stiff wall: :data:`PAPER_SUBSTEPS`,
+:data:`SCENARIO_SUBSTEPS`) over the base's own duration; ``substeps`` is
+itself a sweepable parameter.
 
 :func:`run_cell` first asks :mod:`hic.stability` (the check ``hic paper``
 and ``hic run`` refuse on: the impact limit, then the discrete-time
@@ -52,11 +53,14 @@ from hic.study import Case, StudyConfig, case_gains, first_contact_inertia, run_
 from hic.sweep.grid import Value
 from hic.sweep.parameters import get_parameter
 
-PAPER_SUBSTEPS = 20
-"""Plant substeps per control period of a paper cell (``hic paper``: 100)."""
+PAPER_SUBSTEPS: int | None = None
+"""Plant substeps per control period of a paper cell: None, the plant's default
+(:func:`hic.plant.default_substeps`: RK4, 4 for the paper's wall, more for a
+stiffer one), as ``hic paper``."""
 
-SCENARIO_SUBSTEPS = 10
-"""Plant substeps per control period of a scenario cell (``hic run``: 50)."""
+SCENARIO_SUBSTEPS: int | None = None
+"""Plant substeps per control period of a scenario cell: None, the plant's default
+(as ``hic run``)."""
 
 OUTCOMES = ("settled", "unsettled", "chattering", "contact_lost", "refused", "failed")
 """The outcome classes of a cell (see :class:`OutcomeRule`)."""
@@ -150,7 +154,7 @@ class ScenarioBase:
     scenario: Scenario
     law: str = "dob"
     mass_scale: float | None = None
-    substeps: int = SCENARIO_SUBSTEPS
+    substeps: int | None = SCENARIO_SUBSTEPS
     duration_s: float | None = None
     plant: str = "hic"
     sensor_faults: SensorFaults = field(default_factory=SensorFaults)
@@ -213,6 +217,11 @@ def _split(base: Base, values: Mapping[str, Value]) -> dict[str, dict[str, Value
             raise InvalidParameter("grid", f"a parameter of a {base.kind} base", repr(name))
         parts[target[0]][target[1]] = value
     return parts
+
+
+def _substeps(value: object) -> int | None:
+    """A cell's plant substeps: a swept count, or None for the plant's default."""
+    return None if value is None else int(value)  # type: ignore[call-overload]
 
 
 def _worst(loops: list[ContactLoop]) -> ContactStability:
@@ -332,7 +341,7 @@ def _scenario(
     result = run_scenario(
         prepared,
         Case(f"{scenario.name}/{law}", law, scale),
-        substeps=int(parts["run"].get("substeps", base.substeps)),
+        substeps=_substeps(parts["run"].get("substeps", base.substeps)),
         duration_s=parts["run"].get("duration_s", base.duration_s),  # type: ignore[arg-type]
         sensor_faults=faults,
         plant=str(parts["run"].get("plant", base.plant)),
