@@ -15,10 +15,12 @@ state is integrated with Pinocchio's ABA by one of two integrators
   500 Hz control (Section 4), and hic's plant before RK4, kept bit for bit.
 
 Judged against a converged reference (RK4 at 64 steps per control period,
-itself within 1e-4 N of 128), the default RK4 follows the contact force λ of
-the paper's three cases to within 0.01 N over the whole run
-(``tests/test_plant_accuracy.py``); the paper's 100 Euler substeps are
-about 0.06 N off, for six times the ABA calls.
+which halving moves by at most 2e-4 N), the default RK4 follows the contact
+force λ of the paper's three cases to within 0.01 N (0.004–0.006 N, the max
+over the 3-s runs; ``tests/test_plant_accuracy.py``); the paper's 100 Euler
+substeps are 0.05–0.07 N off, for six times the ABA calls. With numba
+installed the RK4 stage's arithmetic is compiled (:mod:`hic._plant_kernel`;
+``compiled=False`` for the NumPy stage of :mod:`hic._integrators`).
 
 The plant applies actuator saturation and computes the contact force of the
 :class:`~hic.environment.SpringEnvironment`, with its Coulomb friction when
@@ -56,14 +58,13 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from hic._divergence import likely_cause
 from hic._integrators import (
     DEFAULT_INTEGRATOR,
     DEFAULT_SUBSTEPS,
     INTEGRATORS,
     STABLE_DECAY_DT,
     STABLE_OMEGA_DT,
-    SUGGESTED_DECAY_DT,
-    SUGGESTED_OMEGA_DT,
     Contact,
     NonFiniteStage,
     automatic_substeps,
@@ -508,77 +509,7 @@ class Plant:
             )
         self._q, self._v = q_start, v_start
         self._evaluate_contact()
-        return PlantDiverged(self._time + held, f"{what}; {self._likely_cause(held, dt)}")
-
-    def _likely_cause(self, held: float, dt: float) -> str:
-        """The wall's ω dt (and friction's c dt / W) against the integrator's limits."""
-        substeps, integrator = self.substeps, self.integrator
-        method = _METHOD_NAMES[integrator]
-        if self.environment is None:
-            return (
-                f"in free space, so the likely cause is a substep dt = {dt:.3g} s too coarse for "
-                f"the arm's dynamics or torques far beyond its actuators: use more substeps "
-                f"than {substeps}"
-            )
-        stiffness = self.environment.stiffness
-        inertias = self._inertias()
-        inertia = None if inertias is None else inertias[0]
-        omega = math.nan if inertia is None else math.sqrt(stiffness / inertia)
-        stable_omega = STABLE_OMEGA_DT[integrator]
-        if inertias is not None and omega * dt >= stable_omega:
-            needed = math.ceil(omega * held / SUGGESTED_OMEGA_DT[integrator])
-            softer = inertias[0] * (SUGGESTED_OMEGA_DT[integrator] / dt) ** 2
-            return (
-                f"likely cause: the wall is too stiff for the substep: ω dt = √(k_e/W_nn)·dt = "
-                f"√({stiffness:.3g} N/m / {inertias[0]:.3g} kg) × {dt:.3g} s = {omega * dt:.3g} "
-                f"with {substeps} substeps per control period ({method} needs ω dt < "
-                f"{stable_omega:.3g}); use at least {needed:,} substeps (ω dt <= "
-                f"{SUGGESTED_OMEGA_DT[integrator]:g}) or a softer wall, k_e <= {softer:.3g} N/m"
-            )
-        slope = self.environment.friction_slope
-        decay = math.nan if inertias is None else slope / inertias[1]
-        stable_decay = STABLE_DECAY_DT[integrator]
-        if inertias is not None and self.environment.friction > 0.0 and decay * dt >= stable_decay:
-            needed = math.ceil(decay * held / SUGGESTED_DECAY_DT[integrator])
-            return (
-                f"likely cause: the stick friction is too stiff for the substep: c dt / W = "
-                f"{slope:.3g} N s/m × {dt:.3g} s / {inertias[1]:.3g} kg = {decay * dt:.3g} with "
-                f"{substeps} substeps per control period ({method} needs c dt / W < "
-                f"{stable_decay:.4g}); use at least {needed:,} substeps (c dt / W <= "
-                f"{SUGGESTED_DECAY_DT[integrator]:g}) or a softer friction slope"
-            )
-        shown = "unknown" if inertia is None else f"{omega * dt:.3g}"
-        return (
-            f"the wall (k_e = {stiffness:.3g} N/m) gives ω dt = √(k_e/W_nn)·dt = {shown} "
-            f"at the substep dt = {dt:.3g} s ({substeps} substeps), within the {method} "
-            f"stability limit ({stable_omega:.3g}): the likely cause is the closed loop "
-            "(gains, a control period too slow for this wall) or torques beyond the "
-            "actuators; more substeps or a softer wall may still help"
-        )
-
-    def _inertias(self) -> tuple[float, float] | None:
-        """W_nn = 1 / (n̂ᵀ J M⁻¹ Jᵀ n̂) and the lightest 1 / λ_max(J M⁻¹ Jᵀ) [kg], or None."""
-        if self.environment is None:
-            return None
-        model, data = self._model, self._check_data
-        try:
-            normal = self.environment.surface.normal(self._contact[3])
-            jacobian = pin.computeFrameJacobian(
-                model, data, self._q, self._frame_id, pin.LOCAL_WORLD_ALIGNED
-            )[:3]
-            mass = np.array(pin.crba(model, data, self._q))
-            mass = np.triu(mass) + np.triu(mass, 1).T
-            mobility_matrix = jacobian @ np.linalg.solve(mass, jacobian.T)
-            mobility = float(normal @ mobility_matrix @ normal)
-            largest = float(np.linalg.eigvalsh(0.5 * (mobility_matrix + mobility_matrix.T))[-1])
-        except (HicError, np.linalg.LinAlgError):
-            return None
-        if not (math.isfinite(mobility) and mobility > 0.0 and math.isfinite(largest)):
-            return None
-        return 1.0 / mobility, 1.0 / max(largest, mobility)
-
-
-_METHOD_NAMES = {"rk4": "RK4", "euler": "semi-implicit Euler"}
+        return PlantDiverged(self._time + held, f"{what}; {likely_cause(self, held, dt)}")
 
 
 def default_substeps(
