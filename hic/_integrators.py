@@ -78,6 +78,15 @@ joint damping): well inside the stability limit 2.785, and the steady state of
 a decay is exact at any step."""
 
 
+AUTOMATIC_SUBSTEPS_MAX = 100
+"""Most RK4 steps per control period :func:`automatic_substeps` picks (400 ABA calls).
+
+Enough for ω dt ≤ 0.3 up to ω = 15 000 rad/s at 500 Hz (k_e ≈ 7.5e7 N/m on the
+paper's 0.33 kg), and stable to ω dt < 2.83 far beyond; a wall stiffer than
+that is more likely a typo than a model, and diverges with a message naming
+the substeps it would need (pass ``substeps`` to go there on purpose)."""
+
+
 class NonFiniteStage(HicError):
     """A stage state left the finite numbers and the surface could not be evaluated there.
 
@@ -262,7 +271,8 @@ def automatic_substeps(
 ) -> int:
     """RK4 steps per control period for accuracy: ω dt, c dt / W and D dt / M kept small.
 
-    At least :data:`DEFAULT_SUBSTEPS` ``["rk4"]``; more when the wall's
+    At least :data:`DEFAULT_SUBSTEPS` ``["rk4"]``, at most
+    :data:`AUTOMATIC_SUBSTEPS_MAX`; more than the default when the wall's
     ω = √(k_e / W) exceeds :data:`ACCURATE_OMEGA_DT` / dt, when friction's
     slope c makes c dt / W exceed :data:`ACCURATE_DECAY_DT`, or a joint
     damping makes dt λ_max(M⁻¹ D) exceed it. W is the lightest end-effector
@@ -281,16 +291,16 @@ def automatic_substeps(
         if math.isfinite(fastest):
             substeps = max(substeps, math.ceil(fastest * control_period / ACCURATE_DECAY_DT))
     if environment is None:
-        return substeps
+        return min(substeps, AUTOMATIC_SUBSTEPS_MAX)
     jacobian = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)[:3]
     mobility = jacobian @ np.linalg.solve(mass, jacobian.T)
     largest = float(np.linalg.eigvalsh(0.5 * (mobility + mobility.T)).max())
     if not (math.isfinite(largest) and largest > 0.0):
-        return substeps
+        return min(substeps, AUTOMATIC_SUBSTEPS_MAX)
     lightest = 1.0 / largest
     omega = math.sqrt(environment.stiffness / lightest)
     substeps = max(substeps, math.ceil(omega * control_period / ACCURATE_OMEGA_DT))
     if environment.friction > 0.0:
         decay = environment.friction_slope / lightest
         substeps = max(substeps, math.ceil(decay * control_period / ACCURATE_DECAY_DT))
-    return substeps
+    return min(substeps, AUTOMATIC_SUBSTEPS_MAX)

@@ -270,7 +270,7 @@ class Plant:
         if not isinstance(check_start, bool):
             raise InvalidInput("check_start", "True or False", describe(check_start))
         self.robot = robot
-        self.environment = environment
+        self._environment = environment
         self._model = robot.model
         self._data = self._model.createData()
         self._check_data = self._model.createData()  # the divergence check's own workspace
@@ -315,11 +315,37 @@ class Plant:
         self._contact_at = make_contact_function(
             self._model, self._data, self._frame_id, environment
         )
+        self._compiled_choice = compiled
         self._compiled = _compiled_rk4(self, compiled)
         self._contact = Contact(0.0, np.zeros(3), 0.0, np.zeros(3), None)
         self._evaluate_contact()
         if check_start:
             self._check_start()
+
+    @property
+    def environment(self) -> SpringEnvironment | None:
+        """The spring environment, or None; assignable between steps (a moving wall).
+
+        The substeps stay those chosen when the plant was built. With RK4
+        the contact at the current state is evaluated again against the new
+        environment; Euler (bit for bit the old plant) starts its next period
+        with the contact of the old one, as it did.
+        """
+        return self._environment
+
+    @environment.setter
+    def environment(self, environment: SpringEnvironment | None) -> None:
+        if environment is not None and not isinstance(environment, SpringEnvironment):
+            raise InvalidInput(
+                "environment", "a hic.SpringEnvironment or None", type(environment).__name__
+            )
+        self._environment = environment
+        self._contact_at = make_contact_function(
+            self._model, self._data, self._frame_id, environment
+        )
+        self._compiled = _compiled_rk4(self, self._compiled_choice)
+        if self.integrator == "rk4":
+            self._evaluate_contact()
 
     def _check_start(self) -> None:
         """Refuse a start outside the joint limits, too deep in the wall, or too fast."""
@@ -527,7 +553,9 @@ def default_substeps(
     ω dt ≤ 0.3, friction's c dt / W ≤ 1 and the joint damping's
     dt λ_max(M⁻¹ D) ≤ 1 (:func:`hic._integrators.automatic_substeps`), e.g.
     4 for the paper's 1e5 N/m, 12 for 1e6 N/m, 12 with the paper's arm on
-    friction of slope 2000 N s/m.
+    friction of slope 2000 N s/m; at most 100
+    (:data:`~hic._integrators.AUTOMATIC_SUBSTEPS_MAX`: a stiffer wall asks
+    for ``substeps`` explicitly).
 
     Args:
         robot: The true robot.

@@ -107,14 +107,26 @@ def test_block_pushed_above_mu_lambda_slides(block):
     np.testing.assert_allclose(state.contact_force[0], 3.0, atol=1e-6)
 
 
-def test_joint_viscous_friction_decays_the_velocity(block):
-    """τ_f = −D q̇ with D = 3 N s/m on 1.5 kg: v(t) = exp(−2 t) (semi-implicit Euler)."""
-    plant = Plant(block, None, np.zeros(2), (1.0, 0.0), substeps=SUBSTEPS, joint_damping=[3.0, 0])
+@pytest.mark.parametrize("integrator", ["euler", "rk4"])
+def test_joint_viscous_friction_decays_the_velocity(block, integrator):
+    """τ_f = −D q̇ with D = 3 N s/m on 1.5 kg: v(t) = exp(−2 t), each step's factor exact."""
+    plant = Plant(
+        block,
+        None,
+        np.zeros(2),
+        (1.0, 0.0),
+        substeps=SUBSTEPS,
+        integrator=integrator,
+        joint_damping=[3.0, 0],
+    )
     for _ in range(50):
         state = plant.step(np.zeros(2))
-    dt = plant.dt
-    np.testing.assert_allclose(state.v[0], (1.0 - 3.0 * dt / 1.5) ** (50 * SUBSTEPS), rtol=1e-12)
-    np.testing.assert_allclose(state.v[0], np.exp(-2.0 * 0.1), rtol=1e-3)
+    z = -3.0 * plant.dt / 1.5
+    # Semi-implicit Euler: 1 + z per step; RK4: its stability polynomial.
+    factor = 1.0 + z if integrator == "euler" else 1.0 + z + z**2 / 2 + z**3 / 6 + z**4 / 24
+    np.testing.assert_allclose(state.v[0], factor ** (50 * SUBSTEPS), rtol=1e-12)
+    accuracy = 1e-3 if integrator == "euler" else 1e-12
+    np.testing.assert_allclose(state.v[0], np.exp(-2.0 * 0.1), rtol=accuracy)
 
 
 def test_joint_damping_from_the_urdf(panda_robot):

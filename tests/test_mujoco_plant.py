@@ -8,6 +8,8 @@ Panda scenario with :func:`hic.simulate` unchanged.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -146,7 +148,11 @@ def test_gravity_is_the_robot_models(planar_robot):
 def test_free_fall_matches_the_hic_plant(request, robot_name):
     robot = request.getfixturevalue(robot_name)
     q0 = np.full(robot.nq, 0.4)
-    plants = [cls(robot, None, q0, substeps=20) for cls in (Plant, MujocoPlant)]
+    # MuJoCo's integrator is semi-implicit Euler: compare with hic's (not its default RK4).
+    plants = [
+        Plant(robot, None, q0, substeps=20, integrator="euler"),
+        MujocoPlant(robot, None, q0, substeps=20),
+    ]
     for _ in range(250):  # 0.5 s
         reference, mujoco_state = (plant.step(np.zeros(robot.nv)) for plant in plants)
         np.testing.assert_allclose(mujoco_state.q, reference.q, atol=FREE_FALL_ATOL)
@@ -322,7 +328,10 @@ PAPER_CONFIG = StudyConfig(substeps=CLOSED_LOOP_SUBSTEPS)
 def paper_metrics():
     cases = paper_cases(PAPER_CONFIG.mass_scale)[:2]
     metrics = {case.name: run_paper_case(PAPER_CONFIG, case, MujocoPlant) for case in cases}
-    metrics["hic"] = run_paper_case(PAPER_CONFIG, cases[0], Plant)
+    # The same integrator as MuJoCo's (semi-implicit Euler), not hic's default RK4.
+    metrics["hic"] = run_paper_case(
+        PAPER_CONFIG, cases[0], functools.partial(Plant, integrator="euler")
+    )
     return metrics
 
 

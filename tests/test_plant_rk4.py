@@ -11,7 +11,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic._integrators import is_vector_space
+from hic._integrators import AUTOMATIC_SUBSTEPS_MAX, is_vector_space
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput, PlantDiverged
 from hic.plant import (
@@ -138,6 +138,8 @@ def test_stiff_walls_friction_and_damping_get_more_rk4_steps(planar_robot, paper
     assert default_substeps(planar_robot, friction, q0) >= 12  # c dt / W <= 1 on 0.333 kg
     assert default_substeps(planar_robot, None, q0, joint_damping=[50.0, 50.0]) > 4
     assert default_substeps(planar_robot, friction, q0, integrator="euler") == 100
+    absurd = default_substeps(planar_robot, SpringEnvironment(paper_plane, 1e12), q0)
+    assert absurd == AUTOMATIC_SUBSTEPS_MAX  # capped: such a wall asks for substeps explicitly
     built = Plant(planar_robot, SpringEnvironment(paper_plane, 1e6), q0)
     assert built.substeps == stiff
     with pytest.raises(InvalidInput, match=r"^integrator"):

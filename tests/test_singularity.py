@@ -159,7 +159,11 @@ def run_past_the_stretched_pose(planar_robot: RobotModel, cap: float):
     trajectory = approach_then(line, (0.40, -0.03), 0.8, start_time=0.1)
     q0 = solve_position_ik(robot, (0.40, -0.03), [0.0, 1.5])
     controller = HybridImpedanceController(robot, FAR_PLANE, ImpedanceGains(), effort_limit=np.inf)
-    plant = Plant(robot, None, q0, substeps=20, effort_limit=np.inf)
+    # Semi-implicit Euler at 20 substeps, as written: the uncapped run's blow-up
+    # below depends on the plant's integration error. With RK4 (hic's default)
+    # or Euler at 200 substeps the uncapped run finishes, peak 8.03 N m against
+    # 9.00 N m capped (CHANGELOG, Known limitations).
+    plant = Plant(robot, None, q0, substeps=20, integrator="euler", effort_limit=np.inf)
     ticks: list[tuple[bool, float, float]] = []
 
     def record(tick: Tick) -> None:
