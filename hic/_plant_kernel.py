@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import cast
+from typing import Any, cast
 
 import numpy as np
 import pinocchio as pin
@@ -226,7 +226,23 @@ class CompiledRk4:
             _load_surface(b, environment)
         self.no_jacobian = np.zeros((6, 0))
         self.jacobian = self.no_jacobian
-        self.position = np.zeros(3)
+        # A live view of the frame's position in ``data``: each updateFramePlacement
+        # refreshes it, so a stage reads no SE3 (0.2 µs).
+        self.position = data.oMf[frame_id].translation
+        # The kernels' compiled entry points for the types Pinocchio hands over
+        # (the dispatcher's type check skipped, 0.13 µs per call), if those never vary.
+        q, zero = pin.neutral(model), np.zeros(nv)
+        jacobian = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)
+        pin.updateFramePlacement(model, data, frame_id)
+        position = self.position
+        acceleration = pin.aba(model, data, q, zero, zero)
+        scratch = np.zeros(buffer_size(nv))
+        self._torque: Callable[..., float] = stage_torque
+        if AVAILABLE and numba.typeof(jacobian) == numba.typeof(self.no_jacobian):
+            self._torque = _entry_point(stage_torque, (scratch, jacobian, position, nv))
+        self._update: Callable[..., None] = _entry_point(
+            stage_update, (scratch, acceleration, 1, 1.0, nv)
+        )
 
     def load(self, q: np.ndarray, v: np.ndarray) -> Contact:
         """Set the state to (q, v); returns the contact there."""
@@ -243,7 +259,7 @@ class CompiledRk4:
         """Kinematics and stage torque at (q_s, v_s), the Jacobian only in contact."""
         model, data, frame_id = self.model, self.data, self.frame_id
         pin.forwardKinematics(model, data, self.qs)
-        self.position = pin.updateFramePlacement(model, data, frame_id).translation
+        pin.updateFramePlacement(model, data, frame_id)
         depth = stage_torque(self.buffer, self.no_jacobian, self.position, self.nv)
         self.jacobian = self.no_jacobian
         if depth > 0.0:
@@ -266,7 +282,7 @@ class CompiledRk4:
             float(b[O_NORMAL]),
             b[O_FORCE : O_FORCE + 3].copy(),
             float(b[O_DEPTH]),
-            self.position,
+            self.position.copy(),  # a snapshot of the live view
             self.jacobian if in_contact else None,
         )
 
@@ -282,7 +298,7 @@ class CompiledRk4:
         aba, frame_jacobian = pin.aba, pin.computeFrameJacobian
         kinematics, placement = pin.forwardKinematics, pin.updateFramePlacement
         aligned = pin.LOCAL_WORLD_ALIGNED
-        torque, update = stage_torque, stage_update
+        torque, update = self._torque, self._update
         jacobian = self.jacobian
         contact = jacobian.shape[1] == nv
         position = self.position
@@ -294,7 +310,7 @@ class CompiledRk4:
                 else:
                     kinematics(model, data, qs)
                     jacobian = none
-                position = placement(model, data, frame_id).translation
+                placement(model, data, frame_id)  # refreshes ``position``, a live view
                 depth = torque(b, jacobian, position, nv)
                 if depth > 0.0:
                     if not contact:
@@ -305,10 +321,26 @@ class CompiledRk4:
                     contact = False
                     jacobian = none
                     if depth != depth:
-                        self.position = position
                         self._not_a_number()
-        self.jacobian, self.position = jacobian, position
+        self.jacobian = jacobian
         return self.q.copy(), self.v.copy(), self._contact()
+
+
+def _entry_point(kernel: Callable[..., Any], example: tuple[Any, ...]) -> Callable[..., Any]:
+    """``kernel``'s compiled entry point for the types of ``example`` (the kernel if none).
+
+    Calls the kernel on ``example`` first (compiling or loading it from the
+    cache); falls back to the dispatcher where numba does not expose it.
+    """
+    kernel(*example)
+    if not AVAILABLE:  # pragma: no cover - the pure-Python functions
+        return kernel
+    try:
+        signature = tuple(numba.typeof(value) for value in example)
+        entry = kernel.overloads[signature].entry_point  # type: ignore[attr-defined]
+    except (AttributeError, KeyError, TypeError):  # another numba: the dispatcher
+        return kernel
+    return cast(Callable[..., Any], entry)
 
 
 def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
