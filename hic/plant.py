@@ -58,6 +58,7 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
+from hic._compiled_rk4 import CompiledRk4, supports
 from hic._divergence import likely_cause
 from hic._integrators import (
     DEFAULT_INTEGRATOR,
@@ -73,7 +74,6 @@ from hic._integrators import (
     make_contact_function,
     rk4_steps,
 )
-from hic._plant_kernel import CompiledRk4, supports
 from hic._validation import (
     MAX_FORCE,
     as_effort_limit,
@@ -449,10 +449,10 @@ class Plant:
         if self._compiled is not None:
             try:
                 q, v, self._contact = self._compiled.steps(applied, dt, self.substeps)
-            except HicError as err:  # a surface normal undefined at a finite point
+            except HicError:  # a surface normal undefined at a finite point
                 self._q, self._v = q_start, v_start
                 self._evaluate_contact()
-                raise err
+                raise
             self._q, self._v = q, v
             return self._finish(q_start, v_start, held, dt)
         if self.integrator == "rk4":
