@@ -49,16 +49,17 @@ Bad input and runaway physics are reported, not simulated:
 from __future__ import annotations
 
 import contextvars
+import importlib.util
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._compiled_rk4 import CompiledRk4, supports
 from hic._divergence import likely_cause
 from hic._integrators import (
     DEFAULT_INTEGRATOR,
@@ -92,6 +93,9 @@ from hic.exceptions import (
     ResourceLimitExceeded,
 )
 from hic.robot import RobotModel
+
+if TYPE_CHECKING:
+    from hic._compiled_rk4 import CompiledRk4
 
 MAX_SUBSTEPS_PER_PERIOD = 100_000
 """Most integration substeps per control period a :class:`Plant` accepts by default.
@@ -590,6 +594,12 @@ def _compiled_rk4(plant: Plant, compiled: bool | None) -> CompiledRk4 | None:
         raise InvalidInput("compiled", "True, False or None", describe(compiled))
     if plant.integrator != "rk4" or compiled is False:
         return None
+    if compiled is None and importlib.util.find_spec("numba") is None:
+        return None  # without numba, the NumPy stage (no import of the kernels)
+    # Imported here, not at module level: numba costs 0.3-0.7 s of imports,
+    # which ``import hic`` must not pay.
+    from hic._compiled_rk4 import CompiledRk4, supports
+
     if not supports(plant._model, plant.environment):
         if compiled:
             raise InvalidInput(

@@ -25,7 +25,8 @@ class BenchCase:
         law: ``"model_based"`` or ``"dob"``.
         mass_scale: Nominal-model mass scale (1 = perfect model).
         duration_s: Simulated time of the whole run [s].
-        substeps: Plant substeps per control period of the run.
+        substeps: Plant steps per control period of the run; None for the
+            plant's own default (:func:`hic.plant.default_substeps`).
         control_period: Control period [s].
         true_robot: The plant's robot.
         environment: The plant's spring environment.
@@ -40,7 +41,7 @@ class BenchCase:
     law: str
     mass_scale: float
     duration_s: float
-    substeps: int
+    substeps: int | None
     control_period: float
     true_robot: RobotModel
     environment: SpringEnvironment

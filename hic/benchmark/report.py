@@ -92,8 +92,9 @@ class CaseReport:
         floor: The bare Pinocchio floor [µs per call].
         ratio_reference: Median per-round ratio reference / floor.
         ratio_fast: Median per-round ratio fast / floor, or None.
-        substep: hic's plant step per substep, in contact [µs].
-        aba: Bare ``pin.aba`` on the same states [µs].
+        substep: hic's plant per dynamics evaluation (an RK4 stage or an Euler
+            substep), in contact [µs].
+        aba: Bare ``pin.aba`` plus the contact kinematics on the same states [µs].
         ratio_substep: Median per-round ratio substep / aba.
         substeps: Plant substeps per control period.
         plant_in_contact: Whether the timed plant stayed in contact throughout.
@@ -227,7 +228,8 @@ def _maybe(value: float | None, digits: int = 2, suffix: str = "") -> str:
 def _case_table(report: BenchmarkReport) -> list[str]:
     lines = [
         "| case | robot | law | step µs (reference) | step µs (fast) | floor µs "
-        "| ratio ref / fast | substep µs vs aba µs | real-time factor hic / MuJoCo |",
+        "| ratio ref / fast | plant stage µs vs aba + kinematics µs "
+        "| real-time factor hic / MuJoCo |",
         "|" + "---|" * 9,
     ]
     for case in report.cases:
@@ -245,7 +247,7 @@ def _case_table(report: BenchmarkReport) -> list[str]:
 def _growth_table(report: BenchmarkReport) -> list[str]:
     lines = [
         "| robot | nv | step µs ref / fast (× smallest) | floor µs (×) "
-        "| substep µs (×) | aba µs (×) |",
+        "| plant stage µs (×) | aba + kinematics µs (×) |",
         "|" + "---|" * 6,
     ]
     for row in report.growth:

@@ -109,7 +109,7 @@ def _prepare_case(
         replay_error=replay_error,
         fast_replay_error=fast_error,
         fast_note=fast_note,
-        substeps=int(getattr(check, "substeps", case.substeps)),
+        substeps=int(check.substeps),
         plant_in_contact=in_contact,
     )
 

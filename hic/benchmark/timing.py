@@ -180,13 +180,24 @@ def floor_block(robot: RobotModel, window: Sequence[StepInput]) -> Block:
 
 
 def aba_block(robot: RobotModel, window: Sequence[StepInput]) -> Block:
-    """Bare ``pin.aba`` on the window's states and torques: the plant substep's baseline."""
-    model, data = robot.model, robot.model.createData()
-    aba = pin.aba
+    """The floor of one plant evaluation in contact: bare ``pin.aba`` plus the contact kinematics.
+
+    One RK4 stage (or Euler substep) in contact needs the forward dynamics
+    and, for the spring and Jᵀ f, the frame's placement and Jacobian:
+    ``aba`` + ``computeJointJacobians(q)`` + ``updateFramePlacement`` +
+    ``getFrameJacobian``, on the window's states and torques.
+    """
+    model, data, frame = robot.model, robot.model.createData(), robot.frame_id
+    aba, jacobians = pin.aba, pin.computeJointJacobians
+    placement, jacobian = pin.updateFramePlacement, pin.getFrameJacobian
+    world = pin.LOCAL_WORLD_ALIGNED
     states = [(tick.q, tick.v, tick.tau) for tick in window]
 
     def run() -> None:
         for q, v, tau in states:
+            jacobians(model, data, q)
+            placement(model, data, frame)
+            jacobian(model, data, frame, world)
             aba(model, data, q, v, tau)
 
     return Block(run, len(states))
@@ -197,12 +208,14 @@ def plant_block(make_plant: Callable[[], object], window: Sequence[StepInput]) -
 
     Hic's plant is deterministic, so from the recorded state and with the
     recorded torques it retraces the recorded run: in contact throughout.
-    A new plant is built (untimed) before each block. The calls are the
-    substeps: periods × ``plant.substeps``.
+    A new plant is built (untimed) before each block. The calls counted are
+    the dynamics evaluations: periods × ``plant.substeps`` × 4 stages for
+    RK4 (× 1 for Euler), so the figure compares with :func:`aba_block`.
     """
     torques = [tick.tau for tick in window]
     plants: list[object] = [make_plant()]
     substeps = int(getattr(plants[0], "substeps", 1))
+    substeps *= 4 if getattr(plants[0], "integrator", "euler") == "rk4" else 1
 
     def setup() -> None:
         plants[0] = make_plant()
