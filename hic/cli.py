@@ -22,6 +22,7 @@ write leaves no half-written file and a symlink is replaced, not followed.
 from __future__ import annotations
 
 import argparse
+import importlib.util
 import ipaddress
 import json
 import os
@@ -444,6 +445,13 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         help="hic's plant integrator: classical RK4 (4 steps per control period, more for a "
         "stiff wall or friction) or semi-implicit Euler (100 substeps, the paper's) "
         "(default: %(default)s)",
+    )
+    add(
+        "--fast",
+        action="store_true",
+        help="run the controller through the compiled step (HybridImpedanceController(fast=True);"
+        " needs numba: pip install 'hic[fast]'; the first use on a machine compiles it, about "
+        "10 s, then it is cached); the same torques as the readable step to 1e-12",
     )
     add(
         "--host",
@@ -884,6 +892,8 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
             import mujoco  # noqa: F401
         except ImportError as err:
             raise _with_flag_prefix(MissingDependency("mujoco", "mujoco"), "--plant") from err
+    if getattr(args, "fast", False) and importlib.util.find_spec("numba") is None:
+        raise _with_flag_prefix(MissingDependency("numba", "fast"), "--fast")
     check_host(args.host)
 
 
@@ -1089,7 +1099,10 @@ def run_paper(args: argparse.Namespace) -> int:
             results = [
                 views.finish(
                     run_case(
-                        config, case, on_tick=views.start(case.name, trajectory, config.duration_s)
+                        config,
+                        case,
+                        on_tick=views.start(case.name, trajectory, config.duration_s),
+                        fast=args.fast,
                     )
                 )
                 for case in cases
@@ -1257,6 +1270,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     friction=args.friction,
                     friction_slope=args.friction_slope,
                     tangential_force_feedback=args.tangential_feedback,
+                    fast=args.fast,
                 )
             )
             for case in cases

@@ -442,6 +442,7 @@ def run_scenario(
     friction: float = 0.0,
     friction_slope: float = DEFAULT_FRICTION_SLOPE,
     tangential_force_feedback: str = "measured",
+    fast: bool = False,
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -464,6 +465,8 @@ def run_scenario(
         friction_slope: Slope c of hic's regularised Coulomb law [N s/m].
         tangential_force_feedback: ``"measured"`` (the paper) or
             ``"normal_only"`` (:class:`~hic.controller.HybridImpedanceController`).
+        fast: Run the controller through the compiled step
+            (``HybridImpedanceController(fast=True)``, needs numba).
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -490,6 +493,7 @@ def run_scenario(
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
         tangential_force_feedback=tangential_force_feedback,
+        fast=fast,
     )
     simulated = make_plant(
         plant,

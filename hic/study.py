@@ -326,7 +326,13 @@ def check_case_contact(
     return None if stability.stable else describe_instability(stability)
 
 
-def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = None) -> CaseResult:
+def run_case(
+    config: StudyConfig,
+    case: Case,
+    *,
+    on_tick: TickCallback | None = None,
+    fast: bool = False,
+) -> CaseResult:
     """Simulate one case of the study.
 
     Args:
@@ -334,6 +340,9 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         case: Law and nominal mass scale.
         on_tick: Per-tick callback of :func:`hic.simulation.simulate` (e.g.
             a live viewer).
+        fast: Run the controller through the compiled step
+            (``HybridImpedanceController(fast=True)``, needs numba); the
+            same torques to 1e-12.
 
     Raises:
         InverseKinematicsFailed: If the path's start or end is out of reach.
@@ -351,6 +360,7 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
         control_period=config.control_period,
         contact_detection=config.contact_detection,
         tangential_force_feedback=config.tangential_force_feedback,
+        fast=fast,
     )
     plant = make_plant(
         config.plant,
@@ -368,9 +378,11 @@ def run_case(config: StudyConfig, case: Case, *, on_tick: TickCallback | None = 
     return CaseResult(case=case, metrics=compute_metrics(log), log=log)
 
 
-def run_study(config: StudyConfig, cases: list[Case] | None = None) -> list[CaseResult]:
-    """Run the given cases (the paper's three by default)."""
-    return [run_case(config, case) for case in (cases or paper_cases(config.mass_scale))]
+def run_study(
+    config: StudyConfig, cases: list[Case] | None = None, *, fast: bool = False
+) -> list[CaseResult]:
+    """Run the given cases (the paper's three by default); ``fast`` as in :func:`run_case`."""
+    return [run_case(config, case, fast=fast) for case in (cases or paper_cases(config.mass_scale))]
 
 
 def format_table(results: list[CaseResult]) -> str:
