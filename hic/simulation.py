@@ -42,11 +42,12 @@ from hic.sensing import IdealSensor, Sensor
 from hic.trajectory import Trajectory
 
 MAX_PLANT_SUBSTEPS = 100_000_000
-"""Most plant integration substeps (ticks × substeps per tick) a run may take by default.
+"""Most plant dynamics evaluations (ticks × substeps per tick) a run may take by default.
 
-A substep (one ABA, one integration, the contact kinematics) takes about
-:data:`SECONDS_PER_SUBSTEP`, so 1e8 substeps are some 10 minutes of wall
-time; the paper's run is 1.5e5 (3 s at 500 Hz with 100 substeps). A run
+An evaluation (one ABA, the contact kinematics: an Euler substep, or one of
+the four stages of an RK4 step) takes about :data:`SECONDS_PER_SUBSTEP`, so
+1e8 are some 10 minutes of wall time; the paper's run is 4.8e4 (3 s at
+500 Hz, 4 RK4 steps of 4 stages; 1.5e5 with Euler's 100 substeps). A run
 beyond this is nearly always a typo (``--duration 1e12``, ``--control-rate
 1e9``), which would otherwise hang with no message.
 """
@@ -335,11 +336,14 @@ def simulate(
     if resource_limits_enabled(resource_limits):
         robot = controller.robot
         substeps = getattr(plant, "substeps", 1)
+        substeps = substeps if isinstance(substeps, int) and substeps > 0 else 1
+        # An RK4 step is four dynamics evaluations, each the cost of an Euler substep.
+        evaluations = substeps * (4 if getattr(plant, "integrator", None) == "rk4" else 1)
         per_tick = log_bytes_per_tick(robot.nq, robot.nv, k, controller.task_dimension)
         check_run_size(
             "duration",
             steps,
-            substeps if isinstance(substeps, int) and substeps > 0 else 1,
+            evaluations,
             0 if log_to is not None else -(-per_tick // log_every),
             detail=f"{duration:g} s at {1.0 / period:g} Hz",
         )
