@@ -18,22 +18,21 @@ dataclasses.
 
 from __future__ import annotations
 
-import math
+import warnings
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hic import _kernel as K
-from hic._validation import (
-    _FORCE_SQUARED_FAST,
-    MAX_FORCE,
-    ROTATION_ATOL,
-    as_vector,
-    warn_outside_joint_limits,
-)
+from hic._validation import MAX_FORCE, as_vector, warn_outside_joint_limits
 from hic.controller import ControlOutput
-from hic.exceptions import InvalidInput, NonFiniteResult, SingularConfiguration
+from hic.exceptions import (
+    InvalidInput,
+    NonFiniteResult,
+    SensorFaultWarning,
+    SingularConfiguration,
+)
 from hic.reference import TaskReference, validate_reference
 from hic.selection import Selection
 from hic.task_space import TaskDynamics
@@ -41,33 +40,6 @@ from hic.task_space import TaskDynamics
 if TYPE_CHECKING:
     from hic._fast_step import FastStep
     from hic.controller import HybridImpedanceController
-
-
-def _is_rotation(matrix: np.ndarray) -> bool:
-    """R Rᵀ = I and row0 × row1 = row2 within ROTATION_ATOL, all finite (as check_rotation)."""
-    if not (type(matrix) is np.ndarray and matrix.dtype == np.float64 and matrix.shape == (3, 3)):
-        return False
-    return bool(_rotation_ok(matrix)) if K.AVAILABLE else False
-
-
-if K.AVAILABLE:
-    import numba
-
-    @numba.njit(cache=True, nogil=True)
-    def _rotation_ok(r):  # type: ignore[no-untyped-def]
-        for i in range(3):
-            for j in range(3):
-                if not math.isfinite(r[i, j]):
-                    return False
-        worst = 0.0
-        for i in range(3):
-            for j in range(3):
-                gram = r[i, 0] * r[j, 0] + r[i, 1] * r[j, 1] + r[i, 2] * r[j, 2]
-                worst = max(worst, abs(gram - (1.0 if i == j else 0.0)))
-        worst = max(worst, abs(r[0, 1] * r[1, 2] - r[0, 2] * r[1, 1] - r[2, 0]))
-        worst = max(worst, abs(r[0, 2] * r[1, 0] - r[0, 0] * r[1, 2] - r[2, 1]))
-        worst = max(worst, abs(r[0, 0] * r[1, 1] - r[0, 1] * r[1, 0] - r[2, 2]))
-        return worst <= ROTATION_ATOL
 
 
 class LazyControlOutput(ControlOutput):
@@ -164,95 +136,142 @@ def compute_fast(
     force: Any,
     reference: TaskReference,
 ) -> ControlOutput:
-    """``controller.compute`` through the compiled step: the same checks, the same result."""
+    """``controller.compute`` through the compiled step: the same checks, the same result.
+
+    Types and shapes are checked here; finiteness, the force's magnitude and
+    the reference rotation in the kernel, which returns before it changes
+    any state. A failed check sends the call through :func:`_compute_checked`,
+    the reference path's validation in the reference path's order.
+    """
     fast: FastStep = controller._fast  # type: ignore[assignment]
-    robot = controller.robot
-    if not (type(q) is np.ndarray and q.dtype == np.float64 and q.shape == (fast.nq,)):
-        q = as_vector("q", q, robot.nq)
-    if not (type(v) is np.ndarray and v.dtype == np.float64 and v.shape == (fast.nv,)):
-        v = as_vector("v", v, robot.nv)
+    if not (type(q) is np.ndarray and q.dtype is _F64 and q.shape == fast.shape_q):
+        q = as_vector("q", q, fast.nq)
+    if not (type(v) is np.ndarray and v.dtype is _F64 and v.shape == fast.shape_v):
+        v = as_vector("v", v, fast.nv)
     if controller._first_compute:  # once: a StartStateWarning if q is outside the joint limits
         controller._first_compute = False
-        warn_outside_joint_limits(robot.model, np.asarray(q), "the first compute", 3)
-    k, m = fast.k, fast.m
-    if (
-        type(force) is np.ndarray
-        and force.dtype == np.float64
-        and force.shape == (k,)
-        and force @ force <= _FORCE_SQUARED_FAST  # finite and within MAX_FORCE
+        warn_outside_joint_limits(controller.robot.model, np.asarray(q), "the first compute", 3)
+    if type(reference) is not TaskReference or not (
+        type(force) is np.ndarray and force.dtype is _F64 and force.shape == fast.shape_k
     ):
-        force_measured, force_held = force, False
-    else:
-        force_measured, force_held = controller._measured_force(force)
-    if type(reference) is not TaskReference:
-        raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
+        return _compute_checked(controller, q, v, force, reference)
     position, velocity = reference.position, reference.velocity
     acceleration, force_normal = reference.acceleration, reference.force_normal
-    if fast.pose:
-        rotation_desired = reference.rotation
-        rotation_ok = rotation_desired is not None and _is_rotation(rotation_desired)
-    else:  # ignored by a task without orientation, as validate_reference does
-        rotation_desired, rotation_ok = None, True
+    rotation = reference.rotation if fast.pose else None  # ignored without orientation
     if not (
         type(position) is np.ndarray
-        and position.dtype == np.float64
-        and position.shape == (k,)
+        and position.dtype is _F64
+        and position.shape == fast.shape_k
         and type(velocity) is np.ndarray
-        and velocity.dtype == np.float64
-        and velocity.shape == (m,)
+        and velocity.dtype is _F64
+        and velocity.shape == fast.shape_m
         and type(acceleration) is np.ndarray
-        and acceleration.dtype == np.float64
-        and acceleration.shape == (m,)
+        and acceleration.dtype is _F64
+        and acceleration.shape == fast.shape_m
         and type(force_normal) is float
         and 0.0 <= force_normal <= MAX_FORCE
-        and rotation_ok
+        and (
+            rotation is None
+            or (type(rotation) is np.ndarray and rotation.dtype is _F64 and rotation.shape == _3X3)
+        )
+        and (rotation is not None or not fast.pose)
     ):
-        checked = validate_reference(reference, robot.task_axes)
-        position, velocity = checked.position, checked.velocity
-        acceleration, force_normal = checked.acceleration, checked.force_normal
-        rotation_desired = checked.rotation
-    status = fast.run(
-        q, v, force_measured, position, velocity, acceleration, force_normal, rotation_desired
-    )
-    if status != K.STATUS_OK:
-        _raise_failure(controller, status, q, v, reference)
-    flags = fast.out["flags"]
-    in_contact = bool(flags[0])
-    if force_held:
-        controller._commit_force_sample(force_measured, force_held)
-    else:  # the common case, inlined
-        controller._force_last_valid = force_measured.copy()
+        return _compute_checked(controller, q, v, force, reference)
+    result = fast.run(q, v, force, position, velocity, acceleration, force_normal, rotation)
+    if result[0] != K.STATUS_OK:
+        return _compute_checked(controller, q, v, force, reference)
+    controller._force_last_valid = fast.force_last  # the kernel's copy of this force
+    controller._force_invalid_ticks = 0
+    return _output(controller, fast, result, False, 5)
+
+
+def _compute_checked(
+    controller: HybridImpedanceController,
+    q: Any,
+    v: Any,
+    force: Any,
+    reference: TaskReference,
+) -> ControlOutput:
+    """The step with every input validated as the reference path does, errors included."""
+    fast: FastStep = controller._fast  # type: ignore[assignment]
+    force_measured, force_held = controller._measured_force(force)
+    if type(reference) is not TaskReference:
+        raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
+    checked = validate_reference(reference, controller.robot.task_axes)
+    fast.mem[K.P_TRUSTED] = 1.0  # force and rotation are validated: the kernel skips them
+    try:
+        result = fast.run(
+            q,
+            v,
+            force_measured,
+            checked.position,
+            checked.velocity,
+            checked.acceleration,
+            checked.force_normal,
+            checked.rotation if fast.pose else None,
+        )
+    finally:
+        fast.mem[K.P_TRUSTED] = 0.0
+    if result[0] != K.STATUS_OK:
+        _raise_failure(controller, result[0], q, v, reference)
+    if force_held:  # as controller._commit_force_sample, one frame deeper
+        controller._force_invalid_ticks += 1
+        warnings.warn(
+            "force: invalid sample replaced by the last valid one "
+            "(ContactDetection.max_force_hold_s)",
+            SensorFaultWarning,
+            stacklevel=5,
+        )
+    else:
+        controller._force_last_valid = fast.force_last  # the kernel's copy of this force
         controller._force_invalid_ticks = 0
+    return _output(controller, fast, result, force_held, 6)
+
+
+def _output(
+    controller: HybridImpedanceController,
+    fast: FastStep,
+    result: tuple[int, bool, bool, float, bool, bool, float, bool],
+    force_held: bool,
+    stacklevel: int,
+) -> ControlOutput:
+    """The lazily built output of a successful step (and the first-contact stability check).
+
+    ``stacklevel`` points the first-contact warning at the caller of ``compute``.
+    """
+    _, in_contact, saturated, task_scale, gated, first_contact, force_normal, regularized = result
     if (
-        flags[4]
+        first_contact
         and controller.environment_stiffness is not None
         and not controller._stability_checked_at_contact
     ):
         controller._stability_checked_at_contact = True
         from hic.stability import effective_normal_inertia
 
-        normal = fast.out["rotation"][controller.normal_row, :k].copy()
+        normal = fast.out["rotation"][controller.normal_row, : fast.k].copy()
         controller._check_contact_stability(
             effective_normal_inertia(fast.out["inertia"].copy(), normal),
             "at first contact",
-            stacklevel=4,
+            stacklevel=stacklevel,
         )
-    output = LazyControlOutput.__new__(LazyControlOutput)
-    output.__dict__.update(
-        saturated=bool(flags[1]),
-        in_contact=in_contact,
-        force_normal=float(flags[5]),
-        task_scale=float(flags[2]),
-        force_held=force_held,
-        contact_gated=bool(flags[3]),
-        _flat=fast.flat.copy(),
-        _layout=fast.layout,
-        _shapes=fast.shapes,
-        _dob=fast.dob,
-        _regularized=bool(flags[6]),
-        _selection=controller._selection[in_contact],
-    )
+    output = _new_output(LazyControlOutput)
+    fields = output.__dict__
+    fields.update(fast.output_constants)
+    fields["saturated"] = saturated
+    fields["in_contact"] = in_contact
+    fields["force_normal"] = force_normal
+    fields["task_scale"] = task_scale
+    fields["force_held"] = force_held
+    fields["contact_gated"] = gated
+    fields["_flat"] = fast.flat.copy()
+    fields["_regularized"] = regularized
+    fields["_selection"] = controller._selection[in_contact]
     return output
+
+
+_F64 = np.dtype(np.float64)
+_3X3 = (3, 3)
+_new_output = object.__new__
 
 
 def _raise_failure(

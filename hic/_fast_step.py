@@ -59,9 +59,12 @@ class FastStep:
         self.m, self.k = m, k
         self.pose = robot.task_axes is TaskAxes.POSE
         self.zero_v = np.zeros(nv)
-        self.rotation_error = np.zeros(3)
+        self.rotation_dummy = np.eye(3)  # the kernel's R_d argument for a task without orientation
         self.mass_dummy = np.zeros((nv, nv))
-        p = np.zeros(K.P_SIZE)
+        out_start, work_start, total = K.mem_layout(m, nv, robot.nq)
+        # params, state, out and the kernel's scratch: one buffer, one argument.
+        self.mem = np.zeros(total)
+        p = self.mem[: K.P_SIZE]
         p[K.P_M], p[K.P_K], p[K.P_NV], p[K.P_NQ] = m, k, nv, robot.nq
         p[K.P_NORMAL_ROW] = c.normal_row  # type: ignore[attr-defined]
         p[K.P_POSE] = float(self.pose)
@@ -116,14 +119,16 @@ class FastStep:
             p[K.P_KQ : K.P_KQ + nv] = posture._stiffness
             p[K.P_DQ : K.P_DQ + nv] = posture._damping
         p[K.P_NORMAL_ONLY] = float(c.tangential_force_feedback == "normal_only")  # type: ignore[attr-defined]
+        self.layout = K.out_layout(m, nv, robot.nq)
+        p[K.P_OUT], p[K.P_WORK] = out_start, work_start
+        p[K.P_FLAGS] = out_start + self.layout["flags"][0]
         self.params = p
-        self.state = np.zeros(K.S_SIZE)
-        self.last_position = np.zeros(3)
+        self.state = self.mem[K.P_SIZE : K.P_SIZE + K.S_SIZE]
+        self.force_last = self.state[K.S_FORCE_LAST : K.S_FORCE_LAST + k]
         self.dob = isinstance(law, DisturbanceObserverLaw)
         # Every result lives in one flat buffer (``K.out_layout``): one copy
         # snapshots a step for the lazily built ControlOutput.
-        self.layout = K.out_layout(m, nv, robot.nq)
-        self.flat = np.zeros(self.layout["size"][0])
+        self.flat = self.mem[out_start:work_start]
         shapes = {
             "rotation": (m, m),
             "rotation_rate": (m, m),
@@ -140,11 +145,16 @@ class FastStep:
         }
         self.shapes = shapes
         self.posture = posture is not None
+        self.shape_q, self.shape_v = (robot.nq,), (nv,)
+        self.shape_k, self.shape_m = (k,), (m,)
+        # The entries of every LazyControlOutput that do not change from step to step.
+        self.output_constants = {"_layout": self.layout, "_shapes": shapes, "_dob": self.dob}
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Forget every state (like the controller's reset)."""
         self.state[:] = 0.0
+        self.mem[K.P_TRUSTED] = 0.0
 
     def tare(self, bias: np.ndarray, variance: float, samples: int) -> None:
         """Fix the force bias (the detector's tare)."""
@@ -185,45 +195,39 @@ class FastStep:
         acceleration_desired: np.ndarray,
         force_desired: float,
         rotation_desired: np.ndarray | None,
-    ) -> int:
-        """Pinocchio, then the kernel; results in ``self.out``. Returns a STATUS_* code."""
+    ) -> tuple[int, bool, bool, float, bool, bool, float, bool]:
+        """Pinocchio, then the kernel; results in ``self.out``.
+
+        Returns:
+            The kernel's (status, in_contact, saturated, task_scale,
+            contact_gated, first_contact, force_normal, regularized).
+        """
         model, data, fid = self.model, self.data, self.frame_id
         pin.forwardKinematics(model, data, q, v, self.zero_v)
         pin.computeJointJacobians(model, data)
-        jacobian = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
-        drift = pin.getFrameClassicalAcceleration(model, data, fid, pin.LOCAL_WORLD_ALIGNED).vector
-        placement = data.oMf[fid]  # updated by getFrameJacobian
-        position = placement.translation
-        if rotation_desired is not None:
-            rotation_error = pin.log3(rotation_desired @ placement.rotation.T)
-        else:
-            rotation_error = self.rotation_error
-        minv = pin.computeMinverse(model, data, q)
-        nle = pin.nonLinearEffects(model, data, q, v)
-        mass = pin.crba(model, data, q) if self.posture else self.mass_dummy
-        self.last_position = position
-        return int(
-            K.step(
-                self.params,
-                self.state,
-                q,
-                v,
-                force,
-                position_desired,
-                velocity_desired,
-                acceleration_desired,
-                force_desired,
-                rotation_error,
-                jacobian,
-                drift,
-                minv,
-                nle,
-                mass,
-                position,
-                placement.rotation,
-                self.flat,
-            )
+        lwa = pin.LOCAL_WORLD_ALIGNED
+        return K.step(  # type: ignore[no-any-return]
+            self.mem,
+            q,
+            v,
+            force,
+            position_desired,
+            velocity_desired,
+            acceleration_desired,
+            force_desired,
+            self.rotation_dummy if rotation_desired is None else rotation_desired,
+            pin.getFrameJacobian(model, data, fid, lwa),
+            pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector,
+            pin.computeMinverse(model, data, q),
+            pin.nonLinearEffects(model, data, q, v),
+            pin.crba(model, data, q) if self.posture else self.mass_dummy,
+            data.oMf[fid].homogeneous,  # updated by getFrameJacobian
         )
+
+    @property
+    def last_position(self) -> np.ndarray:
+        """The end effector's position at the last Pinocchio call, shape (3,) [m]."""
+        return np.array(self.data.oMf[self.frame_id].translation)
 
     @property
     def end_effector_rotation(self) -> np.ndarray:

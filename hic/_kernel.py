@@ -14,9 +14,11 @@ without it and the controller runs the reference path. Kernels are compiled
 with ``cache=True`` on first use, so only the first run on a machine pays
 the compile (measured in ``benchmarks/kernel_choice/README.md``).
 
-Layouts: ``params`` (constants, written once) and ``state`` (the controller's
-memory) are float64 vectors whose offsets are the module constants below;
-``out`` receives the results of one step.
+Layouts: the kernel takes one float64 buffer ``mem`` (:func:`mem_layout`):
+``params`` (constants, written once), ``state`` (the controller's memory),
+``out`` (the results of one step, :func:`out_layout`) and scratch for every
+intermediate, so that a step allocates nothing. The offsets of ``params``
+and ``state`` are the module constants below.
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from hic._validation import _FORCE_SQUARED_FAST, ROTATION_ATOL
 
 try:  # the optional compiled path
     import numba
@@ -59,7 +63,9 @@ P_Q0 = P_LIMIT + NV_MAX  # posture q_0, NV_MAX
 P_KQ = P_Q0 + NV_MAX
 P_DQ = P_KQ + NV_MAX
 P_NORMAL_ONLY = P_DQ + NV_MAX  # tangential_force_feedback == "normal_only"
-P_SIZE = P_NORMAL_ONLY + 1
+P_TRUSTED = P_NORMAL_ONLY + 1  # 1: the shell validated force and rotation (skip their checks)
+P_OUT, P_FLAGS, P_WORK = P_TRUSTED + 1, P_TRUSTED + 2, P_TRUSTED + 3  # offsets in ``mem``
+P_SIZE = P_WORK + 1
 
 SURFACE_PLANE, SURFACE_SPHERE, SURFACE_CYLINDER = 0.0, 1.0, 2.0
 LAW_MODEL_BASED, LAW_DOB = 0.0, 1.0
@@ -70,12 +76,19 @@ S_IN_CONTACT, S_CANDIDATE, S_FILTERED, S_BIAS, S_VARIANCE, S_SAMPLES = 4, 5, 6, 
 S_FIXED_BIAS, S_HAS_FIXED_BIAS = 12, 15
 S_PREV_VELOCITY, S_HAS_PREV, S_APPLIED, S_HAS_APPLIED = 16, 22, 23, 29
 S_ESTIMATE, S_Z1, S_Z2 = 30, 36, 42
-S_SIZE = 48
+S_FORCE_LAST = 48  # the last force sample the step used (the controller's last valid one)
+S_SIZE = 51
 
 # -------------------------------------------------------------------- out layout
 # Offsets depend on nv and m; see ``out_layout``.
 STATUS_OK, STATUS_BAD_INPUT, STATUS_DEGENERATE, STATUS_SINGULAR = 0, 1, 2, 3
 STATUS_BAD_DISTURBANCE, STATUS_BAD_TORQUE = 4, 5
+STATUS_BAD_ROTATION, STATUS_BAD_FORCE = 6, 7  # the shell's own validation decides the error
+
+FORCE_SQUARED_FAST = _FORCE_SQUARED_FAST
+ROTATION_TOLERANCE = ROTATION_ATOL
+_EPS = float(np.finfo(float).eps)
+_LOG3_PRECISION = _EPS ** (1.0 / 3.0)  # Pinocchio's TaylorSeriesExpansion::precision<2>()
 
 
 def out_layout(m: int, nv: int, nq: int) -> dict[str, tuple[int, int]]:
@@ -110,6 +123,18 @@ def out_layout(m: int, nv: int, nq: int) -> dict[str, tuple[int, int]]:
         offset += size
     layout["size"] = (offset, 0)
     return layout
+
+
+def work_size(m: int, nv: int) -> int:
+    """Floats of scratch the kernel takes from the end of ``mem`` (a bound, not exact)."""
+    return 2 * nv * nv + 12 * m * m + 16 * nv + 48 * m + 128
+
+
+def mem_layout(m: int, nv: int, nq: int) -> tuple[int, int, int]:
+    """(start of ``out``, start of the scratch, total size) of the kernel's ``mem`` buffer."""
+    out = P_SIZE + S_SIZE
+    work = out + out_layout(m, nv, nq)["size"][0]
+    return out, work, work + work_size(m, nv)
 
 
 def _kernel_source() -> None:  # pragma: no cover - documentation anchor only
@@ -170,8 +195,11 @@ if AVAILABLE:
             y[j] = s
 
     @_jit
-    def _inverse_symmetric(A, out, m):  # type: ignore[no-untyped-def]
-        """Mirror of hic._linalg.inverse_symmetric; False if it fails."""
+    def _inverse_symmetric(A, out, m, w):  # type: ignore[no-untyped-def]
+        """Mirror of hic._linalg.inverse_symmetric; False if it fails.
+
+        ``w`` is scratch of at least 3 m² floats (used for m > 3).
+        """
         if m == 2:
             a = A[0, 0]
             b = 0.5 * (A[0, 1] + A[1, 0])
@@ -225,10 +253,14 @@ if AVAILABLE:
             out[2, 1] = x12
             out[2, 2] = i3
             return True
-        sym = 0.5 * (A[:m, :m] + A[:m, :m].T)
+        sym = w[0 : m * m].reshape((m, m))
+        for i in range(m):
+            for j in range(m):
+                sym[i, j] = 0.5 * (A[i, j] + A[j, i])
         # Cholesky A = L Lᵀ, then A⁻¹ = L⁻ᵀ L⁻¹ (the reference uses LAPACK;
         # the two agree to rounding).
-        L = np.zeros((m, m))
+        L = w[m * m : 2 * m * m].reshape((m, m))
+        L[:, :] = 0.0
         for j in range(m):
             s = sym[j, j]
             for k in range(j):
@@ -241,7 +273,8 @@ if AVAILABLE:
                 for k in range(j):
                     s -= L[i, k] * L[j, k]
                 L[i, j] = s / L[j, j]
-        Li = np.zeros((m, m))
+        Li = w[2 * m * m : 3 * m * m].reshape((m, m))
+        Li[:, :] = 0.0
         for j in range(m):
             Li[j, j] = 1.0 / L[j, j]
             for i in range(j + 1, m):
@@ -295,21 +328,109 @@ if AVAILABLE:
             out[0] = normal[1]
             out[1] = -normal[0]
             return
-        axis = np.zeros(3)
         best = 0
         for i in range(1, 3):
             if abs(normal[i]) < abs(normal[best]):
                 best = i
-        axis[best] = 1.0
-        _cross(normal, axis, out)
+        # n̂ × e_best, as the cross product with the unit vector computes it
+        a0 = 1.0 if best == 0 else 0.0
+        a1 = 1.0 if best == 1 else 0.0
+        a2 = 1.0 if best == 2 else 0.0
+        out[0] = normal[1] * a2 - normal[2] * a1
+        out[1] = normal[2] * a0 - normal[0] * a2
+        out[2] = normal[0] * a1 - normal[1] * a0
         norm = math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
         for i in range(3):
             out[i] = out[i] / norm
 
     @_jit
-    def step(  # type: ignore[no-untyped-def]
-        p,
-        st,
+    def _rotation_ok(r):  # type: ignore[no-untyped-def]
+        """R Rᵀ = I and row0 × row1 = row2 within ROTATION_ATOL, all finite (as check_rotation)."""
+        for i in range(3):
+            for j in range(3):
+                if not math.isfinite(r[i, j]):
+                    return False
+        worst = 0.0
+        for i in range(3):
+            for j in range(3):
+                gram = r[i, 0] * r[j, 0] + r[i, 1] * r[j, 1] + r[i, 2] * r[j, 2]
+                worst = max(worst, abs(gram - (1.0 if i == j else 0.0)))
+        worst = max(worst, abs(r[0, 1] * r[1, 2] - r[0, 2] * r[1, 1] - r[2, 0]))
+        worst = max(worst, abs(r[0, 2] * r[1, 0] - r[0, 0] * r[1, 2] - r[2, 1]))
+        worst = max(worst, abs(r[0, 0] * r[1, 1] - r[0, 1] * r[1, 0] - r[2, 2]))
+        return worst <= ROTATION_TOLERANCE
+
+    @_jit
+    def _theta_axis(i0, val, R, axis):  # type: ignore[no-untyped-def]
+        """Pinocchio's internal::compute_theta_axis<i0>: the angle near π; axis into ``axis``."""
+        i1 = (i0 + 1) % 3
+        i2 = (i0 + 2) % 3
+        sign = 1.0 if R[i2, i1] >= R[i1, i2] else -1.0
+        s = math.sqrt(val + _EPS + _EPS * _EPS) * sign
+        axis[i0] = s / 2.0
+        axis[i1] = 1.0 / (2.0 * s) * (R[i1, i0] + R[i0, i1])
+        axis[i2] = 1.0 / (2.0 * s) * (R[i2, i0] + R[i0, i2])
+        w = 1.0 / (2.0 * s) * (R[i2, i1] - R[i1, i2])
+        norm = math.sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2])
+        angle = 2.0 * math.atan2(norm, w)
+        for i in range(3):
+            axis[i] = axis[i] / norm
+        return angle
+
+    @_jit
+    def _log3(R, out, Rn):  # type: ignore[no-untyped-def]
+        """pin.log3(R) into ``out``, operation for operation (Pinocchio's log3_impl).
+
+        ``Rn`` is 3×3 scratch. Pinocchio renormalises R, then uses acos of
+        (tr R − 1)/2 away from 0 and π, series near 0 and the axis from the
+        largest diagonal entry near π.
+        """
+        for c in range(2):  # columns 0 and 1 normalised, then re-orthogonalised by crosses
+            norm = math.sqrt(R[0, c] * R[0, c] + R[1, c] * R[1, c] + R[2, c] * R[2, c])
+            for i in range(3):
+                Rn[i, c] = R[i, c] / norm
+        Rn[0, 2] = Rn[1, 0] * Rn[2, 1] - Rn[2, 0] * Rn[1, 1]
+        Rn[1, 2] = Rn[2, 0] * Rn[0, 1] - Rn[0, 0] * Rn[2, 1]
+        Rn[2, 2] = Rn[0, 0] * Rn[1, 1] - Rn[1, 0] * Rn[0, 1]
+        Rn[0, 0] = Rn[1, 1] * Rn[2, 2] - Rn[2, 1] * Rn[1, 2]
+        Rn[1, 0] = Rn[2, 1] * Rn[0, 2] - Rn[0, 1] * Rn[2, 2]
+        Rn[2, 0] = Rn[0, 1] * Rn[1, 2] - Rn[1, 1] * Rn[0, 2]
+        tr = Rn[0, 0] + Rn[1, 1] + Rn[2, 2]
+        cos_value = (tr - 1.0) / 2.0
+        prec = _LOG3_PRECISION
+        if cos_value >= -1.0 + prec:
+            acos_expansion = math.sqrt(2.0 * (1.0 - cos_value) + _EPS * _EPS)
+            if tr <= 3.0 - prec:
+                theta = math.acos(cos_value) if tr >= -1.0 + prec else math.pi - acos_expansion
+            else:
+                theta = acos_expansion
+            a0 = 0.5 * (Rn[2, 1] - Rn[1, 2])
+            a1 = 0.5 * (Rn[0, 2] - Rn[2, 0])
+            a2 = 0.5 * (Rn[1, 0] - Rn[0, 1])
+            if theta >= prec:
+                t = theta / math.sin(theta)
+            else:
+                squared = a0 * a0 + a1 * a1 + a2 * a2
+                t = 1.0 + squared / 6.0 + squared * squared * 3.0 / 40.0
+            out[0] = t * a0
+            out[1] = t * a1
+            out[2] = t * a2
+            return
+        v0 = 2.0 * Rn[0, 0] - tr + 1.0
+        v1 = 2.0 * Rn[1, 1] - tr + 1.0
+        v2 = 2.0 * Rn[2, 2] - tr + 1.0
+        if v0 >= v1:
+            i0 = 0 if v0 >= v2 else 2
+        else:
+            i0 = 1 if v1 >= v2 else 2
+        val = v0 if i0 == 0 else (v1 if i0 == 1 else v2)
+        theta = _theta_axis(i0, val, Rn, out)
+        for i in range(3):
+            out[i] = theta * out[i]
+
+    @_jit
+    def _step_core(  # type: ignore[no-untyped-def]
+        mem,
         q,
         v,
         force,
@@ -317,17 +438,20 @@ if AVAILABLE:
         velocity_desired,
         acceleration_desired,
         force_desired,
-        rotation_error,
+        rotation_desired,
         J6,
         drift6,
         Minv,
         nle,
         M,
-        position,
-        ee_rotation,
-        out,
+        placement,
     ):
         """One control step after the Pinocchio calls; returns a STATUS_* code."""
+        p = mem[0:P_SIZE]
+        st = mem[P_SIZE : P_SIZE + S_SIZE]
+        out = mem[int(p[P_OUT]) : int(p[P_WORK])]
+        w = mem[int(p[P_WORK]) :]
+        wo = 0
         m = int(p[P_M])
         k = int(p[P_K])
         nv = int(p[P_NV])
@@ -371,33 +495,62 @@ if AVAILABLE:
         for i in range(nv):
             if not math.isfinite(v[i]):
                 return STATUS_BAD_INPUT
+        trusted = p[P_TRUSTED] > 0.0  # the shell validated force and rotation itself
+        if not trusted:  # finite and within MAX_FORCE, as hic._validation.as_force_vector
+            squared = 0.0
+            for i in range(k):
+                squared += force[i] * force[i]
+            if not squared <= FORCE_SQUARED_FAST:
+                return STATUS_BAD_FORCE
         for i in range(k):
             if not math.isfinite(position_desired[i]):
                 return STATUS_BAD_INPUT
         for i in range(m):
             if not (math.isfinite(velocity_desired[i]) and math.isfinite(acceleration_desired[i])):
                 return STATUS_BAD_INPUT
+        pose = p[P_POSE] > 0.0
+        if pose and not trusted and not _rotation_ok(rotation_desired):
+            return STATUS_BAD_ROTATION
+        position = w[wo : wo + 3]
+        wo += 3
+        ee_rotation = w[wo : wo + 9].reshape((3, 3))
+        wo += 9
+        for i in range(3):
+            position[i] = placement[i, 3]
+            for j in range(3):
+                ee_rotation[i, j] = placement[i, j]
+        rotation_error = w[wo : wo + 3]
+        wo += 3
+        if pose:  # log3(R_d Rᵀ), as hic.impedance.compute_task_error
+            relative = w[wo : wo + 9].reshape((3, 3))
+            wo += 9
+            _matmul_bt(rotation_desired, ee_rotation, relative, 3, 3, 3)
+            _log3(relative, rotation_error, w[wo : wo + 9].reshape((3, 3)))
+            wo += 9
         # --- task dynamics, Eq. (9)
         J = o_jacobian
         row0 = 0
         for i in range(m):
             for j in range(nv):
                 J[i, j] = J6[row0 + i, j]
-        drift = np.empty(m)
+        drift = w[wo : wo + m]
+        wo += m
         for i in range(m):
             drift[i] = drift6[i]
         # computeMinverse fills the upper triangle only.
-        Mi = np.empty((nv, nv))
+        Mi = w[wo : wo + nv * nv].reshape((nv, nv))
+        wo += nv * nv
         for i in range(nv):
             for j in range(nv):
                 Mi[i, j] = Minv[i, j] if j >= i else Minv[j, i]
         minv_jt = o_minv_jt
         _matmul_bt(Mi, J, minv_jt, nv, nv, m)  # M⁻¹ Jᵀ
-        A = np.empty((m, m))
+        A = w[wo : wo + m * m].reshape((m, m))
+        wo += m * m
         _matmul(J, minv_jt, A, m, nv, m)  # J M⁻¹ Jᵀ
         W = o_inertia
         cap = p[P_MAX_INERTIA]
-        ok = _inverse_symmetric(A, W, m)
+        ok = _inverse_symmetric(A, W, m, w[wo : wo + 3 * m * m])
         regularized = False
         if cap == np.inf:
             if not ok:
@@ -418,7 +571,8 @@ if AVAILABLE:
                 for i in range(m):
                     for j in range(m):
                         W[i, j] = 0.5 * (inv[i, j] + inv[j, i])
-        g = np.empty(m)
+        g = w[wo : wo + m]
+        wo += m
         _matvec_t(minv_jt, nle, g, nv, m)
         for i in range(m):
             g[i] = g[i] - drift[i]
@@ -429,7 +583,8 @@ if AVAILABLE:
         # --- surface normal (world) and signed distance
         surf = p[P_SURFACE]
         sp = p[P_SURF : P_SURF + 12]
-        normal3 = np.empty(3)
+        normal3 = w[wo : wo + 3]
+        wo += 3
         if surf == SURFACE_PLANE:
             for i in range(3):
                 normal3[i] = sp[6 + i]
@@ -437,12 +592,14 @@ if AVAILABLE:
                 sp[0] * position[0] + sp[1] * position[1] + sp[2] * position[2] + sp[3]
             ) / sp[4]
         else:
-            offset = np.empty(3)
+            offset = w[wo : wo + 3]
+            wo += 3
             if surf == SURFACE_SPHERE:
                 for i in range(3):
                     offset[i] = position[i] - sp[i]
             else:
-                tmp = np.empty(3)
+                tmp = w[wo : wo + 3]
+                wo += 3
                 for i in range(3):
                     tmp[i] = position[i] - sp[i]
                 along = tmp[0] * sp[3] + tmp[1] * sp[4] + tmp[2] * sp[5]
@@ -460,7 +617,8 @@ if AVAILABLE:
             for i in range(3):
                 normal3[i] = normal3[i] / norm2
         # --- constraint frame, Eqs. (2)-(5)
-        normal = np.empty(k)
+        normal = w[wo : wo + k]
+        wo += k
         planar_norm = 1.0
         if k == 2:
             planar_norm = math.hypot(normal3[0], normal3[1])
@@ -472,8 +630,10 @@ if AVAILABLE:
             for i in range(3):
                 normal[i] = normal3[i]
         min_speed = p[P_MIN_SPEED]
-        tangent = np.empty(k)
-        Rk = np.empty((k, k))
+        tangent = w[wo : wo + k]
+        wo += k
+        Rk = w[wo : wo + k * k].reshape((k, k))
+        wo += k * k
         if k == 2:
             vn = velocity_desired[0] * normal[0] + velocity_desired[1] * normal[1]
             t0 = velocity_desired[0] - vn * normal[0]
@@ -489,7 +649,8 @@ if AVAILABLE:
             Rk[1, 0] = normal[0]
             Rk[1, 1] = normal[1]
         else:
-            cross = np.empty(3)
+            cross = w[wo : wo + 3]
+            wo += 3
             _cross(normal, velocity_desired, cross)
             speed = math.sqrt(_dot(cross, cross, 3))
             if speed > min_speed:
@@ -497,7 +658,8 @@ if AVAILABLE:
                     tangent[i] = cross[i] / speed
             else:
                 _held_tangent(normal, st, 3, tangent)
-            t1v = np.empty(3)
+            t1v = w[wo : wo + 3]
+            wo += 3
             _cross(tangent, normal, t1v)
             for i in range(3):
                 Rk[0, i] = t1v[i]
@@ -510,11 +672,14 @@ if AVAILABLE:
                 R[i, j] = Rk[i, j]
                 if m == 6:
                     R[3 + i, 3 + j] = Rk[i, j]
-        acc_c = np.empty(m)
+        acc_c = w[wo : wo + m]
+        wo += m
         _matvec(R, acceleration_desired, acc_c, m, m)
         Rdot = o_rotation_rate
         Rdot[:, :] = 0.0
-        frv = np.zeros(m)
+        frv = w[wo : wo + m]
+        wo += m
+        frv[:] = 0.0
         skip = False
         if p[P_FLAT] > 0.0:
             skip = k == 2
@@ -524,38 +689,50 @@ if AVAILABLE:
                     if acceleration_desired[i] != 0.0:
                         skip = False
         if p[P_ROTATING] > 0.0 and not skip:
-            vp = np.zeros(3)
+            vp = w[wo : wo + 3]
+            wo += 3
+            vp[:] = 0.0
             for i in range(k):
                 vp[i] = vel[i]
-            nrate3 = np.zeros(3)
+            nrate3 = w[wo : wo + 3]
+            wo += 3
+            nrate3[:] = 0.0
             if surf != SURFACE_PLANE:
                 # Sphere and cylinder: the closed form of Surface.normal_rate.
-                offset = np.empty(3)
+                offset = w[wo : wo + 3]
+                wo += 3
                 if surf == SURFACE_SPHERE:
                     for i in range(3):
                         offset[i] = position[i] - sp[i]
-                    across = vp.copy()
+                    across = w[wo : wo + 3]
+                    wo += 3
+                    for i in range(3):
+                        across[i] = vp[i]
                 else:
-                    tmp = np.empty(3)
+                    tmp = w[wo : wo + 3]
+                    wo += 3
                     for i in range(3):
                         tmp[i] = position[i] - sp[i]
                     along = tmp[0] * sp[3] + tmp[1] * sp[4] + tmp[2] * sp[5]
                     for i in range(3):
                         offset[i] = tmp[i] - along * sp[3 + i]
                     va = vp[0] * sp[3] + vp[1] * sp[4] + vp[2] * sp[5]
-                    across = np.empty(3)
+                    across = w[wo : wo + 3]
+                    wo += 3
                     for i in range(3):
                         across[i] = vp[i] - va * sp[3 + i]
                 dist = math.sqrt(_dot(offset, offset, 3))
                 if dist < 1e-12:
                     return STATUS_DEGENERATE
-                nn = np.empty(3)
+                nn = w[wo : wo + 3]
+                wo += 3
                 for i in range(3):
                     nn[i] = -offset[i] / dist
                 an = _dot(across, nn, 3)
                 for i in range(3):
                     nrate3[i] = -(across[i] - an * nn[i]) / dist
-            nrate = np.empty(k)
+            nrate = w[wo : wo + k]
+            wo += k
             if k == 2:
                 unit0 = normal3[0] / planar_norm
                 unit1 = normal3[1] / planar_norm
@@ -573,16 +750,23 @@ if AVAILABLE:
                 for i in range(3):
                     nrate[i] = nrate3[i]
                 t2 = tangent
-                cross = np.empty(3)
+                cross = w[wo : wo + 3]
+                wo += 3
                 _cross(normal, velocity_desired, cross)
                 speed = math.sqrt(_dot(cross, cross, 3))
-                t2_rate = np.empty(3)
+                t2_rate = w[wo : wo + 3]
+                wo += 3
                 if speed > min_speed:
-                    c1 = np.empty(3)
-                    c2 = np.empty(3)
+                    c1 = w[wo : wo + 3]
+                    wo += 3
+                    c2 = w[wo : wo + 3]
+                    wo += 3
                     _cross(nrate, velocity_desired, c1)
                     _cross(normal, acceleration_desired, c2)
-                    crate = c1 + c2
+                    crate = w[wo : wo + 3]
+                    wo += 3
+                    for i in range(3):
+                        crate[i] = c1[i] + c2[i]
                     tc = _dot(t2, crate, 3)
                     for i in range(3):
                         t2_rate[i] = (crate[i] - tc * t2[i]) / speed
@@ -590,8 +774,10 @@ if AVAILABLE:
                     tn = _dot(t2, nrate, 3)
                     for i in range(3):
                         t2_rate[i] = -tn * normal[i]
-                c1 = np.empty(3)
-                c2 = np.empty(3)
+                c1 = w[wo : wo + 3]
+                wo += 3
+                c2 = w[wo : wo + 3]
+                wo += 3
                 _cross(t2_rate, normal, c1)
                 _cross(t2, nrate, c2)
                 for i in range(3):
@@ -602,7 +788,8 @@ if AVAILABLE:
                 for i in range(3):
                     for j in range(3):
                         Rdot[3 + i, 3 + j] = Rdot[i, j]
-            rv = np.empty(m)
+            rv = w[wo : wo + m]
+            wo += m
             _matvec(Rdot, velocity_desired, rv, m, m)
             for i in range(m):
                 acc_c[i] = acc_c[i] + rv[i]
@@ -611,14 +798,18 @@ if AVAILABLE:
         gate = p[P_GATE]
         has_gate = p[P_HAS_GATE] > 0.0
         clear = has_gate and distance < -gate
-        bias = st[S_BIAS : S_BIAS + 3].copy()
+        bias = w[wo : wo + 3]
+        wo += 3
+        for i in range(3):
+            bias[i] = st[S_BIAS + i]
         variance = st[S_VARIANCE]
         samples = st[S_SAMPLES]
         has_fixed = st[S_HAS_FIXED_BIAS] > 0.0
         if p[P_AUTO_TARE] > 0.0 and clear and not has_fixed:
             samples = min(samples + 1.0, p[P_MAX_SAMPLES])
             weight = 1.0 / samples
-            dev = np.empty(k)
+            dev = w[wo : wo + k]
+            wo += k
             sq = 0.0
             for i in range(k):
                 dev[i] = force[i] - bias[i]
@@ -626,7 +817,8 @@ if AVAILABLE:
             for i in range(k):
                 bias[i] = bias[i] + weight * dev[i]
             variance = (1.0 - weight) * (variance + weight * (sq / k))
-        tared = np.empty(k)
+        tared = w[wo : wo + k]
+        wo += k
         for i in range(k):
             tared[i] = force[i] - (st[S_FIXED_BIAS + i] if has_fixed else bias[i])
         lam = 0.0
@@ -663,17 +855,23 @@ if AVAILABLE:
                 along += tared[i] * R[nr, i]
             for i in range(k):
                 tared[i] = along * R[nr, i]
-        force_world = np.zeros(m)
+        force_world = w[wo : wo + m]
+        wo += m
+        force_world[:] = 0.0
         for i in range(k):
             force_world[i] = tared[i]
-        force_c = np.empty(m)
+        force_c = w[wo : wo + m]
+        wo += m
         _matvec(R, force_world, force_c, m, m)
         force_normal = force_c[nr]
         # --- selection, error, bracket of Eq. (12)
-        s = np.ones(m)
+        s = w[wo : wo + m]
+        wo += m
+        s[:] = 1.0
         if in_contact:
             s[nr] = 0.0
-        sf = np.empty(m)
+        sf = w[wo : wo + m]
+        wo += m
         for i in range(m):
             sf[i] = 1.0 - s[i]
         damp = p[P_DAMP1 : P_DAMP1 + m] if in_contact else p[P_DAMP0 : P_DAMP0 + m]
@@ -683,14 +881,18 @@ if AVAILABLE:
         if m == 6:
             for i in range(3):
                 err[3 + i] = rotation_error[i]
-        vd_c = np.empty(m)
-        v_c = np.empty(m)
-        pe_c = np.empty(m)
+        vd_c = w[wo : wo + m]
+        wo += m
+        v_c = w[wo : wo + m]
+        wo += m
+        pe_c = w[wo : wo + m]
+        wo += m
         _matvec(R, velocity_desired, vd_c, m, m)
         _matvec(R, vel, v_c, m, m)
         _matvec(R, err, pe_c, m, m)
         alpha = p[P_ALPHA]
-        imp = np.empty(m)
+        imp = w[wo : wo + m]
+        wo += m
         for i in range(m):
             fd = force_desired * (1.0 if i == nr else 0.0)
             imp[i] = (
@@ -699,34 +901,47 @@ if AVAILABLE:
                 + alpha * (sf[i] * fd - force_c[i])
             )
         # --- the law
-        RW = np.empty((m, m))
+        RW = w[wo : wo + m * m].reshape((m, m))
+        wo += m * m
         _matmul(R, W, RW, m, m, m)
-        Wc = np.empty((m, m))
+        Wc = w[wo : wo + m * m].reshape((m, m))
+        wo += m * m
         _matmul_bt(RW, R, Wc, m, m, m)  # W_c = R W Rᵀ
-        sa = np.empty(m)
+        sa = w[wo : wo + m]
+        wo += m
         for i in range(m):
             sa[i] = s[i] * acc_c[i]
-        wsa = np.empty(m)
+        wsa = w[wo : wo + m]
+        wo += m
         _matvec(Wc, sa, wsa, m, m)
-        wfr = np.empty(m)
+        wfr = w[wo : wo + m]
+        wo += m
         _matvec(Wc, frv, wfr, m, m)
         f = o_task_force_c
         dob = p[P_LAW] == LAW_DOB
-        disturbance = np.zeros(m)
-        estimate = st[S_ESTIMATE : S_ESTIMATE + m].copy()
+        disturbance = w[wo : wo + m]
+        wo += m
+        disturbance[:] = 0.0
+        estimate = w[wo : wo + m]
+        wo += m
+        for i in range(m):
+            estimate[i] = st[S_ESTIMATE + i]
         has_disturbance = False
         if not dob:
-            reta = np.empty(m)
+            reta = w[wo : wo + m]
+            wo += m
             _matvec(R, eta, reta, m, m)
             for i in range(m):
                 bias_c = reta[i] - wfr[i]
                 f[i] = wsa[i] + imp[i] + bias_c + force_c[i]
         else:
             if st[S_HAS_PREV] > 0.0 and st[S_HAS_APPLIED] > 0.0:
-                accel = np.empty(m)
+                accel = w[wo : wo + m]
+                wo += m
                 for i in range(m):
                     accel[i] = (vel[i] - st[S_PREV_VELOCITY + i]) / p[P_PERIOD]
-                wacc = np.empty(m)
+                wacc = w[wo : wo + m]
+                wo += m
                 _matvec(W, accel, wacc, m, m)
                 for i in range(m):
                     disturbance[i] = st[S_APPLIED + i] - wacc[i] - force_world[i]
@@ -735,33 +950,41 @@ if AVAILABLE:
                 for i in range(m):
                     estimate[i] = p[P_B0] * disturbance[i] + st[S_Z1 + i]
                 has_disturbance = True
-            rest = np.empty(m)
+            rest = w[wo : wo + m]
+            wo += m
             _matvec(R, estimate, rest, m, m)
             for i in range(m):
                 reference = wsa[i] + imp[i] + force_c[i]
                 f[i] = reference - wfr[i] + rest[i]
         # --- torque τ = Jᵀ Rᵀ f (+ posture) and saturation
-        tfw = np.empty(m)
+        tfw = w[wo : wo + m]
+        wo += m
         _matvec_t(R, f, tfw, m, m)
-        tau_task = np.empty(nv)
+        tau_task = w[wo : wo + nv]
+        wo += nv
         _matvec_t(J, tfw, tau_task, m, nv)
         tau_null = o_tau_null
         if p[P_POSTURE] > 0.0:
             for i in range(nv):
                 for j in range(nv):
                     o_mass[i, j] = M[i, j] if j >= i else M[j, i]
-            a0 = np.empty(nv)
+            a0 = w[wo : wo + nv]
+            wo += nv
             for i in range(nv):
                 a0[i] = p[P_KQ + i] * (p[P_Q0 + i] - q[i]) - p[P_DQ + i] * v[i]
-            torque = np.empty(nv)
+            torque = w[wo : wo + nv]
+            wo += nv
             _matvec(o_mass, a0, torque, nv, nv)
             for i in range(nv):
                 torque[i] = torque[i] + nle[i]
-            tmp = np.empty(m)
+            tmp = w[wo : wo + m]
+            wo += m
             _matvec_t(minv_jt, torque, tmp, nv, m)
-            tf = np.empty(m)
+            tf = w[wo : wo + m]
+            wo += m
             _matvec(W, tmp, tf, m, m)
-            jt = np.empty(nv)
+            jt = w[wo : wo + nv]
+            wo += nv
             _matvec_t(J, tf, jt, m, nv)
             for i in range(nv):
                 tau_null[i] = torque[i] - jt[i]
@@ -774,9 +997,11 @@ if AVAILABLE:
                 return STATUS_BAD_TORQUE
         limit = p[P_LIMIT : P_LIMIT + nv]
         nparts = 3 if in_contact else 2
-        parts = np.empty((nparts, nv))
+        parts = w[wo : wo + nparts * nv].reshape((nparts, nv))
+        wo += nparts * nv
         if in_contact:
-            jn = np.empty(nv)
+            jn = w[wo : wo + nv]
+            wo += nv
             _matvec_t(J, R[nr], jn, m, nv)
             for i in range(nv):
                 tn = jn[i] * f[nr]
@@ -797,7 +1022,9 @@ if AVAILABLE:
                 saturated = True
         task_scale = 1.0
         if saturated:
-            applied = np.zeros(nv)
+            applied = w[wo : wo + nv]
+            wo += nv
+            applied[:] = 0.0
             for r in range(nparts):
                 scale = _largest_scale(applied, parts[r], limit, nv)
                 for i in range(nv):
@@ -830,9 +1057,11 @@ if AVAILABLE:
                 st[S_PREV_VELOCITY + i] = vel[i]
             st[S_HAS_PREV] = 1.0
             if saturated:
-                tmp = np.empty(m)
+                tmp = w[wo : wo + m]
+                wo += m
                 _matvec_t(minv_jt, o_tau, tmp, nv, m)
-                ap = np.empty(m)
+                ap = w[wo : wo + m]
+                wo += m
                 _matvec(W, tmp, ap, m, m)
                 for i in range(m):
                     st[S_APPLIED + i] = ap[i]
@@ -847,6 +1076,8 @@ if AVAILABLE:
         o_flags[4] = 1.0 if first_contact else 0.0
         o_flags[5] = force_normal
         o_flags[6] = 1.0 if regularized else 0.0
+        for i in range(k):
+            st[S_FORCE_LAST + i] = force[i]
         o = o_inputs
         for i in range(nq):
             out[o + i] = q[i]
@@ -869,5 +1100,59 @@ if AVAILABLE:
             out[o + i] = st[S_ESTIMATE + i] if dob else 0.0
         return STATUS_OK
 
+    @_jit
+    def step(  # type: ignore[no-untyped-def]
+        mem,
+        q,
+        v,
+        force,
+        position_desired,
+        velocity_desired,
+        acceleration_desired,
+        force_desired,
+        rotation_desired,
+        J6,
+        drift6,
+        Minv,
+        nle,
+        M,
+        placement,
+    ):
+        """One control step after the Pinocchio calls (see the module docstring).
 
-__all__ = ["AVAILABLE", "P_SIZE", "S_SIZE", "out_layout"]
+        Returns:
+            (status, in_contact, saturated, task_scale, contact_gated,
+            first_contact, force_normal, inertia_regularized): a STATUS_*
+            code, then the step's flags (meaningful for STATUS_OK only).
+        """
+        status = _step_core(
+            mem,
+            q,
+            v,
+            force,
+            position_desired,
+            velocity_desired,
+            acceleration_desired,
+            force_desired,
+            rotation_desired,
+            J6,
+            drift6,
+            Minv,
+            nle,
+            M,
+            placement,
+        )
+        f = int(mem[P_FLAGS])
+        return (
+            status,
+            mem[f] > 0.0,
+            mem[f + 1] > 0.0,
+            mem[f + 2],
+            mem[f + 3] > 0.0,
+            mem[f + 4] > 0.0,
+            mem[f + 5],
+            mem[f + 6] > 0.0,
+        )
+
+
+__all__ = ["AVAILABLE", "P_SIZE", "S_SIZE", "mem_layout", "out_layout", "work_size"]
