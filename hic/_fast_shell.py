@@ -194,6 +194,8 @@ def _compute_checked(
 ) -> ControlOutput:
     """The step with every input validated as the reference path does, errors included."""
     fast: FastStep = controller._fast  # type: ignore[assignment]
+    state = controller.robot.validate_state(q, v)
+    q, v = state.q, state.v
     force_measured, force_held = controller._measured_force(force)
     if type(reference) is not TaskReference:
         raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
@@ -214,13 +216,13 @@ def _compute_checked(
         fast.mem[K.P_TRUSTED] = 0.0
     if result[0] != K.STATUS_OK:
         _raise_failure(controller, result[0], q, v, reference)
-    if force_held:  # as controller._commit_force_sample, one frame deeper
+    if force_held:  # as controller._commit_force_sample
         controller._force_invalid_ticks += 1
         warnings.warn(
             "force: invalid sample replaced by the last valid one "
             "(ContactDetection.max_force_hold_s)",
             SensorFaultWarning,
-            stacklevel=5,
+            stacklevel=4,
         )
     else:
         controller._force_last_valid = fast.force_last  # the kernel's copy of this force

@@ -395,7 +395,7 @@ if AVAILABLE:
         Rn[0, 0] = Rn[1, 1] * Rn[2, 2] - Rn[2, 1] * Rn[1, 2]
         Rn[1, 0] = Rn[2, 1] * Rn[0, 2] - Rn[0, 1] * Rn[2, 2]
         Rn[2, 0] = Rn[0, 1] * Rn[1, 2] - Rn[1, 1] * Rn[0, 2]
-        tr = Rn[0, 0] + Rn[1, 1] + Rn[2, 2]
+        tr = Rn[0, 0] + (Rn[1, 1] + Rn[2, 2])  # Eigen's reduction tree for 3 terms
         cos_value = (tr - 1.0) / 2.0
         prec = _LOG3_PRECISION
         if cos_value >= -1.0 + prec:

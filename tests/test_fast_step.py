@@ -238,3 +238,79 @@ def test_friction_and_tangential_feedback_in_lockstep(feedback, lockstep):
     assert lockstep[0].contact_ticks > 50
     tangential = log.force - log.force_normal[:, None] * log.normal
     assert np.abs(tangential[log.in_contact]).max() > 1.0  # friction was measured
+
+
+def _bad_inputs(robot, q0, reference):
+    """(label, q, v, force, reference) of inputs the reference path refuses."""
+    nan_ref = dataclasses.replace(reference, position=np.array([np.nan, 0.0]))
+    v = np.zeros(robot.nv)
+    force = np.zeros(2)
+    return [
+        ("nan q", np.array([np.nan, 0.0]), v, force, reference),
+        ("inf v", q0, np.array([0.0, np.inf]), force, reference),
+        ("short q", q0[:1], v, force, reference),
+        ("nan force, no last valid", q0, v, np.array([np.nan, 0.0]), reference),
+        ("force above MAX_FORCE", q0, v, np.array([2e6, 0.0]), reference),
+        ("force of shape (3,)", q0, v, np.zeros(3), reference),
+        ("force None, no last valid", q0, v, None, reference),
+        ("reference not a TaskReference", q0, v, force, (1.0, 2.0)),
+        ("nan reference position", q0, v, force, nan_ref),
+        ("nan q and nan force", np.array([np.nan, 0.0]), v, np.array([np.nan, 0.0]), reference),
+        (
+            "negative force_normal",
+            q0,
+            v,
+            force,
+            dataclasses.replace(reference, force_normal=-1.0),
+        ),
+        (
+            "velocity of shape (3,)",
+            q0,
+            v,
+            force,
+            dataclasses.replace(reference, velocity=np.zeros(3)),
+        ),
+    ]
+
+
+@pytest.mark.parametrize("case", range(12))
+def test_bad_input_raises_the_reference_paths_error(case):
+    robot, fast, q0, reference = _planar_fast_pair()
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    slow = hic.HybridImpedanceController(robot, plane, law="dob")
+    label, q, v, force, ref = _bad_inputs(robot, q0, reference)[case]
+    with pytest.raises(hic.HicError) as expected:
+        slow.compute(q, v, force, ref)
+    with pytest.raises(type(expected.value)) as actual:
+        fast.compute(q, v, force, ref)
+    assert str(actual.value) == str(expected.value), label
+    good_slow = slow.compute(q0, np.zeros(robot.nv), np.zeros(2), reference)
+    good_fast = fast.compute(q0, np.zeros(robot.nv), np.zeros(2), reference)  # state untouched
+    np.testing.assert_allclose(good_fast.tau, good_slow.tau, rtol=0, atol=ATOL)
+
+
+def test_held_force_and_converted_inputs_like_reference():
+    """A NaN force after a valid one is held (with a warning); lists are converted."""
+    robot, fast, q0, reference = _planar_fast_pair()
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    slow = hic.HybridImpedanceController(robot, plane, law="dob")
+    v = np.array([0.01, -0.02])
+    inputs = [
+        (q0, v, np.array([3.0, -40.0]), reference),
+        (q0, v, np.array([np.nan, 0.0]), reference),
+        (q0.tolist(), v.tolist(), None, reference),
+        (q0, v, [2.0, -38.0], dataclasses.replace(reference, position=[0.39, 0.09])),
+        (q0, v, np.array([2.5, -39.0]), reference),
+    ]
+    for q, vel, force, ref in inputs:
+        with warnings.catch_warnings(record=True) as slow_warnings:
+            warnings.simplefilter("always")
+            expected = slow.compute(q, vel, force, ref)
+        with warnings.catch_warnings(record=True) as fast_warnings:
+            warnings.simplefilter("always")
+            actual = fast.compute(q, vel, force, ref)
+        assert [type(w.message) for w in fast_warnings] == [type(w.message) for w in slow_warnings]
+        assert [w.filename for w in fast_warnings] == [w.filename for w in slow_warnings]
+        assert actual.force_held == expected.force_held
+        np.testing.assert_allclose(actual.tau, expected.tau, rtol=0, atol=ATOL)
+    assert fast._force_invalid_ticks == slow._force_invalid_ticks == 0
