@@ -157,9 +157,16 @@ def compute_fast(
         return _compute_checked(controller, q, v, force, reference)
     position, velocity = reference.position, reference.velocity
     acceleration, force_normal = reference.acceleration, reference.force_normal
-    rotation = reference.rotation if fast.pose else None  # ignored without orientation
+    if fast.pose:
+        rotation = reference.rotation
+        rotation_ok = (
+            type(rotation) is np.ndarray and rotation.dtype is _F64 and rotation.shape == _3X3
+        )
+    else:  # ignored by a task without orientation, as validate_reference does
+        rotation, rotation_ok = fast.rotation_dummy, True
     if not (
-        type(position) is np.ndarray
+        rotation_ok
+        and type(position) is np.ndarray
         and position.dtype is _F64
         and position.shape == fast.shape_k
         and type(velocity) is np.ndarray
@@ -170,19 +177,29 @@ def compute_fast(
         and acceleration.shape == fast.shape_m
         and type(force_normal) is float
         and 0.0 <= force_normal <= MAX_FORCE
-        and (
-            rotation is None
-            or (type(rotation) is np.ndarray and rotation.dtype is _F64 and rotation.shape == _3X3)
-        )
-        and (rotation is not None or not fast.pose)
     ):
         return _compute_checked(controller, q, v, force, reference)
-    result = fast.run(q, v, force, position, velocity, acceleration, force_normal, rotation)
-    if result[0] != K.STATUS_OK:
+    result = fast.call(q, v, force, position, velocity, acceleration, force_normal, rotation)
+    if result[0]:  # not STATUS_OK
         return _compute_checked(controller, q, v, force, reference)
     controller._force_last_valid = fast.force_last  # the kernel's copy of this force
     controller._force_invalid_ticks = 0
-    return _output(controller, fast, result, False, 5)
+    _, in_contact, saturated, task_scale, gated, first_contact, force_normal, regularized = result
+    if first_contact and controller.environment_stiffness is not None:
+        _check_stability_at_contact(controller, fast, 5)
+    output = _new_output(LazyControlOutput)
+    fields = output.__dict__
+    fields.update(fast.output_constants)
+    fields["saturated"] = saturated
+    fields["in_contact"] = in_contact
+    fields["force_normal"] = force_normal
+    fields["task_scale"] = task_scale
+    fields["force_held"] = False
+    fields["contact_gated"] = gated
+    fields["_flat"] = fast.flat.copy()
+    fields["_regularized"] = regularized
+    fields["_selection"] = controller._selection[in_contact]
+    return output
 
 
 def _compute_checked(
@@ -227,7 +244,7 @@ def _compute_checked(
     else:
         controller._force_last_valid = fast.force_last  # the kernel's copy of this force
         controller._force_invalid_ticks = 0
-    return _output(controller, fast, result, force_held, 6)
+    return _output(controller, fast, result, force_held, 7)
 
 
 def _output(
@@ -242,20 +259,8 @@ def _output(
     ``stacklevel`` points the first-contact warning at the caller of ``compute``.
     """
     _, in_contact, saturated, task_scale, gated, first_contact, force_normal, regularized = result
-    if (
-        first_contact
-        and controller.environment_stiffness is not None
-        and not controller._stability_checked_at_contact
-    ):
-        controller._stability_checked_at_contact = True
-        from hic.stability import effective_normal_inertia
-
-        normal = fast.out["rotation"][controller.normal_row, : fast.k].copy()
-        controller._check_contact_stability(
-            effective_normal_inertia(fast.out["inertia"].copy(), normal),
-            "at first contact",
-            stacklevel=stacklevel,
-        )
+    if first_contact and controller.environment_stiffness is not None:
+        _check_stability_at_contact(controller, fast, stacklevel)
     output = _new_output(LazyControlOutput)
     fields = output.__dict__
     fields.update(fast.output_constants)
@@ -269,6 +274,26 @@ def _output(
     fields["_regularized"] = regularized
     fields["_selection"] = controller._selection[in_contact]
     return output
+
+
+def _check_stability_at_contact(
+    controller: HybridImpedanceController, fast: FastStep, stacklevel: int
+) -> None:
+    """The controller's stability check at the first contact (once), as the reference path.
+
+    ``stacklevel`` is the warning's, counted from ``_check_contact_stability``.
+    """
+    if controller._stability_checked_at_contact:
+        return
+    controller._stability_checked_at_contact = True
+    from hic.stability import effective_normal_inertia
+
+    normal = fast.out["rotation"][controller.normal_row, : fast.k].copy()
+    controller._check_contact_stability(
+        effective_normal_inertia(fast.out["inertia"].copy(), normal),
+        "at first contact",
+        stacklevel=stacklevel,
+    )
 
 
 _F64 = np.dtype(np.float64)

@@ -16,6 +16,8 @@ path's exception.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 import pinocchio as pin
 
@@ -149,6 +151,7 @@ class FastStep:
         self.shape_k, self.shape_m = (k,), (m,)
         # The entries of every LazyControlOutput that do not change from step to step.
         self.output_constants = {"_layout": self.layout, "_shapes": shapes, "_dob": self.dob}
+        self.call = self._make_call()
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
@@ -202,12 +205,7 @@ class FastStep:
             The kernel's (status, in_contact, saturated, task_scale,
             contact_gated, first_contact, force_normal, regularized).
         """
-        model, data, fid = self.model, self.data, self.frame_id
-        pin.forwardKinematics(model, data, q, v, self.zero_v)
-        pin.computeJointJacobians(model, data)
-        lwa = pin.LOCAL_WORLD_ALIGNED
-        return K.step(  # type: ignore[no-any-return]
-            self.mem,
+        return self.call(
             q,
             v,
             force,
@@ -216,13 +214,68 @@ class FastStep:
             acceleration_desired,
             force_desired,
             self.rotation_dummy if rotation_desired is None else rotation_desired,
-            pin.getFrameJacobian(model, data, fid, lwa),
-            pin.getFrameClassicalAcceleration(model, data, fid, lwa).vector,
-            pin.computeMinverse(model, data, q),
-            pin.nonLinearEffects(model, data, q, v),
-            pin.crba(model, data, q) if self.posture else self.mass_dummy,
-            data.oMf[fid].homogeneous,  # updated by getFrameJacobian
         )
+
+    def _make_call(self) -> Callable[..., tuple[int, bool, bool, float, bool, bool, float, bool]]:
+        """:meth:`run` as a closure over its constants (R_d given, the dummy for xyz tasks).
+
+        Binding the model, data, frame, buffers and Pinocchio functions once
+        saves their look-ups on every step.
+        """
+        model, data, fid, zero, mem = self.model, self.data, self.frame_id, self.zero_v, self.mem
+        placements = data.oMf  # Pinocchio's own vector, updated in place by getFrameJacobian
+        lwa = pin.LOCAL_WORLD_ALIGNED
+        kinematics, jacobians = pin.forwardKinematics, pin.computeJointJacobians
+        frame_jacobian, drift = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
+        inverse, nonlinear, crba = pin.computeMinverse, pin.nonLinearEffects, pin.crba
+        step, mass_dummy = K.step, self.mass_dummy
+        if self.posture:
+
+            def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
+                kinematics(model, data, q, v, zero)
+                jacobians(model, data)
+                return step(
+                    mem,
+                    q,
+                    v,
+                    force,
+                    pd,
+                    vd,
+                    ad,
+                    fd,
+                    rd,
+                    frame_jacobian(model, data, fid, lwa),
+                    drift(model, data, fid, lwa).vector,
+                    inverse(model, data, q),
+                    nonlinear(model, data, q, v),
+                    crba(model, data, q),
+                    placements[fid].homogeneous,
+                )
+
+        else:
+
+            def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
+                kinematics(model, data, q, v, zero)
+                jacobians(model, data)
+                return step(
+                    mem,
+                    q,
+                    v,
+                    force,
+                    pd,
+                    vd,
+                    ad,
+                    fd,
+                    rd,
+                    frame_jacobian(model, data, fid, lwa),
+                    drift(model, data, fid, lwa).vector,
+                    inverse(model, data, q),
+                    nonlinear(model, data, q, v),
+                    mass_dummy,
+                    placements[fid].homogeneous,
+                )
+
+        return call
 
     @property
     def last_position(self) -> np.ndarray:

@@ -142,7 +142,20 @@ def _kernel_source() -> None:  # pragma: no cover - documentation anchor only
 
 
 if AVAILABLE:
+    from numba.core import types as _types
+    from numba.extending import intrinsic as _intrinsic
+
     _jit = numba.njit(cache=True, fastmath=False, nogil=True, error_model="numpy")
+
+    @_intrinsic
+    def _as_pointer(typingctx, address):  # type: ignore[no-untyped-def]
+        """The float64 pointer at an integer address (a NumPy array's ``ctypes.data``)."""
+        pointer = _types.CPointer(_types.float64)
+
+        def codegen(context, builder, signature, args):  # type: ignore[no-untyped-def]
+            return builder.inttoptr(args[0], context.get_value_type(pointer))
+
+        return pointer(_types.uintp), codegen
 
     @_jit
     def _cross(a, b, out):  # type: ignore[no-untyped-def]
@@ -430,7 +443,7 @@ if AVAILABLE:
 
     @_jit
     def _step_core(  # type: ignore[no-untyped-def]
-        mem,
+        mem_in,
         q,
         v,
         force,
@@ -447,6 +460,9 @@ if AVAILABLE:
         placement,
     ):
         """One control step after the Pinocchio calls; returns a STATUS_* code."""
+        # ``mem`` without its reference count (the caller holds ``mem_in``
+        # for the call): views of it then cost no atomic increments.
+        mem = numba.carray(_as_pointer(mem_in.ctypes.data), mem_in.shape[0])
         p = mem[0:P_SIZE]
         st = mem[P_SIZE : P_SIZE + S_SIZE]
         out = mem[int(p[P_OUT]) : int(p[P_WORK])]

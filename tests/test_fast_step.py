@@ -314,3 +314,24 @@ def test_held_force_and_converted_inputs_like_reference():
         assert actual.force_held == expected.force_held
         np.testing.assert_allclose(actual.tau, expected.tau, rtol=0, atol=ATOL)
     assert fast._force_invalid_ticks == slow._force_invalid_ticks == 0
+
+
+def test_first_contact_warning_points_at_the_caller_of_compute():
+    from hic.study import PAPER_SURFACE, StudyConfig
+
+    config = StudyConfig(substeps=10, duration_s=1.8)
+    robot = hic.load_robot("planar_2link")
+    controller = hic.HybridImpedanceController(
+        robot,
+        PAPER_SURFACE,
+        hic.ImpedanceGains(alpha=1.5, damping_force=100.0),
+        environment_stiffness=2e5,
+        fast=True,
+    )
+    q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
+    plant = hic.Plant(robot, hic.SpringEnvironment(PAPER_SURFACE, 1e5), q0, substeps=10)
+    with pytest.warns(hic.ContactStabilityWarning, match="at first contact") as record:
+        hic.simulate(controller, plant, config.trajectory(), config.duration_s)
+    first = [r for r in record if "first contact" in str(r.message)]
+    assert len(first) == 1
+    assert first[0].filename.endswith("simulation.py")  # the caller of compute
