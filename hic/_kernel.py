@@ -1116,7 +1116,9 @@ if AVAILABLE:
             out[o + i] = st[S_ESTIMATE + i] if dob else 0.0
         return STATUS_OK
 
-    @_jit
+    # The entry point keeps the GIL: releasing it costs more than the step
+    # gains for a loop on one thread.
+    @numba.njit(cache=True, fastmath=False, nogil=False, error_model="numpy")
     def step(  # type: ignore[no-untyped-def]
         mem,
         q,
