@@ -1,17 +1,19 @@
 """The fast control step: Pinocchio's fastest route, then one compiled kernel.
 
 :class:`FastStep` is built once per controller (``fast=True``). It owns the
-preallocated buffers and the controller's state while the fast path is in
-use (tangent, contact detector, DOB), runs the bare Pinocchio calls
+kernel's one preallocated buffer (constants, the controller's state while
+the fast path is in use, the results and the scratch) and a closure that
+runs the bare Pinocchio calls
 
     forwardKinematics(q, v, 0) + computeJointJacobians + getFrameJacobian
     + getFrameClassicalAcceleration + computeMinverse + nonLinearEffects
-    (+ crba for a null-space posture)
+    (+ crba for a null-space posture) and the frame placement
 
-and hands everything else to :func:`hic._kernel.step`. It is the trusted
-core: the controller's shell checks types and shapes; the kernel checks
-finiteness and returns a status that the shell turns into the reference
-path's exception.
+and hands everything else, log3 of a pose task included, to
+:func:`hic._kernel.step`. It is the trusted core: the controller's shell
+checks types and shapes; the kernel checks finiteness, the force and the
+reference rotation and returns a status that the shell turns into the
+reference path's exception.
 """
 
 from __future__ import annotations
@@ -124,14 +126,8 @@ class FastStep:
         self.layout = K.out_layout(m, nv, robot.nq)
         p[K.P_OUT], p[K.P_WORK] = out_start, work_start
         p[K.P_FLAGS] = out_start + self.layout["flags"][0]
-        self.params = p
-        self.state = self.mem[K.P_SIZE : K.P_SIZE + K.S_SIZE]
-        self.force_last = self.state[K.S_FORCE_LAST : K.S_FORCE_LAST + k]
         self.dob = isinstance(law, DisturbanceObserverLaw)
-        # Every result lives in one flat buffer (``K.out_layout``): one copy
-        # snapshots a step for the lazily built ControlOutput.
-        self.flat = self.mem[out_start:work_start]
-        shapes = {
+        self.shapes = {
             "rotation": (m, m),
             "rotation_rate": (m, m),
             "inertia": (m, m),
@@ -140,18 +136,39 @@ class FastStep:
             "mass_matrix": (nv, nv),
             "ee_rotation": (3, 3),
         }
-        self.out = {
-            name: self.flat[offset : offset + size].reshape(shapes.get(name, (size,)))
-            for name, (offset, size) in self.layout.items()
-            if name != "size"
-        }
-        self.shapes = shapes
         self.posture = posture is not None
         self.shape_q, self.shape_v = (robot.nq,), (nv,)
         self.shape_k, self.shape_m = (k,), (m,)
         # The entries of every LazyControlOutput that do not change from step to step.
-        self.output_constants = {"_layout": self.layout, "_shapes": shapes, "_dob": self.dob}
+        self.output_constants = {"_layout": self.layout, "_shapes": self.shapes, "_dob": self.dob}
+        self._bind()
+
+    def _bind(self) -> None:
+        """The views of ``mem`` and the step closure (again after a copy or unpickling)."""
+        mem, k = self.mem, self.k
+        self.params = mem[: K.P_SIZE]
+        self.state = mem[K.P_SIZE : K.P_SIZE + K.S_SIZE]
+        self.force_last = self.state[K.S_FORCE_LAST : K.S_FORCE_LAST + k]
+        # Every result lives in one flat buffer (``K.out_layout``): one copy
+        # snapshots a step for the lazily built ControlOutput.
+        self.flat = mem[int(self.params[K.P_OUT]) : int(self.params[K.P_WORK])]
+        self.out = {
+            name: self.flat[offset : offset + size].reshape(self.shapes.get(name, (size,)))
+            for name, (offset, size) in self.layout.items()
+            if name != "size"
+        }
         self.call = self._make_call()
+
+    def __getstate__(self) -> dict[str, object]:
+        """The state without the views of ``mem`` and the closure (rebuilt by ``_bind``)."""
+        state = dict(self.__dict__)
+        for name in ("params", "state", "force_last", "flat", "out", "call"):
+            del state[name]
+        return state
+
+    def __setstate__(self, state: dict[str, object]) -> None:
+        self.__dict__.update(state)
+        self._bind()
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:

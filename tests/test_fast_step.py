@@ -335,3 +335,19 @@ def test_first_contact_warning_points_at_the_caller_of_compute():
     first = [r for r in record if "first contact" in str(r.message)]
     assert len(first) == 1
     assert first[0].filename.endswith("simulation.py")  # the caller of compute
+
+
+def test_a_copied_fast_controller_steps_on_its_own_buffers():
+    import copy
+
+    robot, fast, q0, reference = _planar_fast_pair()
+    v = np.zeros(robot.nv)
+    fast.compute(q0, v, np.zeros(2), reference)
+    twin = copy.deepcopy(fast)
+    expected = fast.compute(q0 + 0.01, v, np.array([1.0, -20.0]), reference)
+    actual = twin.compute(q0 + 0.01, v, np.array([1.0, -20.0]), reference)
+    np.testing.assert_array_equal(actual.tau, expected.tau)
+    assert twin._fast.mem is not fast._fast.mem
+    assert np.shares_memory(twin._fast.state, twin._fast.mem)
+    twin.reset()
+    assert fast._fast.state.any()  # the original keeps its state
