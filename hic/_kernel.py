@@ -17,8 +17,9 @@ the compile (measured in ``benchmarks/kernel_choice/README.md``).
 Layouts: the kernel takes one float64 buffer ``mem`` (:func:`mem_layout`):
 ``params`` (constants, written once), ``state`` (the controller's memory),
 ``out`` (the results of one step, :func:`out_layout`) and scratch for every
-intermediate, so that a step allocates nothing. The offsets of ``params``
-and ``state`` are the module constants below.
+intermediate, so that a step allocates nothing (but in the rare branch
+that regularises W near a singularity with an eigendecomposition). The
+offsets of ``params`` and ``state`` are the module constants below.
 """
 
 from __future__ import annotations
@@ -126,7 +127,12 @@ def out_layout(m: int, nv: int, nq: int) -> dict[str, tuple[int, int]]:
 
 
 def work_size(m: int, nv: int) -> int:
-    """Floats of scratch the kernel takes from the end of ``mem`` (a bound, not exact)."""
+    """Floats of scratch the kernel takes from the end of ``mem``.
+
+    An upper bound: above the sum of every scratch request of ``_step_core``
+    on every branch (207 floats for m = nv = 2, 607 for m = 6, nv = 7, 1807
+    for m = 6, nv = 32), which the kernel does not check.
+    """
     return 2 * nv * nv + 12 * m * m + 16 * nv + 48 * m + 128
 
 
