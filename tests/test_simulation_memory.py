@@ -85,7 +85,9 @@ def _array_bytes_per_row(log):
 def test_planar_arm_log_is_at_most_half_a_kilobyte_per_tick():
     per_tick, log = _bytes_per_tick(_planar)
     assert per_tick <= BUDGET_BYTES_PER_TICK
-    assert per_tick <= log_bytes_per_tick(2, 2, 2, 2)  # the limits' estimate covers it
+    # The limits' estimate covers it (tracemalloc also sees a few incidental
+    # allocations of the run: 10 % margin; the rows themselves are exact below).
+    assert per_tick <= 1.1 * log_bytes_per_tick(2, 2, 2, 2)
     # 27 floats and 3 bools per row; normal is a view of R's row, not a copy.
     assert _array_bytes_per_row(log) == 27 * 8 + 3
     assert log.normal.base is not None
@@ -94,7 +96,7 @@ def test_planar_arm_log_is_at_most_half_a_kilobyte_per_tick():
 def test_panda_pose_log_is_at_most_half_a_kilobyte_per_tick(panda_pose):
     per_tick, log = _bytes_per_tick(panda_pose)
     assert per_tick <= BUDGET_BYTES_PER_TICK
-    assert per_tick <= log_bytes_per_tick(7, 7, 3, 6)
+    assert per_tick <= 1.1 * log_bytes_per_tick(7, 7, 3, 6)
     assert _array_bytes_per_row(log) == 59 * 8 + 3
 
 
