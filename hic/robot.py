@@ -16,6 +16,7 @@ of the frame origin and angular velocity, both in world coordinates).
 from __future__ import annotations
 
 import warnings
+from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
 
@@ -88,7 +89,9 @@ class RobotModel:
             visualisation and cross-checks).
         name: Human-readable robot name.
         visual_model: Visual geometry of the robot (meshes and primitives),
-            used only by :mod:`hic.visualization`; None if unknown.
+            used only by :mod:`hic.visualization`; None if unknown; or a
+            function that builds it (or returns None), called on the first
+            read of :attr:`visual_model`.
         max_task_inertia: Cap on the eigenvalues of W of Eq. (9) [kg, kg m²]
             (the singularity regularisation); ``math.inf`` disables it, and a
             singular pose then raises :class:`~hic.exceptions.SingularConfiguration`.
@@ -119,7 +122,7 @@ class RobotModel:
         gravity: npt.ArrayLike | None = None,
         urdf_path: str | Path | None = None,
         name: str | None = None,
-        visual_model: pin.GeometryModel | None = None,
+        visual_model: pin.GeometryModel | Callable[[], pin.GeometryModel | None] | None = None,
         max_task_inertia: float = DEFAULT_MAX_TASK_INERTIA,
     ) -> None:
         if not isinstance(model, pin.Model):
@@ -140,11 +143,15 @@ class RobotModel:
         self.frame_id = int(model.getFrameId(end_effector_frame))
         self.urdf_path = None if urdf_path is None else Path(urdf_path)
         self.name = name or model.name
-        if visual_model is not None and not isinstance(visual_model, pin.GeometryModel):
+        if visual_model is not None and not (
+            isinstance(visual_model, pin.GeometryModel) or callable(visual_model)
+        ):
             raise InvalidInput(
-                "visual_model", "a pinocchio.GeometryModel or None", type(visual_model).__name__
+                "visual_model",
+                "a pinocchio.GeometryModel, a function building one, or None",
+                type(visual_model).__name__,
             )
-        self.visual_model = visual_model
+        self._visual_model = visual_model
         self.max_task_inertia = check_positive("max_task_inertia", max_task_inertia, allow_inf=True)
         self._rows = TASK_ROWS[self.task_axes]
         self._lower = np.tril_indices(model.nv, -1)
@@ -316,7 +323,7 @@ class RobotModel:
             self.task_axes,
             urdf_path=self.urdf_path,
             name=f"{self.name} (mass x{scale:g})",
-            visual_model=self.visual_model,
+            visual_model=self._visual_model,  # still lazy if not built yet
             max_task_inertia=self.max_task_inertia,
         )
 
@@ -328,9 +335,28 @@ class RobotModel:
             task_axes,
             urdf_path=self.urdf_path,
             name=self.name,
-            visual_model=self.visual_model,
+            visual_model=self._visual_model,  # still lazy if not built yet
             max_task_inertia=self.max_task_inertia,
         )
+
+    @property
+    def visual_model(self) -> pin.GeometryModel | None:
+        """The visual geometry (meshes, primitives), built on first use if given as a function.
+
+        Loading meshes is slow (0.5 s for the Panda) and only a viewer needs
+        them, so :func:`hic.load_robot` passes a function for
+        example-robot-data arms.
+        """
+        if callable(self._visual_model) and not isinstance(self._visual_model, pin.GeometryModel):
+            built = self._visual_model()
+            if built is not None and not isinstance(built, pin.GeometryModel):
+                raise InvalidInput(
+                    "visual_model",
+                    "a function returning a pinocchio.GeometryModel or None",
+                    type(built).__name__,
+                )
+            self._visual_model = built
+        return self._visual_model
 
     # ------------------------------------------------------------------ compute
     def validate_state(self, q: npt.ArrayLike, v: npt.ArrayLike) -> JointState:

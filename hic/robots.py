@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy.typing as npt
 
+from hic._erd import load_example_robot_data as _load_example_robot_data
 from hic.exceptions import InvalidInput, RobotDescriptionError, RobotNotFound
 from hic.robot import RobotModel
 from hic.task_space import TaskAxes
@@ -160,21 +161,18 @@ def load_robot(
         raise RobotNotFound(name, available_robots())
     if bases[name]:
         raise _floating_base_error(name, "JointModelFreeFlyer")
-    import example_robot_data
-
     try:
-        wrapper = example_robot_data.load(name)
+        loaded = _load_example_robot_data(name)
     except Exception as err:  # the loaders raise whatever Pinocchio or the parser raise
         raise RobotDescriptionError(name, f"example-robot-data cannot load it: {err}") from err
     # The packaged URDF is validated with yourdfpy by the test suite
     # (tests/test_robot_descriptions.py), not here: yourdfpy costs 0.7 s of
     # imports. Pinocchio's model is checked below.
-    urdf_path = getattr(wrapper, "urdf", None)
+    urdf_path = loaded.urdf
     locked = EXAMPLE_ROBOT_DATA_LOCKED_JOINTS.get(name, ())
     if locked:
-        ids = [wrapper.model.getJointId(joint) for joint in locked]
-        wrapper = wrapper.buildReducedRobot(ids, wrapper.q0)
-    model = wrapper.model
+        loaded = loaded.reduced(locked)
+    model = loaded.model
     if model.njoints > 1 and model.joints[1].shortname() in FLOATING_JOINTS:
         raise _floating_base_error(name, model.joints[1].shortname())
     problem = find_model_problem(model)
@@ -191,13 +189,13 @@ def load_robot(
             "None",
         )
     return RobotModel(
-        wrapper.model,
+        model,
         frame,
         TaskAxes.XYZ if task_axes is None else task_axes,
         gravity=gravity,
         urdf_path=urdf_path,
         name=name,
-        visual_model=wrapper.visual_model,
+        visual_model=loaded.visual_model,
     )
 
 
