@@ -427,6 +427,47 @@ def scenario_cases(scenario: Scenario) -> list[Case]:
     ]
 
 
+def scenario_controller(
+    prepared: PreparedScenario,
+    case: Case,
+    *,
+    rotating_frame_terms: bool = True,
+    contact_detection: ContactDetection | None = None,
+    tangential_force_feedback: str = "measured",
+    fast: bool = False,
+) -> HybridImpedanceController:
+    """The controller :func:`run_scenario` runs for ``case``: nominal model, gains, law, posture.
+
+    The nominal model is the robot with the case's mass scale; the gains are
+    the scenario's, designed for the case's law and model (B_fd in discrete
+    time over the W_nn met along the path); a redundant arm gets the
+    scenario's null-space posture. The keyword arguments are those of
+    :func:`run_scenario`.
+    """
+    scenario, robot = prepared.scenario, prepared.robot
+    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    posture = None
+    if robot.task_dimension < robot.nv:
+        posture = NullSpacePosture(nominal, prepared.q_start, scenario.posture)
+    gains = prepared.gains
+    if case.law != "model_based" or case.mass_scale != 1.0:
+        gains, _ = _scenario_gains(
+            scenario, prepared.normal_inertia_range, case.law, case.mass_scale
+        )
+    return HybridImpedanceController(
+        nominal,
+        scenario.surface,
+        gains,
+        make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
+        control_period=scenario.control_period,
+        posture=posture,
+        rotating_frame_terms=rotating_frame_terms,
+        contact_detection=contact_detection,
+        tangential_force_feedback=tangential_force_feedback,
+        fast=fast,
+    )
+
+
 def run_scenario(
     prepared: PreparedScenario,
     case: Case,
@@ -474,22 +515,9 @@ def run_scenario(
     """
     scenario = prepared.scenario
     robot = prepared.robot
-    nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
-    posture = None
-    if robot.task_dimension < robot.nv:
-        posture = NullSpacePosture(nominal, prepared.q_start, scenario.posture)
-    gains = prepared.gains
-    if case.law != "model_based" or case.mass_scale != 1.0:
-        gains, _ = _scenario_gains(
-            scenario, prepared.normal_inertia_range, case.law, case.mass_scale
-        )
-    controller = HybridImpedanceController(
-        nominal,
-        scenario.surface,
-        gains,
-        make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
-        control_period=scenario.control_period,
-        posture=posture,
+    controller = scenario_controller(
+        prepared,
+        case,
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
         tangential_force_feedback=tangential_force_feedback,
@@ -693,4 +721,5 @@ __all__ = [
     "run_scenario",
     "scenario_cases",
     "scenario_contact_limit",
+    "scenario_controller",
 ]

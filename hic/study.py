@@ -26,6 +26,7 @@ from hic.kinematics import solve_position_ik
 from hic.laws import LAW_NAMES, make_law
 from hic.metrics import RunMetrics, compute_metrics
 from hic.plants import PLANTS, make_plant
+from hic.robot import RobotModel
 from hic.robots import load_robot
 from hic.sensing import FaultySensor, SensorFaults
 from hic.simulation import SimulationLog, TickCallback, simulate
@@ -326,6 +327,33 @@ def check_case_contact(
     return None if stability.stable else describe_instability(stability)
 
 
+def case_controller(
+    config: StudyConfig, case: Case, nominal: RobotModel | None = None, *, fast: bool = False
+) -> HybridImpedanceController:
+    """The controller :func:`run_case` runs for ``case``: nominal model, gains and law.
+
+    Args:
+        config: The study's parameters.
+        case: Law and nominal mass scale.
+        nominal: The controller's model; the paper's arm with the case's
+            mass scale if None.
+        fast: As in :func:`run_case`.
+    """
+    if nominal is None:
+        robot = load_robot("planar_2link")
+        nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
+    return HybridImpedanceController(
+        nominal,
+        PAPER_SURFACE,
+        case_gains(config, case),
+        make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz)),
+        control_period=config.control_period,
+        contact_detection=config.contact_detection,
+        tangential_force_feedback=config.tangential_force_feedback,
+        fast=fast,
+    )
+
+
 def run_case(
     config: StudyConfig,
     case: Case,
@@ -351,17 +379,7 @@ def run_case(
     nominal = true_robot if case.mass_scale == 1.0 else true_robot.with_mass_scale(case.mass_scale)
     q0 = solve_position_ik(true_robot, config.start, config.elbow_guess)
     solve_position_ik(true_robot, config.end, q0)  # the end must be reachable too
-    law = make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz))
-    controller = HybridImpedanceController(
-        nominal,
-        PAPER_SURFACE,
-        case_gains(config, case),
-        law,
-        control_period=config.control_period,
-        contact_detection=config.contact_detection,
-        tangential_force_feedback=config.tangential_force_feedback,
-        fast=fast,
-    )
+    controller = case_controller(config, case, nominal, fast=fast)
     plant = make_plant(
         config.plant,
         true_robot,
@@ -419,6 +437,7 @@ __all__ = [
     "Case",
     "CaseResult",
     "StudyConfig",
+    "case_controller",
     "case_gains",
     "check_case_contact",
     "first_contact_inertia",

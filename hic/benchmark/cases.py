@@ -23,20 +23,17 @@ from hic.benchmark.large_arm import LARGE_ARM_CASE, large_arm_case
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput
-from hic.gains import ObserverParams
-from hic.laws import make_law
-from hic.posture import NullSpacePosture
 from hic.robots import load_robot
 from hic.scenarios import (
     SCENARIOS,
     PreparedScenario,
-    _scenario_gains,
     prepare_scenario,
     run_scenario,
     scenario_cases,
+    scenario_controller,
 )
 from hic.simulation import TickCallback
-from hic.study import PAPER_SURFACE, Case, StudyConfig, case_gains, paper_cases, run_case
+from hic.study import Case, StudyConfig, case_controller, paper_cases, run_case
 
 
 def _paper_case(config: StudyConfig, case: Case) -> BenchCase:
@@ -44,19 +41,7 @@ def _paper_case(config: StudyConfig, case: Case) -> BenchCase:
     true_robot = load_robot("planar_2link")
 
     def make_controller(fast: bool) -> HybridImpedanceController:
-        nominal = (
-            true_robot if case.mass_scale == 1.0 else true_robot.with_mass_scale(case.mass_scale)
-        )
-        return HybridImpedanceController(
-            nominal,
-            PAPER_SURFACE,
-            case_gains(config, case),
-            make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz)),
-            control_period=config.control_period,
-            contact_detection=config.contact_detection,
-            tangential_force_feedback=config.tangential_force_feedback,
-            fast=fast,
-        )
+        return case_controller(config, case, fast=fast)
 
     def run(plant: str, duration: float | None, on_tick: TickCallback | None) -> None:
         changes: dict[str, object] = {"plant": plant}
@@ -85,24 +70,7 @@ def _scenario_case(prepared: PreparedScenario, case: Case) -> BenchCase:
     scenario, robot = prepared.scenario, prepared.robot
 
     def make_controller(fast: bool) -> HybridImpedanceController:
-        nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
-        posture = None
-        if robot.task_dimension < robot.nv:
-            posture = NullSpacePosture(nominal, prepared.q_start, scenario.posture)
-        gains = prepared.gains
-        if case.law != "model_based" or case.mass_scale != 1.0:
-            gains, _ = _scenario_gains(
-                scenario, prepared.normal_inertia_range, case.law, case.mass_scale
-            )
-        return HybridImpedanceController(
-            nominal,
-            scenario.surface,
-            gains,
-            make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
-            control_period=scenario.control_period,
-            posture=posture,
-            fast=fast,
-        )
+        return scenario_controller(prepared, case, fast=fast)
 
     def run(plant: str, duration: float | None, on_tick: TickCallback | None) -> None:
         run_scenario(prepared, case, plant=plant, duration_s=duration, on_tick=on_tick)
