@@ -271,7 +271,7 @@ def fake_runs(monkeypatch):
     """Replace the paper's runs by a stub that builds the case's plant and records it."""
     calls = []
 
-    def fake_run_case(config, case, *, on_tick=None):
+    def fake_run_case(config, case, *, on_tick=None, fast=False):
         from hic.robots import load_robot
 
         # The plant run_case would build: allowed only with the limits off.
