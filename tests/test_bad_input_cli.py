@@ -23,6 +23,8 @@ from pathlib import Path
 import pytest
 
 import hic.cli
+import hic.cli.outputs
+import hic.cli.paper
 import hic.plant
 import hic.visualization
 from hic.cli import main
@@ -66,7 +68,7 @@ def _no_meshcat(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def _full_disk(monkeypatch: pytest.MonkeyPatch) -> None:
     usage = collections.namedtuple("usage", "total used free")
-    monkeypatch.setattr(hic.cli.shutil, "disk_usage", lambda path: usage(10**9, 10**9, 0))
+    monkeypatch.setattr(hic.cli.outputs.shutil, "disk_usage", lambda path: usage(10**9, 10**9, 0))
 
 
 # Each case: (id, argv with "{tmp}" for the output directory, the flag named,
@@ -282,7 +284,7 @@ def fake_runs(monkeypatch):
         metrics = RunMetrics(**{**dict.fromkeys(names, 0), "peak_torque_nm": [0.0, 0.0]})
         return CaseResult(case=case, metrics=metrics, log=None)
 
-    monkeypatch.setattr(hic.cli, "run_case", fake_run_case)
+    monkeypatch.setattr(hic.cli.paper, "run_case", fake_run_case)
     return calls
 
 

@@ -12,6 +12,7 @@ import dataclasses
 import pytest
 
 import hic.cli
+import hic.cli.paper
 from hic.metrics import RunMetrics
 from hic.study import CaseResult
 
@@ -41,7 +42,7 @@ def recorded(monkeypatch):
         metrics = RunMetrics(**{**dict.fromkeys(names, 0), "peak_torque_nm": [0.0, 0.0]})
         return CaseResult(case=case, metrics=metrics, log=None)
 
-    monkeypatch.setattr(hic.cli, "run_case", fake_run_case)
+    monkeypatch.setattr(hic.cli.paper, "run_case", fake_run_case)
     return calls
 
 

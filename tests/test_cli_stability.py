@@ -7,7 +7,7 @@ import json
 import pytest
 
 from hic.cli import build_parser, main
-from hic.cli_stability import PAPER_NORMAL_INERTIA
+from hic.cli.stability import PAPER_NORMAL_INERTIA
 
 
 def test_paper_point_is_stable(capsys):

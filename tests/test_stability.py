@@ -519,7 +519,7 @@ def test_effective_normal_inertia():
 
 
 def test_paper_normal_inertia():
-    from hic.cli_stability import PAPER_NORMAL_INERTIA
+    from hic.cli.stability import PAPER_NORMAL_INERTIA
 
     along, effective = _validation_module().paper_normal_inertia()
     assert along == pytest.approx(PAPER_INERTIA, abs=5e-4)  # n̂ᵀ W n̂

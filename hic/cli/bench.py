@@ -90,7 +90,7 @@ def run_bench_command(args: argparse.Namespace) -> int:
     """Run ``hic bench``: print the tables, write ``--json``; 0 on success."""
     from hic.benchmark import run_benchmark
     from hic.benchmark.cases import select_cases
-    from hic.cli import OUTPUT_MIN_FREE_BYTES, _check_output_path, write_atomically
+    from hic.cli.outputs import OUTPUT_MIN_FREE_BYTES, _check_output_path, write_atomically
 
     for name in ("rounds", "calls", "plant_periods"):
         value = getattr(args, name)
