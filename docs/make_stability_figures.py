@@ -482,7 +482,7 @@ def main() -> None:
     }
     (DOCS / "stability_validation.json").write_text(json.dumps(payload, indent=1) + "\n")
     plot_validation(results, DOCS / "stability_validation.png")
-    from hic.cli_stability import plot_stability_maps
+    from hic.cli.stability import plot_stability_maps
 
     plot_stability_maps(
         ContactLoop(0.002, 1e5, 0.8, 100.0, effective), DOCS / "stability_map.png", both_laws=True
