@@ -141,8 +141,9 @@ def as_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
     """
     if type(value) is np.ndarray and value.dtype == np.float64:
         # The control step's fast path: a finite v·v means every entry is
-        # finite (an overflow to inf only sends large values to the full check).
-        if value.shape == (size,) and math.isfinite(value @ value):
+        # finite (an overflow to inf only sends large values to the full check;
+        # vdot, unlike matmul, raises no overflow warning).
+        if value.shape == (size,) and math.isfinite(np.vdot(value, value)):
             return value
         array = value
     else:
@@ -173,7 +174,7 @@ def as_force_vector(name: str, value: npt.ArrayLike, size: int) -> np.ndarray:
         InvalidParameter: If the norm exceeds :data:`MAX_FORCE`.
     """
     array = as_vector(name, value, size)
-    if array @ array <= _FORCE_SQUARED_FAST:  # the control step's common case
+    if np.vdot(array, array) <= _FORCE_SQUARED_FAST:  # the control step's common case
         return array
     # The max test first: it cannot overflow, and it bounds the norm's argument.
     if size and (
