@@ -184,22 +184,7 @@ def compute_fast(
         return _compute_checked(controller, q, v, force, reference)
     controller._force_last_valid = fast.force_last  # the kernel's copy of this force
     controller._force_invalid_ticks = 0
-    _, in_contact, saturated, task_scale, gated, first_contact, force_normal, regularized = result
-    if first_contact and controller.environment_stiffness is not None:
-        _check_stability_at_contact(controller, fast, 5)
-    output = _new_output(LazyControlOutput)
-    fields = output.__dict__
-    fields.update(fast.output_constants)
-    fields["saturated"] = saturated
-    fields["in_contact"] = in_contact
-    fields["force_normal"] = force_normal
-    fields["task_scale"] = task_scale
-    fields["force_held"] = False
-    fields["contact_gated"] = gated
-    fields["_flat"] = fast.flat.copy()
-    fields["_regularized"] = regularized
-    fields["_selection"] = controller._selection[in_contact]
-    return output
+    return _output(controller, fast, result, False, 6)
 
 
 def _compute_checked(
