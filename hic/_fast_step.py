@@ -245,52 +245,28 @@ class FastStep:
         kinematics, jacobians = pin.forwardKinematics, pin.computeJointJacobians
         frame_jacobian, drift = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
         inverse, nonlinear, crba = pin.computeMinverse, pin.nonLinearEffects, pin.crba
-        step, mass_dummy = K.step, self.mass_dummy
-        if self.posture:
+        step, mass_dummy, posture = K.step, self.mass_dummy, self.posture
 
-            def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
-                kinematics(model, data, q, v, zero)
-                jacobians(model, data)
-                return step(
-                    mem,
-                    q,
-                    v,
-                    force,
-                    pd,
-                    vd,
-                    ad,
-                    fd,
-                    rd,
-                    frame_jacobian(model, data, fid, lwa),
-                    drift(model, data, fid, lwa).vector,
-                    inverse(model, data, q),
-                    nonlinear(model, data, q, v),
-                    crba(model, data, q),
-                    placements[fid].homogeneous,
-                )
-
-        else:
-
-            def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
-                kinematics(model, data, q, v, zero)
-                jacobians(model, data)
-                return step(
-                    mem,
-                    q,
-                    v,
-                    force,
-                    pd,
-                    vd,
-                    ad,
-                    fd,
-                    rd,
-                    frame_jacobian(model, data, fid, lwa),
-                    drift(model, data, fid, lwa).vector,
-                    inverse(model, data, q),
-                    nonlinear(model, data, q, v),
-                    mass_dummy,
-                    placements[fid].homogeneous,
-                )
+        def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
+            kinematics(model, data, q, v, zero)
+            jacobians(model, data)
+            return step(
+                mem,
+                q,
+                v,
+                force,
+                pd,
+                vd,
+                ad,
+                fd,
+                rd,
+                frame_jacobian(model, data, fid, lwa),
+                drift(model, data, fid, lwa).vector,
+                inverse(model, data, q),
+                nonlinear(model, data, q, v),
+                crba(model, data, q) if posture else mass_dummy,  # M for the posture only
+                placements[fid].homogeneous,
+            )
 
         return call
 
