@@ -7,13 +7,14 @@ import json
 
 import numpy as np
 import pytest
+from _log_checks import assert_logs_identical
 
 import hic.recording
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput, InvalidParameter
 from hic.kinematics import solve_position_ik
-from hic.log import ARRAY_FIELDS, SimulationLog
+from hic.log import ARRAY_FIELDS
 from hic.log_io import load_log, save_log
 from hic.plant import Plant
 from hic.recording import LogRecorder
@@ -24,20 +25,6 @@ from hic.trajectory import LineTrajectory
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)
 CHUNK = 64
 """Rows per chunk in these tests: a 0.6 s run (300 ticks) is 4 full chunks and a rest."""
-
-
-def assert_logs_identical(actual: SimulationLog, expected: SimulationLog) -> None:
-    """Same fields, shapes, dtypes and values, bit for bit."""
-    assert actual.control_period == expected.control_period
-    assert actual.record_every == expected.record_every
-    for name in ARRAY_FIELDS:
-        a, e = getattr(actual, name), getattr(expected, name)
-        if e is None:
-            assert a is None, name
-            continue
-        assert isinstance(a, np.ndarray), name
-        assert (a.dtype, a.shape) == (e.dtype, e.shape), name
-        np.testing.assert_array_equal(a, e, err_msg=name)
 
 
 @pytest.fixture(autouse=True)

@@ -6,6 +6,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from _log_checks import assert_logs_identical
 
 from hic.controller import HybridImpedanceController
 from hic.environment import SpringEnvironment
@@ -61,20 +62,6 @@ def _replay(recorder: LogRecorder, ticks, *, true_force=True) -> LogRecorder:
             **extra,
         )
     return recorder
-
-
-def assert_logs_identical(actual: SimulationLog, expected: SimulationLog) -> None:
-    """Same fields, shapes, dtypes and values, bit for bit."""
-    assert actual.control_period == expected.control_period
-    assert actual.record_every == expected.record_every
-    for name in ARRAY_FIELDS:
-        a, e = getattr(actual, name), getattr(expected, name)
-        if e is None:
-            assert a is None, name
-            continue
-        assert isinstance(a, np.ndarray), name
-        assert (a.dtype, a.shape) == (e.dtype, e.shape), name
-        np.testing.assert_array_equal(a, e, err_msg=name)
 
 
 def test_simulate_logs_float64_columns_and_bool_flags(recorded):
