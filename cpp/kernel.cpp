@@ -89,6 +89,13 @@ void matvec_t(const double* A, const double* x, double* y, int rows, int cols) {
   }
 }
 
+// The full symmetric n x n matrix (row-major) from the upper triangle (j >= i)
+// of a column-major one, as Pinocchio's computeMinverse and crba fill it.
+void symmetric_from_upper(const double* upper, int n, double* out) {
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) out[i * n + j] = j >= i ? upper[i + n * j] : upper[j + n * i];
+}
+
 // Mirror of hic._linalg.inverse_symmetric (m x m, row-major); false if it
 // fails. Closed forms for m = 2 and 3 (which write `out` only on success),
 // Cholesky above. `w` is scratch of at least 3 m² floats (used for m > 3).
@@ -447,8 +454,7 @@ int step_core(double* mem,
   for (int i = 0; i < m; ++i) drift[i] = drift6[i];
   // computeMinverse fills the upper triangle only.
   double Mi[NV_MAX * NV_MAX];
-  for (int i = 0; i < nv; ++i)
-    for (int j = 0; j < nv; ++j) Mi[i * nv + j] = j >= i ? Minv[i + nv * j] : Minv[j + nv * i];
+  symmetric_from_upper(Minv, nv, Mi);
   double* minv_jt = o_minv_jt;
   matmul_bt(Mi, J, minv_jt, nv, nv, m);  // M⁻¹ Jᵀ
   double A[M_MAX * M_MAX];
@@ -788,8 +794,7 @@ int step_core(double* mem,
   matvec_t(J, tfw, tau_task, m, nv);
   double* tau_null = o_tau_null;
   if (p[P_POSTURE] > 0.0) {
-    for (int i = 0; i < nv; ++i)
-      for (int j = 0; j < nv; ++j) o_mass[i * nv + j] = j >= i ? M[i + nv * j] : M[j + nv * i];
+    symmetric_from_upper(M, nv, o_mass);  // crba fills the upper triangle only
     double a0[NV_MAX];  // the posture's joint acceleration
     for (int i = 0; i < nv; ++i) a0[i] = p[P_KQ + i] * (p[P_Q0 + i] - q[i]) - p[P_DQ + i] * v[i];
     double torque[NV_MAX];  // M a0 + h
