@@ -912,4 +912,11 @@ int step_core(double* mem,
   return STATUS_OK;
 }
 
+void rotation_log(const double* rotation, double* out) {
+  double scratch[9];
+  log3(rotation, out, scratch);
+}
+
+bool is_rotation(const double* rotation) { return rotation_ok(rotation); }
+
 }  // namespace hic::kernel

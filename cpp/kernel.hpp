@@ -126,4 +126,12 @@ int step_core(double* mem,
               const double* M,                 // nv x nv column-major (used only with a posture)
               const double* placement);        // 4x4 homogeneous column-major
 
+// log3 of a 3x3 row-major rotation, as the pose task's error uses it
+// (bit-equal to pin.log3, tests/test_kernel_log3.py): out is the 3-vector.
+void rotation_log(const double* rotation, double* out);
+
+// Whether a 3x3 row-major matrix is a rotation within ROTATION_TOLERANCE (the
+// kernel's check of R_d, as hic._validation.check_rotation).
+bool is_rotation(const double* rotation);
+
 }  // namespace hic::kernel
