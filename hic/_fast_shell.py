@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from hic import _kernel as K
-from hic._validation import MAX_FORCE, as_vector, warn_outside_joint_limits
+from hic._validation import MAX_FORCE, warn_outside_joint_limits
 from hic.controller import ControlOutput
 from hic.exceptions import (
     InvalidInput,
@@ -138,53 +138,39 @@ def compute_fast(
 ) -> ControlOutput:
     """``controller.compute`` through the compiled step: the same checks, the same result.
 
-    Types and shapes are checked here; finiteness, the force's magnitude and
-    the reference rotation in the kernel, which returns before it changes
-    any state. A failed check sends the call through :func:`_compute_checked`,
-    the reference path's validation in the reference path's order.
+    The compiled step (``hic._core``) takes float64 C-contiguous arrays only
+    (anything else is a ``TypeError`` there) and checks their shapes, their
+    finiteness, the force's magnitude and the reference rotation, returning
+    a status before it changes any state. Anything it does not accept goes
+    through :func:`_compute_checked`, the reference path's validation in the
+    reference path's order, so a bad input raises the reference path's error.
     """
     fast: FastStep = controller._fast  # type: ignore[assignment]
-    if not (type(q) is np.ndarray and q.dtype is _F64 and q.shape == fast.shape_q):
-        q = as_vector("q", q, fast.nq)
-    if not (type(v) is np.ndarray and v.dtype is _F64 and v.shape == fast.shape_v):
-        v = as_vector("v", v, fast.nv)
     if controller._first_compute:  # once: a StartStateWarning if q is outside the joint limits
         controller._first_compute = False
         warn_outside_joint_limits(controller.robot.model, np.asarray(q), "the first compute", 3)
-    if type(reference) is not TaskReference or not (
-        type(force) is np.ndarray and force.dtype is _F64 and force.shape == fast.shape_k
-    ):
-        return _compute_checked(controller, q, v, force, reference)
-    position, velocity = reference.position, reference.velocity
-    acceleration, force_normal = reference.acceleration, reference.force_normal
-    if fast.pose:
-        rotation = reference.rotation
-        rotation_ok = (
-            type(rotation) is np.ndarray and rotation.dtype is _F64 and rotation.shape == _3X3
-        )
-    else:  # ignored by a task without orientation, as validate_reference does
-        rotation, rotation_ok = fast.rotation_dummy, True
-    if not (
-        rotation_ok
-        and type(position) is np.ndarray
-        and position.dtype is _F64
-        and position.shape == fast.shape_k
-        and type(velocity) is np.ndarray
-        and velocity.dtype is _F64
-        and velocity.shape == fast.shape_m
-        and type(acceleration) is np.ndarray
-        and acceleration.dtype is _F64
-        and acceleration.shape == fast.shape_m
-        and type(force_normal) is float
-        and 0.0 <= force_normal <= MAX_FORCE
-    ):
-        return _compute_checked(controller, q, v, force, reference)
-    result = fast.call(q, v, force, position, velocity, acceleration, force_normal, rotation)
-    if result[0]:  # not STATUS_OK
-        return _compute_checked(controller, q, v, force, reference)
-    controller._force_last_valid = fast.force_last  # the kernel's copy of this force
-    controller._force_invalid_ticks = 0
-    return _output(controller, fast, result, False, 6)
+    if type(reference) is TaskReference:
+        force_normal = reference.force_normal
+        if type(force_normal) is float and 0.0 <= force_normal <= MAX_FORCE:
+            try:
+                result = fast.call(
+                    q,
+                    v,
+                    force,
+                    reference.position,
+                    reference.velocity,
+                    reference.acceleration,
+                    force_normal,
+                    reference.rotation if fast.pose else fast.rotation_dummy,
+                )
+            except TypeError:  # not float64 C-contiguous arrays: converted or refused below
+                pass
+            else:
+                if not result[0]:  # STATUS_OK
+                    controller._force_last_valid = fast.force_last  # the kernel's copy
+                    controller._force_invalid_ticks = 0
+                    return _output(controller, fast, result, False, 6)
+    return _compute_checked(controller, q, v, force, reference)
 
 
 def _compute_checked(
@@ -281,8 +267,6 @@ def _check_stability_at_contact(
     )
 
 
-_F64 = np.dtype(np.float64)
-_3X3 = (3, 3)
 _new_output = object.__new__
 
 
@@ -306,7 +290,7 @@ def _raise_failure(
     robot.validate_state(q, v)
     validate_reference(reference, robot.task_axes)
     fast = controller._fast
-    position = fast.last_position if fast is not None else np.zeros(3)
+    position = fast.position_at(np.asarray(q)) if fast is not None else np.zeros(3)
     normal = controller.surface.normal(position)
     controller.frame.propose(normal, np.asarray(reference.velocity)[:3])
     raise NonFiniteResult("the compiled control step")

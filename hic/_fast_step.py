@@ -1,19 +1,20 @@
-"""The fast control step: Pinocchio's fastest route, then one compiled kernel.
+"""The fast control step: Pinocchio's fastest route and the kernel, in one C++ call.
 
 :class:`FastStep` is built once per controller (``fast=True``). It owns the
 kernel's one preallocated buffer (constants, the controller's state while
-the fast path is in use, the results and the scratch) and a closure that
-runs the bare Pinocchio calls
+the fast path is in use, the results and the scratch, :mod:`hic._kernel`)
+and a ``hic._core.Step``, which holds its own copy of the robot's model and
+runs, in C++,
 
     forwardKinematics(q, v, 0) + computeJointJacobians + getFrameJacobian
     + getFrameClassicalAcceleration + computeMinverse + nonLinearEffects
-    (+ crba for a null-space posture) and the frame placement
+    (+ crba for a null-space posture)
 
-and hands everything else, log3 of a pose task included, to
-:func:`hic._kernel.step`. It is the trusted core: the controller's shell
-checks types and shapes; the kernel checks finiteness, the force and the
-reference rotation and returns a status that the shell turns into the
-reference path's exception.
+then everything else, log3 of a pose task included (``cpp/kernel.cpp``).
+It is the trusted core: it checks the inputs' dtypes, shapes and
+finiteness, the force and the reference rotation and returns a status that
+the controller's shell (:mod:`hic._fast_shell`) turns into the reference
+path's exception.
 """
 
 from __future__ import annotations
@@ -28,12 +29,77 @@ from hic.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.laws import DisturbanceObserverLaw, ModelBasedLaw
 from hic.surfaces import Cylinder, Plane, Sphere
 from hic.task_space import TaskAxes
+from hic.urdf import CONTINUOUS_JOINTS, PRISMATIC_JOINTS, REVOLUTE_JOINTS
+
+_JOINT_KINDS = (REVOLUTE_JOINTS | CONTINUOUS_JOINTS | PRISMATIC_JOINTS) - {
+    "JointModelRevoluteUnboundedUnaligned"  # its axis is not readable from Python
+}
+"""The joints ``hic._core`` rebuilds (cpp/module.cpp): every kind a RobotModel accepts but one."""
+
+
+ModelDescription = tuple[
+    list[str],
+    list[int],
+    list[float],
+    list[float],
+    list[float],
+    list[float],
+    list[float],
+    list[float],
+    list[float],
+    int,
+    list[float],
+]
+"""What :func:`model_description` returns (``hic._core.Step``'s model arguments)."""
+
+
+def model_description(model: pin.Model, frame_id: int) -> ModelDescription:
+    """The model as ``hic._core.Step`` takes it: joint by joint, then armature, gravity, frame.
+
+    Returns:
+        (kinds, parents, axes, placements, masses, levers, rotational
+        inertias, armature, gravity, frame's parent joint, frame's
+        placement), flat lists in Pinocchio's joint order (row-major 4x4
+        placements, 3x3 inertias about the centre of mass).
+    """
+    kinds: list[str] = []
+    parents: list[int] = []
+    axes: list[float] = []
+    placements: list[float] = []
+    masses: list[float] = []
+    levers: list[float] = []
+    inertias: list[float] = []
+    for index in range(1, model.njoints):
+        joint = model.joints[index]
+        kind = joint.shortname()
+        kinds.append(kind)
+        parents.append(int(model.parents[index]))
+        axes.extend(joint.extract().axis if "Unaligned" in kind else (0.0, 0.0, 0.0))
+        placements.extend(model.jointPlacements[index].homogeneous.ravel())
+        inertia = model.inertias[index]
+        masses.append(float(inertia.mass))
+        levers.extend(inertia.lever)
+        inertias.extend(inertia.inertia.ravel())
+    frame = model.frames[frame_id]
+    return (
+        kinds,
+        parents,
+        axes,
+        placements,
+        masses,
+        levers,
+        inertias,
+        list(model.armature),
+        list(model.gravity.vector),
+        int(frame.parentJoint),
+        list(frame.placement.homogeneous.ravel()),
+    )
 
 
 def unsupported_reason(controller: object) -> str | None:
     """Why the compiled step cannot run this controller, or None if it can."""
     if not K.AVAILABLE:
-        return "numba is not installed (pip install hic[fast])"
+        return "hic._core, the compiled extension, is not built in this install"
     c = controller
     if type(c.law) not in (ModelBasedLaw, DisturbanceObserverLaw):  # type: ignore[attr-defined]
         return f"law {type(c.law).__name__} (only ModelBasedLaw and DisturbanceObserverLaw)"  # type: ignore[attr-defined]
@@ -42,6 +108,9 @@ def unsupported_reason(controller: object) -> str | None:
     robot = c.robot  # type: ignore[attr-defined]
     if robot.nv > K.NV_MAX:
         return f"nv = {robot.nv} > {K.NV_MAX}"
+    kinds = {joint.shortname() for joint in robot.model.joints[1:]}
+    if not kinds <= _JOINT_KINDS:
+        return f"joints {', '.join(sorted(kinds - _JOINT_KINDS))} (only 1-dof joints)"
     posture = c.posture  # type: ignore[attr-defined]
     if posture is not None and not posture._vector_space:
         return "a posture on joints whose configuration is not a vector"
@@ -162,7 +231,7 @@ class FastStep:
     def __getstate__(self) -> dict[str, object]:
         """The state without the views of ``mem`` and the closure (rebuilt by ``_bind``)."""
         state = dict(self.__dict__)
-        for name in ("params", "state", "force_last", "flat", "out", "call"):
+        for name in ("params", "state", "force_last", "flat", "out", "call", "_native"):
             del state[name]
         return state
 
@@ -222,63 +291,42 @@ class FastStep:
             The kernel's (status, in_contact, saturated, task_scale,
             contact_gated, first_contact, force_normal, regularized).
         """
+        contiguous = np.ascontiguousarray  # validated arrays, as the compiled step takes them
         return self.call(
-            q,
-            v,
-            force,
-            position_desired,
-            velocity_desired,
-            acceleration_desired,
-            force_desired,
-            self.rotation_dummy if rotation_desired is None else rotation_desired,
+            contiguous(q, dtype=float),
+            contiguous(v, dtype=float),
+            contiguous(force, dtype=float),
+            contiguous(position_desired, dtype=float),
+            contiguous(velocity_desired, dtype=float),
+            contiguous(acceleration_desired, dtype=float),
+            float(force_desired),
+            self.rotation_dummy
+            if rotation_desired is None
+            else contiguous(rotation_desired, dtype=float),
         )
 
     def _make_call(self) -> Callable[..., tuple[int, bool, bool, float, bool, bool, float, bool]]:
-        """:meth:`run` as a closure over its constants (R_d given, the dummy for xyz tasks).
+        """:meth:`run` as the compiled ``hic._core.Step.call`` on this step's ``mem``.
 
-        Binding the model, data, frame, buffers and Pinocchio functions once
-        saves their look-ups on every step.
+        The C++ step holds its own copy of the model, rebuilt joint by joint
+        from :func:`model_description`, and writes into ``mem`` in place.
         """
-        model, data, fid, zero, mem = self.model, self.data, self.frame_id, self.zero_v, self.mem
-        placements = data.oMf  # Pinocchio's own vector, updated in place by getFrameJacobian
-        lwa = pin.LOCAL_WORLD_ALIGNED
-        kinematics, jacobians = pin.forwardKinematics, pin.computeJointJacobians
-        frame_jacobian, drift = pin.getFrameJacobian, pin.getFrameClassicalAcceleration
-        inverse, nonlinear, crba = pin.computeMinverse, pin.nonLinearEffects, pin.crba
-        step, mass_dummy, posture = K.step, self.mass_dummy, self.posture
+        from hic import _core
 
-        def call(q, v, force, pd, vd, ad, fd, rd):  # type: ignore[no-untyped-def]
-            kinematics(model, data, q, v, zero)
-            jacobians(model, data)
-            return step(
-                mem,
-                q,
-                v,
-                force,
-                pd,
-                vd,
-                ad,
-                fd,
-                rd,
-                frame_jacobian(model, data, fid, lwa),
-                drift(model, data, fid, lwa).vector,
-                inverse(model, data, q),
-                nonlinear(model, data, q, v),
-                crba(model, data, q) if posture else mass_dummy,  # M for the posture only
-                placements[fid].homogeneous,
-            )
+        self._native = _core.Step(
+            self.mem, *model_description(self.model, self.frame_id), self.posture
+        )
+        return self._native.call
 
-        return call
-
-    @property
-    def last_position(self) -> np.ndarray:
-        """The end effector's position at the last Pinocchio call, shape (3,) [m]."""
+    def position_at(self, q: np.ndarray) -> np.ndarray:
+        """The end effector's position at configuration ``q``, shape (3,) [m] (Python Pinocchio)."""
+        pin.framesForwardKinematics(self.model, self.data, q)
         return np.array(self.data.oMf[self.frame_id].translation)
 
     @property
     def end_effector_rotation(self) -> np.ndarray:
-        """The end effector's orientation at the last step, shape (3, 3)."""
-        return np.array(self.data.oMf[self.frame_id].rotation)
+        """The end effector's orientation at the last successful step, shape (3, 3)."""
+        return np.array(self.out["ee_rotation"]).reshape(3, 3)
 
 
 __all__ = ["FastStep", "unsupported_reason"]

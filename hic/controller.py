@@ -155,9 +155,10 @@ class HybridImpedanceController:
         normal_inertia: The expected W_nn at contact [kg] for the check at
             construction; None checks at first contact only.
         fast: Run :meth:`compute` through the compiled step
-            (:mod:`hic._kernel`, needs ``pip install hic[fast]``): the same
-            arithmetic as the readable reference path, tested against it
-            tick by tick. While it is on, the step's state (held tangent,
+            (``hic._core``, C++ built with hic: Pinocchio's calls and the
+            law in one call, about 1-1.5x the cost of the bare Pinocchio
+            calls): the same arithmetic as the readable reference path,
+            tested against it tick by tick to 1e-12. While it is on, the step's state (held tangent,
             contact detector, DOB) lives in the compiled step, not in
             ``frame``, ``detector`` and ``law``, and :meth:`compute`
             returns a :class:`~hic._fast_shell.LazyControlOutput`: the same

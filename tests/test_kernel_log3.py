@@ -1,4 +1,4 @@
-"""The kernel's log3 against Pinocchio's, and its rotation check against hic's."""
+"""The C++ kernel's log3 against Pinocchio's, and its rotation check against hic's."""
 
 from __future__ import annotations
 
@@ -6,11 +6,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic import _kernel
+from hic import _core
 from hic._validation import check_rotation
 from hic.exceptions import InvalidInput
-
-pytestmark = pytest.mark.skipif(not _kernel.AVAILABLE, reason="numba not installed")
 
 ATOL = 1e-15
 """The kernel's log3 and pin.log3 agree to this [rad]."""
@@ -23,9 +21,7 @@ def _rotations(rng: np.random.Generator, angles: np.ndarray) -> list[np.ndarray]
 
 
 def _kernel_log3(rotation: np.ndarray) -> np.ndarray:
-    out, scratch = np.zeros(3), np.zeros((3, 3))
-    _kernel._log3(rotation, out, scratch)
-    return out
+    return np.array(_core.log3(np.ascontiguousarray(rotation)))
 
 
 def _cases() -> list[np.ndarray]:
@@ -60,9 +56,9 @@ def test_rotation_check_equals_check_rotation():
     bad = [2.0 * good[0], -good[1], good[2] + 1e-5, good[3].T @ np.diag([1, 1, -1.0])]
     bad.append(np.full((3, 3), np.nan))
     for matrix in good + [g + 1e-8 for g in good]:
-        assert _kernel._rotation_ok(matrix)
+        assert _core.is_rotation(np.ascontiguousarray(matrix))
         check_rotation("R", matrix)
     for matrix in bad:
-        assert not _kernel._rotation_ok(matrix)
+        assert not _core.is_rotation(np.ascontiguousarray(matrix))
         with pytest.raises((InvalidInput, ValueError)):
             check_rotation("R", matrix)
