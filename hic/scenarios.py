@@ -434,7 +434,7 @@ def scenario_controller(
     rotating_frame_terms: bool = True,
     contact_detection: ContactDetection | None = None,
     tangential_force_feedback: str = "measured",
-    fast: bool = False,
+    fast: bool = True,
 ) -> HybridImpedanceController:
     """The controller :func:`run_scenario` runs for ``case``: nominal model, gains, law, posture.
 
@@ -483,7 +483,7 @@ def run_scenario(
     friction: float = 0.0,
     friction_slope: float = DEFAULT_FRICTION_SLOPE,
     tangential_force_feedback: str = "measured",
-    fast: bool = False,
+    fast: bool = True,
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -507,7 +507,9 @@ def run_scenario(
         tangential_force_feedback: ``"measured"`` (the paper) or
             ``"normal_only"`` (:class:`~hic.controller.HybridImpedanceController`).
         fast: Run the controller through the compiled step
-            (``HybridImpedanceController(fast=True)``, needs numba).
+            (``HybridImpedanceController(fast=True)``, the default) or,
+            False, through the readable reference step; the same torques
+            to 1e-12.
 
     Returns:
         The case, its metrics (steady force error over the sliding window)

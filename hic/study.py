@@ -328,7 +328,7 @@ def check_case_contact(
 
 
 def case_controller(
-    config: StudyConfig, case: Case, nominal: RobotModel | None = None, *, fast: bool = False
+    config: StudyConfig, case: Case, nominal: RobotModel | None = None, *, fast: bool = True
 ) -> HybridImpedanceController:
     """The controller :func:`run_case` runs for ``case``: nominal model, gains and law.
 
@@ -359,7 +359,7 @@ def run_case(
     case: Case,
     *,
     on_tick: TickCallback | None = None,
-    fast: bool = False,
+    fast: bool = True,
 ) -> CaseResult:
     """Simulate one case of the study.
 
@@ -369,8 +369,9 @@ def run_case(
         on_tick: Per-tick callback of :func:`hic.simulation.simulate` (e.g.
             a live viewer).
         fast: Run the controller through the compiled step
-            (``HybridImpedanceController(fast=True)``, needs numba); the
-            same torques to 1e-12.
+            (``HybridImpedanceController(fast=True)``, the default) or,
+            False, through the readable reference step; the same torques
+            to 1e-12.
 
     Raises:
         InverseKinematicsFailed: If the path's start or end is out of reach.
@@ -397,7 +398,7 @@ def run_case(
 
 
 def run_study(
-    config: StudyConfig, cases: list[Case] | None = None, *, fast: bool = False
+    config: StudyConfig, cases: list[Case] | None = None, *, fast: bool = True
 ) -> list[CaseResult]:
     """Run the given cases (the paper's three by default); ``fast`` as in :func:`run_case`."""
     return [run_case(config, case, fast=fast) for case in (cases or paper_cases(config.mass_scale))]

@@ -40,7 +40,7 @@ class MachineInfo:
         python: Python version.
         numpy: NumPy version.
         pinocchio: Pinocchio version.
-        numba: numba version, or None (no compiled step).
+        numba: numba version, or None (the plant stage in NumPy).
         mujoco: MuJoCo version, or None (no MuJoCo plant).
         platform: OS and architecture.
     """

@@ -73,7 +73,7 @@ def _prepare_case(
     fast, fast_note, fast_error = None, None, None
     try:
         fast = case.make_controller(True)
-    except InvalidInput as err:  # numba missing, or a controller the compiled step refuses
+    except InvalidInput as err:  # a controller the compiled step refuses
         fast_note = str(err)
         notes.append(f"{case.name}: no fast step: {err}")
     if fast is not None:
@@ -183,7 +183,7 @@ def run_benchmark(
     For every case: record the real closed loop's inputs up to a window of
     ``calls`` ticks in contact and sliding (:mod:`hic.benchmark.recording`);
     drive a fresh controller, built as the run's, through them in order
-    (the reference path and, when numba is installed, ``fast=True``). Then
+    (the reference path and ``fast=True``, the compiled step). Then
     time, interleaved in ``rounds`` rounds that each visit every case
     (:func:`hic.benchmark.timing.interleave_groups`), one block of each
     candidate: ``compute`` over the ``calls`` inputs, the bare Pinocchio

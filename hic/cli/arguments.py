@@ -261,10 +261,11 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add(
         "--fast",
-        action="store_true",
-        help="run the controller through the compiled step (HybridImpedanceController(fast=True);"
-        " needs numba: pip install 'hic[fast]'; the first use on a machine compiles it, about "
-        "10 s, then it is cached); the same torques as the readable step to 1e-12",
+        action=argparse.BooleanOptionalAction,
+        default=True,
+        help="run the controller through the compiled step, hic._core "
+        "(HybridImpedanceController(fast=True)), or with --no-fast through the readable "
+        "Python step it is tested against; the same torques to 1e-12 (default: compiled)",
     )
     add(
         "--host",

@@ -11,7 +11,6 @@ table and writes ``--json`` and ``--plot``.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import os
 import shutil
@@ -204,8 +203,6 @@ def check_outputs(args: argparse.Namespace, case_names: Sequence[str], duration:
             import mujoco  # noqa: F401
         except ImportError as err:
             raise _with_flag_prefix(MissingDependency("mujoco", "mujoco"), "--plant") from err
-    if getattr(args, "fast", False) and importlib.util.find_spec("numba") is None:
-        raise _with_flag_prefix(MissingDependency("numba", "fast"), "--fast")
     check_host(args.host)
 
 
