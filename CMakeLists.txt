@@ -5,7 +5,7 @@
 # from `cmeel-boost`); the module rebuilds the robot's model itself, so it
 # links no Pinocchio library and does not depend on the installed pin's ABI.
 cmake_minimum_required(VERSION 3.18...3.31)
-project(${SKBUILD_PROJECT_NAME} LANGUAGES CXX)
+project(hic LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,7 +34,7 @@ hic_locate(HIC_EIGEN_INCLUDE cmeel-eigen cmeel.prefix/include/eigen3)
 hic_locate(HIC_BOOST_INCLUDE cmeel-boost cmeel.prefix/include/boost)
 get_filename_component(HIC_BOOST_INCLUDE "${HIC_BOOST_INCLUDE}" DIRECTORY)
 
-nanobind_add_module(_core NOMINSIZE cpp/module.cpp cpp/kernel.cpp)
+nanobind_add_module(_core NOMINSIZE cpp/module.cpp cpp/model.cpp cpp/kernel.cpp)
 target_include_directories(_core SYSTEM PRIVATE
   "${HIC_PINOCCHIO_INCLUDE}" "${HIC_EIGEN_INCLUDE}" "${HIC_BOOST_INCLUDE}")
 # Pinocchio's joint variant needs Boost.MPL's larger lists (as its CMake config sets).

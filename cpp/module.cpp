@@ -36,6 +36,7 @@
 #include <vector>
 
 #include "kernel.hpp"
+#include "model.hpp"
 
 namespace nb = nanobind;
 namespace pin = pinocchio;
@@ -49,43 +50,11 @@ using Buffer = nb::ndarray<double, nb::ndim<1>, nb::c_contig, nb::device::cpu>;
 /// A status that is not the kernel's: an input of the wrong shape.
 constexpr int STATUS_BAD_SHAPE = -1;
 
-pin::SE3 se3_from_rows(const std::vector<double>& h, std::size_t at) {
-  // 4x4 homogeneous matrix, row-major, starting at h[at].
-  Eigen::Matrix3d rotation;
-  Eigen::Vector3d translation;
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) rotation(i, j) = h[at + 4 * i + j];
-    translation(i) = h[at + 4 * i + 3];
-  }
-  return pin::SE3(rotation, translation);
-}
-
-pin::JointModel joint_model(const std::string& kind, const Eigen::Vector3d& axis) {
-  if (kind == "JointModelRX") return pin::JointModelRX();
-  if (kind == "JointModelRY") return pin::JointModelRY();
-  if (kind == "JointModelRZ") return pin::JointModelRZ();
-  if (kind == "JointModelRUBX") return pin::JointModelRUBX();
-  if (kind == "JointModelRUBY") return pin::JointModelRUBY();
-  if (kind == "JointModelRUBZ") return pin::JointModelRUBZ();
-  if (kind == "JointModelPX") return pin::JointModelPX();
-  if (kind == "JointModelPY") return pin::JointModelPY();
-  if (kind == "JointModelPZ") return pin::JointModelPZ();
-  if (kind == "JointModelRevoluteUnaligned") return pin::JointModelRevoluteUnaligned(axis);
-  if (kind == "JointModelRevoluteUnboundedUnaligned")
-    return pin::JointModelRevoluteUnboundedUnaligned(axis);
-  if (kind == "JointModelPrismaticUnaligned") return pin::JointModelPrismaticUnaligned(axis);
-  throw std::invalid_argument("joint kind " + kind + " is not supported by the compiled step");
-}
-
 class Step {
  public:
-  // The model, joint by joint in Pinocchio's order (joint 0, the universe,
-  // excluded): kinds (JointModel.shortname()), parents, axes (3 per joint,
-  // for the unaligned kinds), placements (16 per joint: the homogeneous
-  // matrix of jointPlacements, row-major), body inertias (mass, lever (3),
-  // rotational inertia about the centre of mass (9, row-major)); then the
-  // armature (nv), gravity (6: linear, angular), the end effector's parent
-  // joint and placement (16) and whether a null-space posture needs M.
+  // The model as hic::model::Description lists it (model.hpp), the
+  // controller's buffer `mem` (its params already written) and whether a
+  // null-space posture needs M.
   Step(Buffer mem, const std::vector<std::string>& kinds, const std::vector<int>& parents,
        const std::vector<double>& axes, const std::vector<double>& placements,
        const std::vector<double>& masses, const std::vector<double>& levers,
@@ -93,29 +62,10 @@ class Step {
        const std::vector<double>& gravity, int frame_joint,
        const std::vector<double>& frame_placement, bool posture)
       : mem_(mem), posture_(posture) {
-    const std::size_t n = kinds.size();
-    if (parents.size() != n || axes.size() != 3 * n || placements.size() != 16 * n ||
-        masses.size() != n || levers.size() != 3 * n || rotational_inertias.size() != 9 * n ||
-        gravity.size() != 6 || frame_placement.size() != 16)
-      throw std::invalid_argument("Step: inconsistent model description");
-    for (std::size_t i = 0; i < n; ++i) {
-      const Eigen::Vector3d axis(axes[3 * i], axes[3 * i + 1], axes[3 * i + 2]);
-      const pin::JointIndex id = model_.addJoint(
-          static_cast<pin::JointIndex>(parents[i]), joint_model(kinds[i], axis),
-          se3_from_rows(placements, 16 * i), "joint_" + std::to_string(i + 1));
-      Eigen::Matrix3d inertia;
-      for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) inertia(r, c) = rotational_inertias[9 * i + 3 * r + c];
-      const Eigen::Vector3d lever(levers[3 * i], levers[3 * i + 1], levers[3 * i + 2]);
-      model_.appendBodyToJoint(id, pin::Inertia(masses[i], lever, inertia));
-    }
-    if (armature.size() != static_cast<std::size_t>(model_.nv))
-      throw std::invalid_argument("Step: armature must have nv entries");
-    for (int i = 0; i < model_.nv; ++i) model_.armature[i] = armature[i];
-    model_.gravity = pin::Motion(Eigen::Vector3d(gravity[0], gravity[1], gravity[2]),
-                                 Eigen::Vector3d(gravity[3], gravity[4], gravity[5]));
-    frame_ = model_.addFrame(pin::Frame("end_effector", static_cast<pin::JointIndex>(frame_joint),
-                                        se3_from_rows(frame_placement, 0), pin::OP_FRAME));
+    frame_ = hic::model::build({kinds, parents, axes, placements, masses, levers,
+                                rotational_inertias, armature, gravity, frame_joint,
+                                frame_placement},
+                               model_);
     data_ = pin::Data(model_);
     namespace K = hic::kernel;
     const double* p = mem_.data();
