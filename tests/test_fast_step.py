@@ -17,11 +17,8 @@ import numpy as np
 import pytest
 
 import hic
-from hic import _kernel
 from hic import scenarios as scenarios_module
 from hic.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
-
-pytestmark = pytest.mark.skipif(not _kernel.AVAILABLE, reason="numba not installed")
 
 ATOL = 1e-12
 """Torques and outputs of the two paths agree to this [N m, N, m]."""
