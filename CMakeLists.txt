@@ -34,7 +34,8 @@ hic_locate(HIC_EIGEN_INCLUDE cmeel-eigen cmeel.prefix/include/eigen3)
 hic_locate(HIC_BOOST_INCLUDE cmeel-boost cmeel.prefix/include/boost)
 get_filename_component(HIC_BOOST_INCLUDE "${HIC_BOOST_INCLUDE}" DIRECTORY)
 
-nanobind_add_module(_core NOMINSIZE cpp/module.cpp cpp/model.cpp cpp/kernel.cpp)
+nanobind_add_module(_core NOMINSIZE cpp/module.cpp cpp/model.cpp cpp/kernel.cpp
+  cpp/plant.cpp cpp/plant_bindings.cpp)
 target_include_directories(_core SYSTEM PRIVATE
   "${HIC_PINOCCHIO_INCLUDE}" "${HIC_EIGEN_INCLUDE}" "${HIC_BOOST_INCLUDE}")
 # Pinocchio's joint variant needs Boost.MPL's larger lists (as its CMake config sets).

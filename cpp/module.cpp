@@ -37,6 +37,7 @@
 
 #include "kernel.hpp"
 #include "model.hpp"
+#include "plant.hpp"
 
 namespace nb = nanobind;
 namespace pin = pinocchio;
@@ -289,4 +290,5 @@ NB_MODULE(_core, mod) {
            nb::arg("velocity_desired").noconvert(), nb::arg("acceleration_desired").noconvert(),
            nb::arg("force_desired"), nb::arg("rotation_desired").noconvert())
       .def("terms", &Step::terms, nb::arg("q"), nb::arg("v"));
+  bind_plant(mod);
 }

@@ -18,9 +18,10 @@ Judged against a converged reference (RK4 at 64 steps per control period,
 which halving moves by at most 2e-4 N), the default RK4 follows the contact
 force λ of the paper's three cases to within 0.01 N (0.004–0.006 N, the max
 over the 3-s runs; ``tests/test_plant_accuracy.py``); the paper's 100 Euler
-substeps are 0.05–0.07 N off, for six times the ABA calls. With numba
-installed the RK4 stage's arithmetic is compiled (:mod:`hic._plant_kernel`;
-``compiled=False`` for the NumPy stage of :mod:`hic._integrators`).
+substeps are 0.05–0.07 N off, for six times the ABA calls. The RK4 steps
+run in C++ where the model and the surface allow it (``hic._core``,
+:mod:`hic._compiled_rk4`; ``compiled=False`` for the NumPy stage of
+:mod:`hic._integrators`).
 
 The plant applies actuator saturation and computes the contact force of the
 :class:`~hic.environment.SpringEnvironment`, with its Coulomb friction when
@@ -49,7 +50,6 @@ Bad input and runaway physics are reported, not simulated:
 from __future__ import annotations
 
 import contextvars
-import importlib.util
 import math
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -232,11 +232,10 @@ class Plant:
         resource_limits: False to accept more than
             :data:`MAX_SUBSTEPS_PER_PERIOD` substeps on purpose; None follows
             the enclosing :func:`resource_limits` block (on by default).
-        compiled: RK4 through the compiled stage arithmetic
-            (:mod:`hic._plant_kernel`, numba: ``pip install hic[fast]``),
+        compiled: RK4 steps in C++ (``hic._core``, :mod:`hic._compiled_rk4`),
             the same steps as the NumPy path to round-off: None (default)
-            when numba is installed and the model and surface allow it
-            (vector-space joints; a plane, sphere or cylinder), False for
+            whenever the model and surface allow it (vector-space 1-dof
+            joints; no surface or a plane, sphere or cylinder), False for
             the NumPy path, True to insist.
         check_start: Refuse a ``q0`` outside the joint limits, or deeper in
             the environment than :data:`MAX_PENETRATION_M` (or pressing
@@ -594,24 +593,18 @@ def _compiled_rk4(plant: Plant, compiled: bool | None) -> CompiledRk4 | None:
         raise InvalidInput("compiled", "True, False or None", describe(compiled))
     if plant.integrator != "rk4" or compiled is False:
         return None
-    if compiled is None and importlib.util.find_spec("numba") is None:
-        return None  # without numba, the NumPy stage (no import of the kernels)
-    # Imported here, not at module level: numba costs 0.3-0.7 s of imports,
-    # which ``import hic`` must not pay.
     from hic._compiled_rk4 import CompiledRk4, supports
 
     if not supports(plant._model, plant.environment):
         if compiled:
             raise InvalidInput(
                 "compiled",
-                "numba installed (pip install hic[fast]), vector-space joints and a plane, "
-                "sphere or cylinder surface",
+                "hic._core built, vector-space 1-dof joints (revolute or prismatic) and no "
+                "surface or a plane, sphere or cylinder",
                 "a plant the compiled RK4 does not support",
             )
         return None
-    return CompiledRk4(
-        plant._model, plant._data, plant._frame_id, plant.environment, plant.joint_damping
-    )
+    return CompiledRk4(plant._model, plant._frame_id, plant.environment, plant.joint_damping)
 
 
 def _joint_damping(value: str | npt.ArrayLike | None, robot: RobotModel) -> np.ndarray | None:
