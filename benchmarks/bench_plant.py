@@ -12,8 +12,8 @@ in one process:
 * ``euler``: one semi-implicit Euler substep of :class:`hic.Plant`
   (``Plant.step`` at 100 substeps, divided by 100);
 * ``rk4 stage``: one RK4 stage of the default plant, compiled
-  (:mod:`hic._plant_kernel`; ``Plant.step`` at 25 RK4 steps, divided by 100
-  evaluations); ``rk4 step`` is four of them;
+  (``hic._core.PlantRk4``, C++: :mod:`hic._compiled_rk4`; ``Plant.step`` at
+  25 RK4 steps, divided by 100 evaluations); ``rk4 step`` is four of them;
 * ``numpy stage``: the same with ``compiled=False`` (the NumPy reference).
 
 ``Plant.step``'s once-per-period work (input check, divergence check, the

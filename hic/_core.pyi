@@ -1,4 +1,4 @@
-"""Type stubs of hic._core, the compiled control step (cpp/module.cpp)."""
+"""Type stubs of hic._core: the compiled control step and the plant's RK4 (cpp/)."""
 
 from collections.abc import Sequence
 
@@ -46,3 +46,60 @@ class Step:
     def terms(
         self, q: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
     ) -> tuple[npt.NDArray[np.float64], ...]: ...
+
+PLANT_NO_SURFACE: int
+PLANT_PLANE: int
+PLANT_SPHERE: int
+PLANT_CYLINDER: int
+PLANT_STATUS_OK: int
+PLANT_STATUS_DEGENERATE: int
+
+class PlantRk4:
+    """The plant's RK4 steps in C++ (cpp/plant.hpp); hic._compiled_rk4 drives it."""
+
+    def __init__(
+        self,
+        kinds: Sequence[str],
+        parents: Sequence[int],
+        axes: Sequence[float],
+        placements: Sequence[float],
+        masses: Sequence[float],
+        levers: Sequence[float],
+        rotational_inertias: Sequence[float],
+        armature: Sequence[float],
+        gravity: Sequence[float],
+        frame_joint: int,
+        frame_placement: Sequence[float],
+        surface: int,
+        stiffness: float,
+        friction: float,
+        slope: float,
+        vector: Sequence[float],
+        scalar: float,
+        axis: Sequence[float],
+        damping: Sequence[float],
+    ) -> None: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def nv(self) -> int: ...
+    def load(self, q: npt.NDArray[np.float64], v: npt.NDArray[np.float64]) -> int: ...
+    def steps(self, tau: npt.NDArray[np.float64], dt: float, steps: int) -> int: ...
+    @property
+    def q(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def v(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def force_normal(self) -> float: ...
+    @property
+    def depth(self) -> float: ...
+    @property
+    def force(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def position(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def in_contact(self) -> bool: ...
+    @property
+    def jacobian(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def degenerate_position(self) -> npt.NDArray[np.float64]: ...

@@ -228,13 +228,16 @@ def test_a_non_finite_state_inside_the_substeps_is_plant_diverged(
 ):
     # A NaN state makes the sphere's normal undefined inside the substep loop
     # (DegenerateSurface there, Euler; RK4 sees the NaN distance first): it is
-    # reported as the divergence it is.
+    # reported as the divergence it is. pin.aba is patched, so RK4 takes the
+    # NumPy stage (the compiled one calls Pinocchio in C++; its non-finite
+    # state: tests/test_plant_kernel.py).
     sphere = Sphere((0.6, 0.0, 0.0), 0.2)
     plant = Plant(
         planar_robot,
         SpringEnvironment(sphere),
         _q(planar_robot, (0.39, 0.0)),
         integrator=integrator,
+        compiled=False,
     )
     original, calls = pin.aba, []
 

@@ -1,8 +1,12 @@
-"""The compiled RK4 plant (hic._plant_kernel) in lockstep with the NumPy one.
+"""The compiled RK4 plant (hic._core.PlantRk4, cpp/plant.cpp) in lockstep with the NumPy one.
 
 The same RK4 steps, the same contact force, friction and joint damping at
 every stage; only the order of some sums differs, so the two agree to
-round-off, here over 300 ticks pressed into each closed-form surface.
+round-off, here over 300 ticks pressing into and pulling off each
+closed-form surface (and in free space), with and without friction and
+joint damping, and on the Panda against oblique surfaces. Then the paths
+where the contact is undefined (a sphere's centre, a non-finite state) and
+the plants the compiled RK4 refuses.
 """
 
 from __future__ import annotations
@@ -11,59 +15,263 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic import _plant_kernel
+from hic import _core
+from hic._compiled_rk4 import CompiledRk4, supports
+from hic._fast_step import model_description
 from hic.environment import SpringEnvironment
-from hic.exceptions import InvalidInput
+from hic.exceptions import DegenerateSurface, InvalidInput, PlantDiverged
 from hic.kinematics import solve_position_ik
 from hic.plant import Plant
+from hic.robot import RobotModel
 from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere
 
-pytestmark = pytest.mark.skipif(not _plant_kernel.AVAILABLE, reason="numba not installed")
+ATOL = 1e-10
+"""q [rad], v [rad/s] and force/k_e [m] of the two paths, tick by tick (seen: 4e-11)."""
 
-ATOL = 1e-9
-"""q [rad], v [rad/s] and force/k_e [m] of the two paths after 300 ticks of bouncing contact."""
+STIFFNESS = 1e5
+"""k_e [N/m], the paper's."""
 
 SURFACES = {
+    "none": None,
     "plane": Plane((1.0, 0.0, 0.0), -0.4),
     "sphere": Sphere((0.6, 0.0, 0.0), 0.2),
     "cylinder": Cylinder((0.6, 0.0, 0.0), (0.0, 0.0, 1.0), 0.2),
 }
-"""Surfaces the tip (1 mm off, at x = 0.399 m) is pushed into along +x."""
+"""Surfaces the planar arm's tip (1 mm off, at x = 0.399 m) is pushed into along +x."""
 
 
+def _assert_same_contact(compiled: Plant, numpy_plant: Plant) -> None:
+    """The plants' contacts at the current state: λ, f, δ, position and Jacobian."""
+    got, expected = compiled._contact, numpy_plant._contact
+    np.testing.assert_allclose(got.force_normal, expected.force_normal, atol=STIFFNESS * ATOL)
+    np.testing.assert_allclose(got.force, expected.force, atol=STIFFNESS * ATOL)
+    np.testing.assert_allclose(got.penetration, expected.penetration, atol=ATOL)
+    np.testing.assert_allclose(got.position, expected.position, atol=ATOL)
+    assert (got.jacobian is None) == (expected.jacobian is None)
+    if got.jacobian is not None:
+        np.testing.assert_allclose(got.jacobian, expected.jacobian, atol=ATOL)
+
+
+def _lockstep(robot, environment, q0, damping, torque, ticks) -> tuple[int, int]:
+    """Step both plants with ``torque(tick)``; returns the ticks in and out of contact."""
+    numpy_plant = Plant(robot, environment, q0, compiled=False, joint_damping=damping)
+    compiled = Plant(robot, environment, q0, compiled=True, joint_damping=damping)
+    assert isinstance(compiled._compiled, CompiledRk4) and numpy_plant._compiled is None
+    _assert_same_contact(compiled, numpy_plant)
+    in_contact = 0
+    for tick in range(ticks):
+        tau = torque(tick)
+        expected, state = numpy_plant.step(tau), compiled.step(tau)
+        np.testing.assert_allclose(state.q, expected.q, atol=ATOL)
+        np.testing.assert_allclose(state.v, expected.v, atol=ATOL)
+        np.testing.assert_allclose(
+            state.contact_force, expected.contact_force, atol=STIFFNESS * ATOL
+        )
+        np.testing.assert_allclose(state.penetration, expected.penetration, atol=ATOL)
+        np.testing.assert_allclose(state.position, expected.position, atol=ATOL)
+        _assert_same_contact(compiled, numpy_plant)
+        in_contact += state.force_normal > 0.0
+    return in_contact, ticks - in_contact
+
+
+@pytest.mark.parametrize("damping", [None, [0.3, 0.1]], ids=["undamped", "damped"])
 @pytest.mark.parametrize("friction", [0.0, 0.3])
 @pytest.mark.parametrize("name", list(SURFACES))
-def test_compiled_rk4_follows_the_numpy_rk4(planar_robot, name, friction):
-    environment = SpringEnvironment(SURFACES[name], 1e5, friction=friction, friction_slope=300.0)
+def test_compiled_rk4_follows_the_numpy_rk4(planar_robot, name, friction, damping):
+    surface = SURFACES[name]
+    if surface is None and friction > 0.0:
+        pytest.skip("no friction without a surface")
+    environment = None
+    if surface is not None:
+        environment = SpringEnvironment(surface, STIFFNESS, friction=friction, friction_slope=300.0)
     q0 = solve_position_ik(planar_robot, np.array([0.399, 0.0]), np.array([0.0, 1.5]))
     model, data = planar_robot.model, planar_robot.model.createData()
     jacobian = pin.computeFrameJacobian(
         model, data, q0, planar_robot.frame_id, pin.LOCAL_WORLD_ALIGNED
     )[:3]
     gravity = pin.computeGeneralizedGravity(model, data, q0)
-    damping = [0.3, 0.1]
-    numpy_plant = Plant(planar_robot, environment, q0, compiled=False, joint_damping=damping)
-    compiled = Plant(planar_robot, environment, q0, compiled=True, joint_damping=damping)
-    assert compiled._compiled is not None and numpy_plant._compiled is None
-    ticks_in_contact = 0
-    for tick in range(300):
-        tau = gravity + jacobian.T @ np.array([30.0, 15.0 * np.sin(0.05 * tick), 0.0])
-        expected, state = numpy_plant.step(tau), compiled.step(tau)
-        np.testing.assert_allclose(state.q, expected.q, atol=ATOL)
-        np.testing.assert_allclose(state.v, expected.v, atol=ATOL)
-        np.testing.assert_allclose(state.contact_force, expected.contact_force, atol=1e5 * ATOL)
-        np.testing.assert_allclose(state.penetration, expected.penetration, atol=ATOL)
-        ticks_in_contact += state.force_normal > 0.0
-    assert ticks_in_contact > 50
+
+    def torque(tick: int) -> np.ndarray:
+        # Pressed along +x with a tangential sway: the tip bounces in and out.
+        return gravity + jacobian.T @ np.array([30.0, 15.0 * np.sin(0.05 * tick), 0.0])
+
+    in_contact, off = _lockstep(planar_robot, environment, q0, damping, torque, 300)
+    if environment is not None:
+        assert in_contact > 50 and off > 15
+    else:
+        assert in_contact == 0
+
+
+@pytest.mark.parametrize(
+    "surface",
+    [
+        Plane((0.3, -0.2, 1.0), -0.25),
+        Sphere((0.5, 0.1, 0.0), 0.28),
+        Cylinder((0.5, 0.0, 0.0), (1.0, 0.5, 0.2), 0.28),
+    ],
+    ids=["tilted-plane", "sphere", "oblique-cylinder"],
+)
+def test_compiled_rk4_follows_the_numpy_rk4_on_the_panda(panda_robot, surface):
+    environment = SpringEnvironment(surface, STIFFNESS, friction=0.4, friction_slope=500.0)
+    guess = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    start = np.array([0.5, 0.05, 0.3])
+    target = start - surface.signed_distance(start) * surface.normal(start)
+    outside = target - 0.001 * surface.normal(target)
+    q0 = solve_position_ik(panda_robot, outside, guess)
+    model, data = panda_robot.model, panda_robot.model.createData()
+    jacobian = pin.computeFrameJacobian(
+        model, data, q0, panda_robot.frame_id, pin.LOCAL_WORLD_ALIGNED
+    )[:3]
+    gravity = pin.computeGeneralizedGravity(model, data, q0)
+    inward = surface.normal(target)
+    across = np.cross(inward, [0.0, 0.0, 1.0])
+
+    def torque(tick: int) -> np.ndarray:
+        push = 25.0 if tick % 60 < 40 else -15.0
+        return gravity + jacobian.T @ (push * inward + 10.0 * np.sin(0.1 * tick) * across)
+
+    damping = np.linspace(0.5, 0.1, panda_robot.nv)
+    in_contact, off = _lockstep(panda_robot, environment, q0, damping, torque, 120)
+    assert in_contact > 20 and off > 5
+
+
+def test_compiled_rk4_follows_a_moved_environment(planar_robot):
+    # A wall assigned between steps: both plants evaluate the contact there again.
+    q0 = solve_position_ik(planar_robot, np.array([0.399, 0.0]), np.array([0.0, 1.5]))
+    plants = [Plant(planar_robot, None, q0, compiled=c) for c in (True, False)]
+    model, data = planar_robot.model, planar_robot.model.createData()
+    jacobian = pin.computeFrameJacobian(
+        model, data, q0, planar_robot.frame_id, pin.LOCAL_WORLD_ALIGNED
+    )[:3]
+    push = pin.computeGeneralizedGravity(model, data, q0) + jacobian.T @ [20.0, 0.0, 0.0]
+    in_contact = 0
+    for offset in (-0.4, -0.3995, -0.3985):  # 1 mm off, then 0.5 and 0.5 mm in
+        for plant in plants:
+            plant.environment = SpringEnvironment(Plane((1.0, 0.0, 0.0), offset), STIFFNESS)
+        _assert_same_contact(*plants)
+        for _ in range(20):
+            got, expected = (plant.step(push) for plant in plants)
+            np.testing.assert_allclose(got.q, expected.q, atol=ATOL)
+            np.testing.assert_allclose(got.v, expected.v, atol=ATOL)
+            _assert_same_contact(*plants)
+            in_contact += got.force_normal > 0.0
+    assert plants[0]._compiled is not None and in_contact > 5
+
+
+def _tip(robot: RobotModel, q: np.ndarray) -> np.ndarray:
+    return np.asarray(robot.frame_position(q), dtype=float)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_sphere_centre_raises_the_surface_error(planar_robot, compiled):
+    # At a sphere's centre (a cylinder's axis) the normal is undefined: both
+    # paths raise the surface's DegenerateSurface there, when the contact is
+    # evaluated at the start and inside the RK4 steps.
+    q0 = np.array([0.1, 1.5])
+    centre = _tip(planar_robot, q0)
+    sphere = SpringEnvironment(Sphere(centre, 0.05), STIFFNESS)
+    with pytest.raises(DegenerateSurface) as info:
+        Plant(planar_robot, sphere, q0, compiled=compiled)
+    np.testing.assert_allclose(info.value.point, centre, atol=ATOL)
+    plant = Plant(planar_robot, None, q0, compiled=compiled)
+    with pytest.raises(DegenerateSurface):
+        plant.environment = sphere
+    gravity = pin.computeGeneralizedGravity(planar_robot.model, planar_robot.model.createData(), q0)
+    with pytest.raises(DegenerateSurface) as info:
+        plant.step(gravity)  # held still: every stage is at the centre
+    np.testing.assert_allclose(info.value.point, centre, atol=ATOL)
+    np.testing.assert_array_equal(plant.state.q, q0)  # back at the start of the period
+    assert (plant._compiled is not None) == compiled
+
+
+def _native(robot: RobotModel, surface: int, vector, scalar: float, damping=()):
+    """A bare ``hic._core.PlantRk4`` of ``robot`` on k_e = STIFFNESS, no friction."""
+    return _core.PlantRk4(
+        *model_description(robot.model, robot.frame_id),
+        surface=surface,
+        stiffness=STIFFNESS,
+        friction=0.0,
+        slope=0.0,
+        vector=list(vector),
+        scalar=scalar,
+        axis=[0.0, 0.0, 0.0],
+        damping=list(damping),
+    )
+
+
+def test_the_native_plant_reports_a_nan_depth(planar_robot):
+    # The C++ class itself: a degenerate point is a status and a position;
+    # a non-finite state is a NaN δ (the plant's divergence check reports it).
+    q0 = np.array([0.1, 1.5])
+    centre = _tip(planar_robot, q0)
+    sphere = _native(planar_robot, _core.PLANT_SPHERE, centre, 0.05)
+    assert sphere.load(q0, np.zeros(2)) == _core.PLANT_STATUS_DEGENERATE
+    np.testing.assert_allclose(sphere.degenerate_position, centre, atol=ATOL)
+    assert sphere.load(q0 + 0.5, np.zeros(2)) == _core.PLANT_STATUS_OK
+    assert np.isnan(sphere.degenerate_position).all()
+    plane = _native(planar_robot, _core.PLANT_PLANE, (1.0, 0.0, 0.0), -0.4)
+    assert plane.load(np.array([np.nan, 1.5]), np.zeros(2)) == _core.PLANT_STATUS_OK
+    assert np.isnan(plane.depth) and plane.force_normal == 0.0 and not plane.in_contact
+    assert plane.steps(np.zeros(2), 1e-3, 2) == _core.PLANT_STATUS_OK
+    assert np.isnan(plane.q).all()
+    with pytest.raises(ValueError, match="nv"):
+        plane.steps(np.zeros(3), 1e-3, 1)
+    with pytest.raises(ValueError, match="damping"):
+        _native(planar_robot, _core.PLANT_NO_SURFACE, (0.0, 0.0, 0.0), 0.0, damping=[0.1])
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_non_finite_state_is_plant_diverged(planar_robot, compiled):
+    plane = SpringEnvironment(Plane((1.0, 0.0, 0.0), -0.4), STIFFNESS)
+    plant = Plant(planar_robot, plane, [0.1, 1.5], effort_limit=np.inf, compiled=compiled)
+    with pytest.raises(PlantDiverged, match=r"no longer finite"):
+        plant.step([1e300, -1e300])
+    np.testing.assert_array_equal(plant.state.q, [0.1, 1.5])
+
+
+def continuous_arm() -> RobotModel:
+    """A turntable (continuous joint: q = (cos θ, sin θ), not a vector) and an elbow."""
+    model = pin.Model()
+    base = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "turntable")
+    model.appendBodyToJoint(base, pin.Inertia.FromSphere(2.0, 0.1), pin.SE3.Identity())
+    placement = pin.SE3(np.eye(3), np.array([0.3, 0.0, 0.0]))
+    elbow = model.addJoint(base, pin.JointModelRY(), placement, "elbow")
+    model.appendBodyToJoint(elbow, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3.Identity())
+    tip = pin.SE3(np.eye(3), np.array([0.2, 0.0, 0.0]))
+    model.addFrame(pin.Frame("tip", elbow, 0, tip, pin.FrameType.OP_FRAME))
+    return RobotModel(model, "tip", "xy")
 
 
 def test_compiled_is_used_only_where_it_applies(planar_robot):
     q0 = np.array([0.1, 1.5])
-    assert Plant(planar_robot, None, q0)._compiled is not None  # numba installed: the default
+    assert Plant(planar_robot, None, q0)._compiled is not None  # the default where supported
+    plane = SpringEnvironment(Plane((1.0, 0.0, 0.0), -0.5))
+    assert Plant(planar_robot, plane, q0)._compiled is not None
     assert Plant(planar_robot, None, q0, integrator="euler")._compiled is None
+    assert Plant(planar_robot, None, q0, compiled=False)._compiled is None
     implicit = SpringEnvironment(ImplicitSurface(lambda x: x[0] - 0.5))
+    assert not supports(planar_robot.model, implicit)
     assert Plant(planar_robot, implicit, q0)._compiled is None  # a user's φ: the NumPy path
-    with pytest.raises(InvalidInput, match=r"^compiled"):
+    with pytest.raises(InvalidInput, match=r"^compiled.*plane, sphere or cylinder"):
         Plant(planar_robot, implicit, q0, compiled=True)
+    arm = continuous_arm()  # not a vector space: the NumPy path
+    q_arm = np.array([1.0, 0.0, 0.3])
+    assert not supports(arm.model, None)
+    assert Plant(arm, None, q_arm)._compiled is None
+    with pytest.raises(InvalidInput, match=r"^compiled.*vector-space") as info:
+        Plant(arm, None, q_arm, compiled=True)
+    assert "numba" not in str(info.value) and "hic[fast]" not in str(info.value)
     with pytest.raises(InvalidInput, match=r"^compiled"):
         Plant(planar_robot, None, q0, compiled="yes")
+
+
+def test_supports_requires_the_joint_kinds_the_extension_rebuilds(planar_robot):
+    # A 3-dof translation joint is a vector space, but hic._core does not
+    # rebuild it (hic._fast_step._JOINT_KINDS): the NumPy path.
+    model = pin.Model()
+    joint = model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "slider")
+    model.appendBodyToJoint(joint, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3.Identity())
+    model.addFrame(pin.Frame("tip", joint, 0, pin.SE3.Identity(), pin.FrameType.OP_FRAME))
+    assert model.nq == model.nv == 3
+    assert not supports(model, None)
+    assert supports(planar_robot.model, None)
