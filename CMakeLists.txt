@@ -44,7 +44,10 @@ target_compile_definitions(_core PRIVATE
   BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12)
 # The same arithmetic as the Python reference, in the same order: no fused
 # multiply-adds, no fast-math.
-target_compile_options(_core PRIVATE -O2 -ffp-contract=off -Wno-deprecated-declarations)
+set(HIC_OPTIMIZATION -O2 -ffp-contract=off)
+target_compile_options(_core PRIVATE ${HIC_OPTIMIZATION} -Wno-deprecated-declarations)
+list(JOIN HIC_OPTIMIZATION " " HIC_OPTIMIZATION_TEXT)
+target_compile_definitions(_core PRIVATE HIC_OPTIMIZATION="${HIC_OPTIMIZATION_TEXT}")
 
 install(TARGETS _core LIBRARY DESTINATION hic)
 # The shipped robots (robots/) are the package hic.robot_files.

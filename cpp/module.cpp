@@ -177,6 +177,13 @@ NB_MODULE(_core, mod) {
   namespace K = hic::kernel;
   mod.doc() = "hic's compiled control step (Pinocchio and the kernel in C++).";
   mod.attr("STATUS_BAD_SHAPE") = STATUS_BAD_SHAPE;
+#if defined(__clang__)
+  mod.attr("COMPILER") = "clang " __clang_version__ " " HIC_OPTIMIZATION;
+#elif defined(__GNUC__)
+  mod.attr("COMPILER") = "g++ " __VERSION__ " " HIC_OPTIMIZATION;
+#else
+  mod.attr("COMPILER") = "unknown compiler " HIC_OPTIMIZATION;
+#endif
   // The kernel's layout constants, checked against hic._kernel's in the tests.
   nb::dict constants;
   constants["NV_MAX"] = K::NV_MAX;

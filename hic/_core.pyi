@@ -6,6 +6,7 @@ import numpy as np
 import numpy.typing as npt
 
 STATUS_BAD_SHAPE: int
+COMPILER: str
 CONSTANTS: dict[str, float]
 
 def log3(rotation: npt.NDArray[np.float64]) -> tuple[float, float, float]: ...

@@ -30,7 +30,7 @@ class _Lockstep(hic.HybridImpedanceController):
     instances: ClassVar[list[_Lockstep]] = []
 
     def __init__(self, *args, **kwargs) -> None:
-        kwargs.pop("fast", None)  # run_scenario / run_case pass fast=False: the reference here
+        kwargs.pop("fast", None)  # run_scenario / run_case pass fast=True: the reference here
         super().__init__(*args, **kwargs)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

@@ -19,6 +19,13 @@ def _package_version(name: str) -> str | None:
         return None
 
 
+def _core_compiler() -> str:
+    """``hic._core.COMPILER``: what compiled the extension, and with which flags."""
+    from hic import _core
+
+    return _core.COMPILER
+
+
 def _cpu_model() -> str:
     try:
         with open("/proc/cpuinfo", encoding="utf-8") as cpuinfo:
@@ -40,7 +47,7 @@ class MachineInfo:
         python: Python version.
         numpy: NumPy version.
         pinocchio: Pinocchio version.
-        numba: numba version, or None (the plant stage in NumPy).
+        compiler: The compiler that built ``hic._core`` (the compiled step and plant).
         mujoco: MuJoCo version, or None (no MuJoCo plant).
         platform: OS and architecture.
     """
@@ -50,7 +57,7 @@ class MachineInfo:
     python: str
     numpy: str | None
     pinocchio: str | None
-    numba: str | None
+    compiler: str
     mujoco: str | None
     platform: str
 
@@ -65,7 +72,7 @@ class MachineInfo:
             python=platform.python_version(),
             numpy=_package_version("numpy"),
             pinocchio=_package_version("pin") or _package_version("pinocchio"),
-            numba=_package_version("numba"),
+            compiler=_core_compiler(),
             mujoco=_package_version("mujoco"),
             platform=f"{platform.system()} {platform.machine()}",
         )
@@ -267,7 +274,7 @@ def _machine_lines(report: BenchmarkReport) -> list[str]:
     clock = "this thread's CPU time" if report.clock == "cpu" else "wall time"
     lines = [
         f"machine: {m.cpu}, {m.cores} cores, {m.platform}; Python {m.python}, numpy {m.numpy}, "
-        f"pinocchio {m.pinocchio}, numba {m.numba or 'not installed'}, "
+        f"pinocchio {m.pinocchio}, hic._core built by {m.compiler}, "
         f"mujoco {m.mujoco or 'not installed'}",
         f"timing: {report.rounds} rounds interleaved, up to {report.calls} recorded inputs in "
         f"contact per case, {report.plant_periods} control periods per plant block, "
