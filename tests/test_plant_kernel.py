@@ -74,13 +74,18 @@ def _lockstep(robot, environment, q0, damping, torque, ticks) -> tuple[int, int]
     return in_contact, ticks - in_contact
 
 
+_SURFACE_FRICTION = [
+    (name, friction)
+    for name in SURFACES
+    for friction in (0.0, 0.3)
+    if SURFACES[name] is not None or friction == 0.0  # no friction without a surface
+]
+
+
 @pytest.mark.parametrize("damping", [None, [0.3, 0.1]], ids=["undamped", "damped"])
-@pytest.mark.parametrize("friction", [0.0, 0.3])
-@pytest.mark.parametrize("name", list(SURFACES))
+@pytest.mark.parametrize(("name", "friction"), _SURFACE_FRICTION)
 def test_compiled_rk4_follows_the_numpy_rk4(planar_robot, name, friction, damping):
     surface = SURFACES[name]
-    if surface is None and friction > 0.0:
-        pytest.skip("no friction without a surface")
     environment = None
     if surface is not None:
         environment = SpringEnvironment(surface, STIFFNESS, friction=friction, friction_slope=300.0)
