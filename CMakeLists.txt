@@ -44,7 +44,7 @@ target_compile_definitions(_core PRIVATE
   BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12)
 # The same arithmetic as the Python reference, in the same order: no fused
 # multiply-adds, no fast-math.
-set(HIC_OPTIMIZATION -O2 -ffp-contract=off)
+set(HIC_OPTIMIZATION -O3 -ffp-contract=off -fno-math-errno)
 target_compile_options(_core PRIVATE ${HIC_OPTIMIZATION} -Wno-deprecated-declarations)
 list(JOIN HIC_OPTIMIZATION " " HIC_OPTIMIZATION_TEXT)
 target_compile_definitions(_core PRIVATE HIC_OPTIMIZATION="${HIC_OPTIMIZATION_TEXT}")

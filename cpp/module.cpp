@@ -29,6 +29,7 @@
 #include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/algorithm/aba.hpp>
+#include <pinocchio/algorithm/cholesky.hpp>
 
 #include <cstddef>
 #include <stdexcept>
@@ -121,14 +122,19 @@ class Step {
     pin::getFrameJacobian(model_, data_, frame_, pin::LOCAL_WORLD_ALIGNED, jacobian_);
     drift_ = pin::getFrameClassicalAcceleration(model_, data_, frame_, pin::LOCAL_WORLD_ALIGNED)
                  .toVector();
-    pin::computeMinverse(model_, data_, q);  // the upper triangle
-    minv_ = data_.Minv;  // Data::Minv is row-major; the kernel reads column-major
-    pin::nonLinearEffects(model_, data_, q, v);
-    if (mass) {  // M for the posture only; crba fills the upper triangle
+    if (mass) {
+      // A posture needs M: crba (the upper triangle), then M⁻¹ from its sparse
+      // Cholesky factor, as the reference step does, instead of a second pass.
       pin::crba(model_, data_, q);
       mass_ = data_.M;
       mass_.triangularView<Eigen::StrictlyLower>() = mass_.transpose();
+      pin::cholesky::decompose(model_, data_);
+      pin::cholesky::computeMinv(model_, data_, minv_);
+    } else {
+      pin::computeMinverse(model_, data_, q);  // the upper triangle
+      minv_ = data_.Minv;  // Data::Minv is row-major; the kernel reads column-major
     }
+    pin::nonLinearEffects(model_, data_, q, v);
   }
 
   int run(const Vector& q_in, const Vector& v_in, const Vector& force, const Vector& pd,
