@@ -29,7 +29,6 @@ def test_the_rebuilt_model_gives_pinocchio_s_terms(name):
     """The model rebuilt joint by joint in C++ gives the Python model's J, J̇q̇, M⁻¹, h, M, pose."""
     robot = load_robot(name)
     model, frame = robot.model, robot.frame_id
-    data = model.createData()
     mem = np.zeros(_kernel.mem_layout(3, model.nv, model.nq)[2])
     mem[_kernel.P_M], mem[_kernel.P_K] = 3, 3
     mem[_kernel.P_NV], mem[_kernel.P_NQ] = model.nv, model.nq
@@ -38,24 +37,7 @@ def test_the_rebuilt_model_gives_pinocchio_s_terms(name):
     rng = np.random.default_rng(4)
     for _ in range(20):
         q = pin.randomConfiguration(model, -np.ones(model.nq), np.ones(model.nq))
-        v = rng.normal(size=model.nv)
-        jacobian, drift, minv, nle, mass, placement = step.terms(q, v)
-        pin.forwardKinematics(model, data, q, v, np.zeros(model.nv))
-        pin.computeJointJacobians(model, data)
-        world = pin.LOCAL_WORLD_ALIGNED
-        expected = (
-            pin.getFrameJacobian(model, data, frame, world),
-            pin.getFrameClassicalAcceleration(model, data, frame, world).vector,
-            _upper_to_full(pin.computeMinverse(model, data, q)),
-            pin.nonLinearEffects(model, data, q, v),
-            _upper_to_full(pin.crba(model, data, q)),
-            data.oMf[frame].homogeneous,
-        )
-        for actual, wanted in zip(
-            (jacobian, drift, minv, nle, mass, placement), expected, strict=True
-        ):
-            scale = max(1.0, float(np.abs(wanted).max()))
-            np.testing.assert_allclose(actual, wanted, rtol=0, atol=1e-12 * scale)
+        _terms_agree(model, frame, q, rng.normal(size=model.nv), step)
 
 
 def test_a_model_mem_disagrees_with_is_refused():

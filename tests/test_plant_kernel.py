@@ -14,6 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 import pytest
+from _continuous_arm import continuous_arm
 
 from hic import _core
 from hic._compiled_rk4 import CompiledRk4, supports
@@ -232,19 +233,6 @@ def test_a_non_finite_state_is_plant_diverged(planar_robot, compiled):
     with pytest.raises(PlantDiverged, match=r"no longer finite"):
         plant.step([1e300, -1e300])
     np.testing.assert_array_equal(plant.state.q, [0.1, 1.5])
-
-
-def continuous_arm() -> RobotModel:
-    """A turntable (continuous joint: q = (cos θ, sin θ), not a vector) and an elbow."""
-    model = pin.Model()
-    base = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "turntable")
-    model.appendBodyToJoint(base, pin.Inertia.FromSphere(2.0, 0.1), pin.SE3.Identity())
-    placement = pin.SE3(np.eye(3), np.array([0.3, 0.0, 0.0]))
-    elbow = model.addJoint(base, pin.JointModelRY(), placement, "elbow")
-    model.appendBodyToJoint(elbow, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3.Identity())
-    tip = pin.SE3(np.eye(3), np.array([0.2, 0.0, 0.0]))
-    model.addFrame(pin.Frame("tip", elbow, 0, tip, pin.FrameType.OP_FRAME))
-    return RobotModel(model, "tip", "xy")
 
 
 def test_compiled_is_used_only_where_it_applies(planar_robot):

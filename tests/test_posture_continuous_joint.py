@@ -10,25 +10,12 @@ posture must pull each joint the short way towards q_0.
 from __future__ import annotations
 
 import numpy as np
-import pinocchio as pin
 import pytest
+from _continuous_arm import continuous_arm
 
 from hic.posture import NullSpacePosture
-from hic.robot import RobotModel
 
 ATOL = 1e-12
-
-
-def continuous_arm() -> RobotModel:
-    model = pin.Model()
-    base = model.addJoint(0, pin.JointModelRUBZ(), pin.SE3.Identity(), "turntable")
-    model.appendBodyToJoint(base, pin.Inertia.FromSphere(2.0, 0.1), pin.SE3.Identity())
-    placement = pin.SE3(np.eye(3), np.array([0.3, 0.0, 0.0]))
-    elbow = model.addJoint(base, pin.JointModelRY(), placement, "elbow")
-    model.appendBodyToJoint(elbow, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3.Identity())
-    tip = pin.SE3(np.eye(3), np.array([0.2, 0.0, 0.0]))
-    model.addFrame(pin.Frame("tip", elbow, 0, tip, pin.FrameType.OP_FRAME))
-    return RobotModel(model, "tip", "xy")
 
 
 def configuration(turntable: float, elbow: float) -> np.ndarray:
