@@ -146,12 +146,8 @@ class Step {
         pd.shape(0) != static_cast<std::size_t>(k_) ||
         vd.shape(0) != static_cast<std::size_t>(m_) || ad.shape(0) != static_cast<std::size_t>(m_))
       return STATUS_BAD_SHAPE;
-    // Non-finite q or v: the kernel returns STATUS_BAD_INPUT before Pinocchio's
-    // results are used, but Pinocchio must not run on them either.
-    for (int i = 0; i < nq; ++i)
-      if (!std::isfinite(q_in.data()[i])) return hic::kernel::STATUS_BAD_INPUT;
-    for (int i = 0; i < nv; ++i)
-      if (!std::isfinite(v_in.data()[i])) return hic::kernel::STATUS_BAD_INPUT;
+    // A non-finite q or v only makes Pinocchio's results NaN: the kernel
+    // checks q and v first and returns STATUS_BAD_INPUT before it uses them.
     const Eigen::Map<const Eigen::VectorXd> q(q_in.data(), nq), v(v_in.data(), nv);
     compute_terms(q, v, posture_);
     const Eigen::Matrix4d placement = data_.oMf[frame_].toHomogeneousMatrix();

@@ -16,11 +16,10 @@ with the NumPy stage's arithmetic (the two agree to round-off,
 
 from __future__ import annotations
 
-import importlib.util
-
 import numpy as np
 import pinocchio as pin
 
+from hic import _kernel
 from hic._integrators import Contact, is_vector_space
 from hic.environment import SpringEnvironment
 from hic.surfaces import Cylinder, Plane, Sphere
@@ -116,7 +115,7 @@ def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
     """
     from hic._fast_step import _JOINT_KINDS
 
-    if importlib.util.find_spec("hic._core") is None or not is_vector_space(model):
+    if not _kernel.AVAILABLE or not is_vector_space(model):
         return False
     if any(model.joints[i].shortname() not in _JOINT_KINDS for i in range(1, model.njoints)):
         return False
