@@ -131,9 +131,7 @@ class FastStep:
         m, k, nv = c.task_dimension, c.translation_dimension, robot.nv  # type: ignore[attr-defined]
         self.m, self.k = m, k
         self.pose = robot.task_axes is TaskAxes.POSE
-        self.zero_v = np.zeros(nv)
         self.rotation_dummy = np.eye(3)  # the kernel's R_d argument for a task without orientation
-        self.mass_dummy = np.zeros((nv, nv))
         out_start, work_start, total = K.mem_layout(m, nv, robot.nq)
         # params, state, out and the kernel's scratch: one buffer, one argument.
         self.mem = np.zeros(total)
@@ -322,11 +320,6 @@ class FastStep:
         """The end effector's position at configuration ``q``, shape (3,) [m] (Python Pinocchio)."""
         pin.framesForwardKinematics(self.model, self.data, q)
         return np.array(self.data.oMf[self.frame_id].translation)
-
-    @property
-    def end_effector_rotation(self) -> np.ndarray:
-        """The end effector's orientation at the last successful step, shape (3, 3)."""
-        return np.array(self.out["ee_rotation"]).reshape(3, 3)
 
 
 __all__ = ["FastStep", "unsupported_reason"]
