@@ -12,7 +12,7 @@ in one process:
 * ``euler``: one semi-implicit Euler substep of :class:`hic.Plant`
   (``Plant.step`` at 100 substeps, divided by 100);
 * ``rk4 stage``: one RK4 stage of the default plant, compiled
-  (``hic._core.PlantRk4``, C++: :mod:`hic._compiled_rk4`; ``Plant.step`` at
+  (``hic._core.PlantRk4``, C++: :mod:`hic.sim.compiled_rk4`; ``Plant.step`` at
   25 RK4 steps, divided by 100 evaluations); ``rk4 step`` is four of them;
 * ``numpy stage``: the same with ``compiled=False`` (the NumPy reference).
 
@@ -36,10 +36,10 @@ import numpy as np
 import pinocchio as pin
 
 import hic
-from hic.environment import SpringEnvironment
-from hic.robots import load_robot
-from hic.study import PAPER_SURFACE, StudyConfig, paper_cases, run_case
-from hic.surfaces import Plane
+from hic.apps.study import PAPER_SURFACE, StudyConfig, paper_cases, run_case
+from hic.model.loading import load_robot
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
 
 
 def _placed(robot, surface, point, depth, guess):

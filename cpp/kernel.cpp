@@ -4,7 +4,7 @@
 // It runs the arithmetic of the numba kernel in the same order, so that the
 // two agree to rounding (~1e-15): the task dynamics of Eq. (9), the
 // constraint frame of Eqs. (2)-(5) and its rate Ṙ, the contact detector
-// (hic.contact), the bracket of Eq. (12), the law (Eq. (14) or Eqs.
+// (hic.control.contact), the bracket of Eq. (12), the law (Eq. (14) or Eqs.
 // (15)-(19)), the null-space posture, priority saturation and the
 // transactional commit of the state.
 //
@@ -96,7 +96,7 @@ void symmetric_from_upper(const double* upper, int n, double* out) {
     for (int j = 0; j < n; ++j) out[i * n + j] = j >= i ? upper[i + n * j] : upper[j + n * i];
 }
 
-// Mirror of hic._linalg.inverse_symmetric (m x m, row-major); false if it
+// Mirror of hic.model._linalg.inverse_symmetric (m x m, row-major); false if it
 // fails. Closed forms for m = 2 and 3 (which write `out` only on success),
 // Cholesky above. `w` is scratch of at least 3 m² floats (used for m > 3).
 bool inverse_symmetric(const double* A, double* out, int m, double* w) {
@@ -379,7 +379,7 @@ int step_core(double* mem,
   const int nv = static_cast<int>(p[P_NV]);
   const int nq = static_cast<int>(p[P_NQ]);
   const int nr = static_cast<int>(p[P_NORMAL_ROW]);
-  // --- the views of `out`, in the order of hic._kernel.out_layout (row-major)
+  // --- the views of `out`, in the order of hic.control.backends.native_layout.out_layout (row-major)
   int o = 0;
   double* o_tau = out + o;
   o += nv;
@@ -431,7 +431,7 @@ int step_core(double* mem,
   if (pose && !trusted && !rotation_ok(rotation_desired)) return STATUS_BAD_ROTATION;
 
   // --- end-effector placement; the orientation error log3(R_d Rᵀ) of a pose
-  // task, as hic.impedance.compute_task_error
+  // task, as hic.control.impedance.compute_task_error
   double position[3];
   double ee_rotation[9];  // row-major
   for (int i = 0; i < 3; ++i) {
@@ -655,7 +655,7 @@ int step_core(double* mem,
     matvec(Rdot, vel, frv, m, m);
   }
 
-  // --- contact detector (hic.contact.ContactDetector.propose)
+  // --- contact detector (hic.control.contact.ContactDetector.propose)
   const double gate = p[P_GATE];
   const bool has_gate = p[P_HAS_GATE] > 0.0;
   const bool clear = has_gate && distance < -gate;

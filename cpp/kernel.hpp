@@ -1,8 +1,8 @@
 // The compiled control step after the Pinocchio calls: a C++17 translation
 // of hic/_kernel.py's numba kernel (_step_core and its helpers).
 //
-// The kernel works on one float64 buffer `mem` laid out as hic._kernel lays
-// it out: params (P_*), state (S_*), out (hic._kernel.out_layout, row-major
+// The kernel works on one float64 buffer `mem` laid out as hic.control.backends.native_layout lays
+// it out: params (P_*), state (S_*), out (hic.control.backends.native_layout.out_layout, row-major
 // matrices) and scratch. Everything but the scratch is bit-compatible with
 // the numba kernel: same layout, same arithmetic in the same order. Compile
 // without fast-math and with -ffp-contract=off.
@@ -111,7 +111,7 @@ inline constexpr double LOG3_PRECISION = 0x1.965fea53d6e41p-18;
 
 // One control step after the Pinocchio calls; returns a STATUS_* code.
 //
-// On STATUS_OK the results are in `out` (their offsets: hic._kernel.out_layout)
+// On STATUS_OK the results are in `out` (their offsets: hic.control.backends.native_layout.out_layout)
 // and the state is committed; the flags are at mem[mem[P_FLAGS]]. On any
 // other status the state is untouched (parts of `out` may have been written).
 int step_core(double* mem,

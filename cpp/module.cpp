@@ -87,7 +87,7 @@ class Step {
   int nv() const { return model_.nv; }
 
   /// One control step: (status, in_contact, saturated, task_scale, contact_gated,
-  /// first_contact, force_normal, inertia_regularized), as hic._kernel.step.
+  /// first_contact, force_normal, inertia_regularized), as hic.control.backends.native_layout.step.
   nb::tuple call(Vector q, Vector v, Vector force, Vector position_desired,
                  Vector velocity_desired, Vector acceleration_desired, double force_desired,
                  Matrix3 rotation_desired) {
@@ -186,7 +186,7 @@ NB_MODULE(_core, mod) {
 #else
   mod.attr("COMPILER") = "unknown compiler " HIC_OPTIMIZATION;
 #endif
-  // The kernel's layout constants, checked against hic._kernel's in the tests.
+  // The kernel's layout constants, checked against hic.control.backends.native_layout's in the tests.
   nb::dict constants;
   constants["NV_MAX"] = K::NV_MAX;
   constants["P_M"] = K::P_M;

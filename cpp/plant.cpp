@@ -1,5 +1,5 @@
 // See plant.hpp. The RK4 stage, operation for operation as hic/_integrators.py
-// (rk4_steps, make_contact_function) and hic.environment.compute_friction_force
+// (rk4_steps, make_contact_function) and hic.sim.environment.compute_friction_force
 // compute it; only the order of a few sums differs (J[:3] v and J[:3]ᵀ f as
 // running sums over the joints, the RK4 weights accumulated stage by stage),
 // so the two agree to round-off.
@@ -41,7 +41,7 @@ namespace hic::plant {
 namespace {
 
 constexpr double NAN_VALUE = std::numeric_limits<double>::quiet_NaN();
-// hic.surfaces._GRADIENT_EPS: below this distance to a sphere's centre or a
+// hic.model.surfaces._GRADIENT_EPS: below this distance to a sphere's centre or a
 // cylinder's axis the normal is undefined.
 constexpr double GRADIENT_EPS = 1e-12;
 

@@ -28,7 +28,7 @@ from pathlib import Path
 
 import numpy as np
 
-import hic.scenarios as scenarios
+import hic.apps.scenarios as scenarios
 from hic import SimulationLog
 
 DOCS = Path(__file__).resolve().parent

@@ -15,10 +15,10 @@ import json
 import tempfile
 from pathlib import Path
 
-from hic.cli import main as hic_main
-from hic.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
-from hic.study import format_table
-from hic.visualization import export_html, screenshot_html
+from hic.apps.cli import main as hic_main
+from hic.apps.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import format_table
+from hic.apps.visualization import export_html, screenshot_html
 
 DOCS = Path(__file__).resolve().parent
 
@@ -30,7 +30,7 @@ def scenario_figures(name: str) -> None:
     print(format_table(results))
     payload = {"cases": [result.to_dict() for result in results]}
     (DOCS / f"{name}.json").write_text(json.dumps(payload, indent=2) + "\n")
-    from hic.plotting import plot_study
+    from hic.apps.plotting import plot_study
 
     plot_study(results, DOCS / f"{name}_plot.png", prepared.robot.effort_limit.tolist())
     start, end = prepared.steady_interval_s

@@ -33,9 +33,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hic.metrics import tangential_error
-from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-from hic.study import StudyConfig, paper_cases, run_case
+from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import StudyConfig, paper_cases, run_case
+from hic.logs.metrics import tangential_error
 
 DOCS = Path(__file__).resolve().parent
 MU = 0.3
@@ -56,9 +56,9 @@ def _paper(mode: str, law_index: int, plant: str = "hic", **plant_options: objec
     case = paper_cases()[law_index]
     if not plant_options:
         return case, run_case(config, case)
-    import hic.plants as plants
-    import hic.study as study
-    from hic.mujoco_plant import MujocoPlant
+    import hic.apps.study as study
+    import hic.sim.factory as plants
+    from hic.sim.mujoco_plant import MujocoPlant
 
     def make(name, robot, environment, q0, *, control_period, substeps):
         return MujocoPlant(

@@ -21,6 +21,8 @@ from pathlib import Path
 import numpy as np
 
 import hic
+import hic.apps.scenarios
+import hic.apps.study
 
 DOCS = Path(__file__).resolve().parent
 PLANTS = ("hic", "mujoco")
@@ -29,20 +31,24 @@ SCENARIO_SUBSTEPS = 10
 SCENARIOS = (("panda_tilted_plane", 1), ("panda_sphere_circle", 0))  # (name, case index)
 
 
-def _runs() -> dict[str, dict[str, hic.CaseResult]]:
+def _runs() -> dict[str, dict[str, hic.apps.study.CaseResult]]:
     """Every run on both plants: {run label: {plant: result}}."""
-    runs: dict[str, dict[str, hic.CaseResult]] = {}
-    for index, case in enumerate(hic.paper_cases()):
+    runs: dict[str, dict[str, hic.apps.study.CaseResult]] = {}
+    for index, case in enumerate(hic.apps.study.paper_cases()):
         label = f"paper case {index + 1}: {case.law}, mass x{case.mass_scale:g}"
         runs[label] = {
-            plant: hic.run_case(hic.StudyConfig(substeps=PAPER_SUBSTEPS, plant=plant), case)
+            plant: hic.apps.study.run_case(
+                hic.apps.study.StudyConfig(substeps=PAPER_SUBSTEPS, plant=plant), case
+            )
             for plant in PLANTS
         }
     for name, index in SCENARIOS:
-        prepared = hic.prepare_scenario(hic.get_scenario(name))
-        case = hic.scenario_cases(prepared.scenario)[index]
+        prepared = hic.apps.scenarios.prepare_scenario(hic.apps.scenarios.get_scenario(name))
+        case = hic.apps.scenarios.scenario_cases(prepared.scenario)[index]
         runs[f"{name}: {case.law}"] = {
-            plant: hic.run_scenario(prepared, case, substeps=SCENARIO_SUBSTEPS, plant=plant)
+            plant: hic.apps.scenarios.run_scenario(
+                prepared, case, substeps=SCENARIO_SUBSTEPS, plant=plant
+            )
             for plant in PLANTS
         }
     return runs
@@ -62,7 +68,7 @@ def _tangential_error_mm(log: hic.SimulationLog) -> np.ndarray:
     return tangential
 
 
-def _metrics(result: hic.CaseResult) -> dict[str, object]:
+def _metrics(result: hic.apps.study.CaseResult) -> dict[str, object]:
     m = result.metrics
     return {
         "peak_force_n": m.peak_force_n,

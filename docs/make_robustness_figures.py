@@ -26,16 +26,19 @@ from pathlib import Path
 import numpy as np
 
 import hic
-import hic.controller
-from hic.metrics import tangential_error
-from hic.saturation import SaturationResult
-from hic.study import PAPER_SURFACE, StudyConfig, first_contact_inertia, paper_cases
+import hic.control.controller
+import hic.logs
+import hic.sim
+import hic.trajectory
+from hic.apps.study import PAPER_SURFACE, StudyConfig, first_contact_inertia, paper_cases
+from hic.control.saturation import SaturationResult
+from hic.logs.metrics import tangential_error
 
 DOCS = Path(__file__).resolve().parent
 SUBSTEPS = 40
 NORMAL = PAPER_SURFACE.normal(np.zeros(3))
 CASES = paper_cases()[:2]
-DROPOUTS = hic.SensorFaults(
+DROPOUTS = hic.sim.SensorFaults(
     dropout_windows_s=tuple((1.6 + 0.2 * i, 0.006) for i in range(5)), dropout_nan=True
 )
 
@@ -47,17 +50,17 @@ def _clip(parts, limit):  # hic 0.1's per-joint clipping, for the "before" runs
 
 
 def run(
-    case: hic.study.Case,
+    case: hic.apps.study.Case,
     *,
-    faults: hic.SensorFaults | None = None,
+    faults: hic.sim.SensorFaults | None = None,
     detection: hic.ContactDetection | None = None,
     damping_force: float = 100.0,
-    trajectory: hic.Trajectory | None = None,
-    on_tick: Callable[[hic.Plant, hic.Tick], None] | None = None,
+    trajectory: hic.trajectory.Trajectory | None = None,
+    on_tick: Callable[[hic.Plant, hic.sim.Tick], None] | None = None,
     jitter: float = 0.0,
     duration: float = 3.0,
     control_rate_hz: float = 500.0,
-) -> tuple[hic.SimulationLog, hic.RunMetrics]:
+) -> tuple[hic.SimulationLog, hic.logs.RunMetrics]:
     """One run of the paper's setup with the given fault and settings."""
     config = StudyConfig(
         substeps=SUBSTEPS, damping_force=damping_force, control_rate_hz=control_rate_hz
@@ -65,7 +68,7 @@ def run(
     robot = hic.load_robot("planar_2link")
     nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
     q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
-    law = hic.laws.make_law(case.law, hic.ObserverParams(cutoff_hz=config.q_cutoff_hz))
+    law = hic.control.laws.make_law(case.law, hic.ObserverParams(cutoff_hz=config.q_cutoff_hz))
     controller = hic.HybridImpedanceController(
         nominal,
         PAPER_SURFACE,
@@ -81,9 +84,9 @@ def run(
         control_period=config.control_period,
         substeps=SUBSTEPS,
     )
-    sensor = hic.FaultySensor(faults or hic.SensorFaults(), 2, config.control_period)
+    sensor = hic.sim.FaultySensor(faults or hic.sim.SensorFaults(), 2, config.control_period)
 
-    def tick(state: hic.Tick) -> None:
+    def tick(state: hic.sim.Tick) -> None:
         if on_tick is not None:
             on_tick(plant, state)
 
@@ -100,7 +103,7 @@ def run(
 
 
 def _swap_at(time: float, environment: hic.SpringEnvironment):
-    def swap(plant: hic.Plant, tick: hic.Tick) -> None:
+    def swap(plant: hic.Plant, tick: hic.sim.Tick) -> None:
         if abs(tick.state.time - time) < 0.5 * plant.control_period:
             plant.environment = environment
 
@@ -115,25 +118,27 @@ def main() -> None:
 
     paper = hic.ContactDetection.paper()
     moved = hic.Plane((5.0, 1.0, 0.0), -2.0 - 0.05 * np.sqrt(26.0))
-    step = hic.ForceProfile(StudyConfig().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)])
+    step = hic.trajectory.ForceProfile(
+        StudyConfig().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)]
+    )
     faults: list[tuple[str, dict, dict]] = [
         (
             "noise σ = 0.5 N",
-            {"faults": hic.SensorFaults(force_noise=0.5, seed=1), "detection": paper},
-            {"faults": hic.SensorFaults(force_noise=0.5, seed=1)},
+            {"faults": hic.sim.SensorFaults(force_noise=0.5, seed=1), "detection": paper},
+            {"faults": hic.sim.SensorFaults(force_noise=0.5, seed=1)},
         ),
         (
             "noise σ = 2 N",
-            {"faults": hic.SensorFaults(force_noise=2.0, seed=1), "detection": paper},
-            {"faults": hic.SensorFaults(force_noise=2.0, seed=1)},
+            {"faults": hic.sim.SensorFaults(force_noise=2.0, seed=1), "detection": paper},
+            {"faults": hic.sim.SensorFaults(force_noise=2.0, seed=1)},
         ),
         (
             "bias +3 N along n̂",
             {
-                "faults": hic.SensorFaults(force_bias=hic.bias_along(NORMAL, 3.0, 2)),
+                "faults": hic.sim.SensorFaults(force_bias=hic.sim.bias_along(NORMAL, 3.0, 2)),
                 "detection": paper,
             },
-            {"faults": hic.SensorFaults(force_bias=hic.bias_along(NORMAL, 3.0, 2))},
+            {"faults": hic.sim.SensorFaults(force_bias=hic.sim.bias_along(NORMAL, 3.0, 2))},
         ),
         (
             "NaN dropouts, 5 × 6 ms in contact",
@@ -166,21 +171,21 @@ def main() -> None:
         ),
         (
             "sensor delay 2 ticks",
-            {"faults": hic.SensorFaults(force_delay_ticks=2), "detection": paper},
-            {"faults": hic.SensorFaults(force_delay_ticks=2)},
+            {"faults": hic.sim.SensorFaults(force_delay_ticks=2), "detection": paper},
+            {"faults": hic.sim.SensorFaults(force_delay_ticks=2)},
         ),
     ]
     inertia = first_contact_inertia(StudyConfig())  # W_nn = 1/(n̂ᵀ W⁻¹ n̂), 0.369 kg
     figure, axes = plt.subplots(len(faults), 2, figsize=(12, 2.2 * len(faults)), sharex=True)
     results: dict[str, dict[str, object]] = {}
-    original = hic.controller.compute_saturated_torque
+    original = hic.control.controller.compute_saturated_torque
     for row, (name, before, after) in enumerate(faults):
         results[name] = {}
         for column, case in enumerate(CASES):
             for label, settings in (("before", before), ("after", after)):
                 settings = dict(settings)
                 if settings.pop("clip", False):
-                    hic.controller.compute_saturated_torque = _clip
+                    hic.control.controller.compute_saturated_torque = _clip
                 if settings.pop("design", False):
                     settings["damping_force"] = hic.force_damping_for_ratio(
                         1.0,
@@ -198,7 +203,7 @@ def main() -> None:
                     metrics = hic.compute_metrics(log)
                     label += f" (stopped at {log.time[-1]:.2f} s: {type(err).__name__})"
                 finally:
-                    hic.controller.compute_saturated_torque = original
+                    hic.control.controller.compute_saturated_torque = original
                 results[name][f"{case.name}/{label.split(' (')[0]}"] = {
                     "damping_force": settings.get("damping_force", 100.0),
                     **metrics.to_dict(),
@@ -223,7 +228,7 @@ def main() -> None:
 def soak_figure(plt) -> dict[str, object]:  # type: ignore[no-untyped-def]
     """60 s of 2-s strokes along the surface with σ = 0.5 N and a +3 N bias, both laws."""
     config = StudyConfig()
-    strokes: list[hic.Trajectory] = [config.trajectory()]
+    strokes: list[hic.trajectory.Trajectory] = [config.trajectory()]
     ends = [np.array(config.end), np.array([0.376, 0.12])]  # both on or behind φ = 0
     start = config.move_start_s + config.move_duration_s
     while start + 2.0 <= 60.0:
@@ -232,12 +237,17 @@ def soak_figure(plt) -> dict[str, object]:  # type: ignore[no-untyped-def]
         )
         ends.reverse()
         start += 2.0
-    faults = hic.SensorFaults(force_noise=0.5, force_bias=hic.bias_along(NORMAL, 3.0, 2), seed=5)
+    faults = hic.sim.SensorFaults(
+        force_noise=0.5, force_bias=hic.sim.bias_along(NORMAL, 3.0, 2), seed=5
+    )
     figure, axes = plt.subplots(2, 1, figsize=(12, 5), sharex=True)
     summary: dict[str, object] = {}
     for case in CASES:
         log, metrics = run(
-            case, faults=faults, trajectory=hic.SequenceTrajectory(strokes), duration=60.0
+            case,
+            faults=faults,
+            trajectory=hic.trajectory.SequenceTrajectory(strokes),
+            duration=60.0,
         )
         summary[case.name] = metrics.to_dict()
         axes[0].plot(log.time, log.force_normal_true, lw=0.5, label=case.name)

@@ -1,4 +1,4 @@
-"""Validate hic.stability against closed-loop simulations and draw the stability maps.
+"""Validate hic.control.stability against closed-loop simulations and draw the stability maps.
 
     python docs/make_stability_figures.py              # 240 cells, 2 processes (~3 min)
     python docs/make_stability_figures.py --cells 40 --jobs 1
@@ -8,7 +8,7 @@ Each cell is a point-mass Cartesian robot (robots/point_mass_xy: two
 prismatic joints, so W = diag(m_x + m_y, m_y) exactly and W_nn = m_y on the
 plane y = 0 with normal +y) pressing λ_d = 20 N on a spring wall, run by the
 real ``hic.HybridImpedanceController`` (either law) and ``hic.Plant``
-through ``hic.simulate``, and compared with ``hic.stability.contact_stability``
+through ``hic.simulate``, and compared with ``hic.control.stability.contact_stability``
 of the same (T, k_e, α, B_fd, W_nn, law, Ŵ/W, delay).
 
 Simulation criterion (stated in the JSON): start at rest in contact at
@@ -49,7 +49,8 @@ from pathlib import Path
 import numpy as np
 
 import hic
-from hic.stability import (
+import hic.sim
+from hic.control.stability import (
     ContactLoop,
     contact_stability,
     effective_normal_inertia,
@@ -103,7 +104,7 @@ class Cell:
         )
 
 
-class DelayedForceSensor(hic.Sensor):
+class DelayedForceSensor(hic.sim.Sensor):
     """Exact joints; the force of ``delay_ticks`` ticks ago (the first one before that)."""
 
     def __init__(self, delay_ticks: int) -> None:
@@ -111,12 +112,12 @@ class DelayedForceSensor(hic.Sensor):
         self.delay_ticks = delay_ticks
         self._forces: deque[np.ndarray] = deque()
 
-    def measure(self, state: hic.PlantState) -> hic.Measurement:
+    def measure(self, state: hic.sim.PlantState) -> hic.sim.Measurement:
         force = state.contact_force[:2].copy()
         if not self._forces:
             self._forces.extend([force] * self.delay_ticks)
         self._forces.append(force)
-        return hic.Measurement(q=state.q, v=state.v, force=self._forces.popleft())
+        return hic.sim.Measurement(q=state.q, v=state.v, force=self._forces.popleft())
 
 
 _BASE: hic.RobotModel | None = None
@@ -143,7 +144,7 @@ def simulate_cell(cell: Cell, ticks: int = TICKS[0]) -> dict:
         true_robot.with_mass_scale(cell.nominal_inertia_ratio) if cell.law == "dob" else true_robot
     )
     surface = hic.Plane((0.0, 1.0, 0.0), 0.0)  # n̂ = +y, the wall fills y > 0
-    law = hic.laws.make_law(cell.law, hic.ObserverParams(cutoff_hz=60.0))
+    law = hic.control.laws.make_law(cell.law, hic.ObserverParams(cutoff_hz=60.0))
     controller = hic.HybridImpedanceController(
         nominal,
         surface,
@@ -273,7 +274,7 @@ def evaluate(cell: Cell) -> dict:
 
 def paper_arm() -> tuple[hic.RobotModel, np.ndarray, np.ndarray, np.ndarray]:
     """The paper's 2-link arm, its first contact point on 5x + y − 2 = 0, n̂, and W there."""
-    from hic.study import StudyConfig
+    from hic.apps.study import StudyConfig
 
     config = StudyConfig()
     start, end = np.array(config.start), np.array(config.end)
@@ -304,7 +305,7 @@ def paper_arm_scan(law: str, dampings: tuple[float, ...]) -> list[dict]:
             robot,
             surface,
             hic.ImpedanceGains(alpha=0.8, damping_force=damping),
-            hic.laws.make_law(law),
+            hic.control.laws.make_law(law),
             effort_limit=np.inf,
         )
         plant = hic.Plant(
@@ -482,7 +483,7 @@ def main() -> None:
     }
     (DOCS / "stability_validation.json").write_text(json.dumps(payload, indent=1) + "\n")
     plot_validation(results, DOCS / "stability_validation.png")
-    from hic.cli.stability import plot_stability_maps
+    from hic.apps.cli.stability import plot_stability_maps
 
     plot_stability_maps(
         ContactLoop(0.002, 1e5, 0.8, 100.0, effective), DOCS / "stability_map.png", both_laws=True

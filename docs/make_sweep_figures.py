@@ -29,7 +29,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from hic.sweep import PaperBase, load_results, make_grid, plot_agreement, plot_heat_map, sweep
+from hic.apps.sweep import PaperBase, load_results, make_grid, plot_agreement, plot_heat_map, sweep
 
 DOCS = Path(__file__).resolve().parent
 PAPER_GRID = ["environment_stiffness=1e4:1e7:7:log", "mass_scale=0.25,0.5,1.0,2.0,3.0,4.0"]

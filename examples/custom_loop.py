@@ -10,7 +10,7 @@ the torque. Here the "robot" is hic's simulated plant; on hardware, replace
     python examples/custom_loop.py --html out/loop.html
 
 With ``--meshcat`` the loop also draws every 15th state with
-``hic.visualization.Viewer.display`` (the arm, Σ^c and the force arrow);
+``hic.apps.visualization.Viewer.display`` (the arm, Σ^c and the force arrow);
 ``hic.simulate`` does this for you with ``on_tick=viewer.on_tick``. A
 ``hic.LogRecorder`` turns the loop's steps into a log, for the metrics and
 for ``--html`` (``export_html``).
@@ -53,7 +53,7 @@ def main() -> None:
 
     viewer = None
     if args.meshcat:
-        from hic.visualization import Viewer  # needs the viz extra
+        from hic.apps.visualization import Viewer  # needs the viz extra
 
         viewer = Viewer(true_robot, surface)  # prints its URL; binds 127.0.0.1
         viewer.show_path([start, end])
@@ -74,7 +74,7 @@ def main() -> None:
         viewer.close()
     log = recorder.log()
     if args.html is not None:
-        from hic.visualization import export_html
+        from hic.apps.visualization import export_html
 
         print(f"wrote {export_html(true_robot, surface, log, args.html)}")
 

@@ -1,14 +1,14 @@
-"""Gains for a new arm: design B_fd with hic.stability, check it, then run it.
+"""Gains for a new arm: design B_fd with hic.control.stability, check it, then run it.
 
 The Kinova Gen2 (j2s6s200) from example-robot-data presses 20 N on a table
 top at z = 0.34 m (n̂ = −z). The script
 
 1. finds the contact mode's inertia W_nn = 1 / (n̂ᵀ W⁻¹ n̂) at the contact pose
-   (hic.effective_normal_inertia), for a range of walls k_e;
+   (hic.control.stability.effective_normal_inertia), for a range of walls k_e;
 2. designs B_fd for a damping ratio ζ in discrete time at the control period
    (hic.force_damping_for_ratio, worst case over the k_e range) and prints the
    analysis of that gain and of the continuous-time formula 2ζ√(α k_e W_nn)
-   (hic.contact_stability);
+   (hic.control.stability.contact_stability);
 3. runs both laws with the designed gain and reports the contact.
 
     python examples/design_gains.py
@@ -21,6 +21,7 @@ import math
 import numpy as np
 
 import hic
+import hic.control.stability
 
 CONTACT = np.array([0.64, 0.0, 0.34])  # on the table top [m]
 TABLE = hic.Plane(normal=(0.0, 0.0, -1.0), offset=CONTACT[2])  # φ = 0.34 − z > 0 below
@@ -50,20 +51,22 @@ def main() -> None:
     q_contact = hic.solve_position_ik(robot, CONTACT, q_start)
     normal = TABLE.normal(CONTACT)
     inertia = robot.compute_task_dynamics(q_contact, np.zeros(robot.nv)).inertia
-    normal_inertia = hic.effective_normal_inertia(inertia, normal)  # [kg]
+    normal_inertia = hic.control.stability.effective_normal_inertia(inertia, normal)  # [kg]
     print(f"W_nn = {normal_inertia:.3f} kg (n̂ᵀ W n̂ = {normal @ inertia @ normal:.3f} kg)")
 
     print("| law | B_fd [N s/m] | worst ζ at T | margin | continuous 2ζ√(α k_e W_nn) |")
     print("|---|---|---|---|---|")
     designs = {}
     for law in ("model_based", "dob"):
-        design = hic.design_force_damping(
+        design = hic.control.stability.design_force_damping(
             args.damping_ratio, args.alpha, (low, high), normal_inertia, period, law=law
         )
         designs[law] = design.damping_force
         continuous = 2 * args.damping_ratio * math.sqrt(args.alpha * high * normal_inertia)
-        verdict = hic.contact_stability(
-            hic.ContactLoop(period, high, args.alpha, continuous, normal_inertia, law=law)
+        verdict = hic.control.stability.contact_stability(
+            hic.control.stability.ContactLoop(
+                period, high, args.alpha, continuous, normal_inertia, law=law
+            )
         )
         print(
             f"| {law} | {design.damping_force:.1f} | {design.damping_ratio:.3f} "

@@ -15,11 +15,13 @@ import argparse
 import numpy as np
 
 import hic
+import hic.logs
+import hic.sim
 
 SURFACE = hic.Plane(normal=(5.0, 1.0, 0.0), offset=-2.0)  # φ(x) = 5x + y − 2 [m]
 
 
-def run(args: argparse.Namespace, detection: hic.ContactDetection | None) -> hic.RunMetrics:
+def run(args: argparse.Namespace, detection: hic.ContactDetection | None) -> hic.logs.RunMetrics:
     robot = hic.load_robot("planar_2link")
     nominal = robot if args.law == "model_based" else robot.with_mass_scale(args.mass_scale)
     trajectory = hic.LineTrajectory(
@@ -34,14 +36,14 @@ def run(args: argparse.Namespace, detection: hic.ContactDetection | None) -> hic
         contact_detection=detection,
     )
     plant = hic.Plant(robot, hic.SpringEnvironment(SURFACE, 1e5), q0, substeps=args.substeps)
-    faults = hic.SensorFaults(
+    faults = hic.sim.SensorFaults(
         force_noise=args.force_noise,  # σ per axis [N]
-        force_bias=hic.bias_along(SURFACE.normal(np.zeros(3)), args.force_bias, 2),  # [N]
+        force_bias=hic.sim.bias_along(SURFACE.normal(np.zeros(3)), args.force_bias, 2),  # [N]
         dropout_rate_hz=args.dropouts,  # held samples, 4 ms each
         dropout_duration_s=0.004,
         seed=args.seed,
     )
-    sensor = hic.FaultySensor(faults, force_dimension=2)
+    sensor = hic.sim.FaultySensor(faults, force_dimension=2)
     log = hic.simulate(controller, plant, trajectory, args.duration, sensor)
     return hic.compute_metrics(log)
 

@@ -14,6 +14,7 @@ import json
 from pathlib import Path
 
 import hic
+import hic.apps.study
 
 
 def _with_case(path: Path, name: str, many: bool) -> Path:
@@ -32,18 +33,20 @@ def main() -> None:
     parser.add_argument("--log", type=Path, default=None, help="the log of each case (.npz/.csv)")
     args = parser.parse_args()
 
-    config = hic.StudyConfig(  # the paper's parameters unless given
+    config = hic.apps.study.StudyConfig(  # the paper's parameters unless given
         mass_scale=args.mass_scale,
         duration_s=args.duration,
         move_duration_s=args.move_duration,
         substeps=args.substeps,
     )
     if args.law is None:
-        cases = hic.paper_cases(args.mass_scale)
+        cases = hic.apps.study.paper_cases(args.mass_scale)
     else:
-        cases = [hic.single_case(args.law, args.mass_scale if args.law == "dob" else 1.0)]
-    results = [hic.run_case(config, case) for case in cases]
-    print(hic.format_table(results))
+        cases = [
+            hic.apps.study.single_case(args.law, args.mass_scale if args.law == "dob" else 1.0)
+        ]
+    results = [hic.apps.study.run_case(config, case) for case in cases]
+    print(hic.apps.study.format_table(results))
     many = len(results) > 1
     limits = hic.load_robot("planar_2link").effort_limit  # [N m]
     for result in results:

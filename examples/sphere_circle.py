@@ -19,6 +19,8 @@ from pathlib import Path
 import numpy as np
 
 import hic
+import hic.apps.study
+import hic.control.stability
 
 READY = np.array([0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398])  # [rad]
 
@@ -55,7 +57,7 @@ def main() -> None:
 
     # Gains for this arm: the contact mode's inertia W_nn = 1 / (n̂ᵀ W⁻¹ n̂) ≈ 1.6 kg
     # at first contact (the paper's arm: 0.37 kg); B_fd designed at the 500 Hz rate.
-    normal_inertia = hic.effective_normal_inertia(
+    normal_inertia = hic.control.stability.effective_normal_inertia(
         robot.compute_task_dynamics(q_start, np.zeros(robot.nv)).inertia,
         sphere.normal(first_contact),
     )
@@ -67,8 +69,10 @@ def main() -> None:
     )
     duration = circle.end_time + 0.5
     cases = [
-        hic.Case("sphere-model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
-        hic.Case("sphere-dob", "dob", args.mass_scale, f"mass x{args.mass_scale:g}, DOB"),
+        hic.apps.study.Case("sphere-model-based", "model_based", 1.0, "perfect model, Eq. (14)"),
+        hic.apps.study.Case(
+            "sphere-dob", "dob", args.mass_scale, f"mass x{args.mass_scale:g}, DOB"
+        ),
     ]
     results = []
     for case in cases:
@@ -89,18 +93,18 @@ def main() -> None:
         metrics = hic.compute_metrics(
             log, steady_interval_s=sliding if sliding[0] < sliding[1] else None
         )
-        results.append(hic.CaseResult(case, metrics, log))
+        results.append(hic.apps.study.CaseResult(case, metrics, log))
         for option, write in ((args.plot, hic.plot_log), (args.log, hic.save_log)):
             if option is not None:
                 path = option.with_name(f"{option.stem}-{case.name}{option.suffix}")
                 print(f"wrote {write(log, path)}")
         if args.html is not None:
-            from hic.visualization import export_html  # the viz extra
+            from hic.apps.visualization import export_html  # the viz extra
 
             path = args.html.with_name(f"{args.html.stem}-{case.name}.html")
             print(f"wrote {export_html(robot, sphere, log, path)}")
     print(f"B_fd = {gains.damping_force:.0f} N s/m for W_nn = {normal_inertia:.2f} kg")
-    print(hic.format_table(results))
+    print(hic.apps.study.format_table(results))
 
 
 if __name__ == "__main__":

@@ -17,6 +17,8 @@ import argparse
 from pathlib import Path
 
 import hic
+import hic.apps.scenarios
+import hic.apps.study
 
 
 def main() -> None:
@@ -29,17 +31,21 @@ def main() -> None:
     parser.add_argument("--log", type=Path, default=None, help="the log of each case")
     args = parser.parse_args()
 
-    scenario = hic.get_scenario(f"{args.robot}_tilted_plane")
-    prepared = hic.prepare_scenario(scenario)  # checks reach and gains before any run
-    cases = [c for c in hic.scenario_cases(scenario) if args.law in (None, c.law)]
+    scenario = hic.apps.scenarios.get_scenario(f"{args.robot}_tilted_plane")
+    prepared = hic.apps.scenarios.prepare_scenario(
+        scenario
+    )  # checks reach and gains before any run
+    cases = [c for c in hic.apps.scenarios.scenario_cases(scenario) if args.law in (None, c.law)]
     print(
         f"B_fd = {prepared.gains.damping_force:.0f} N s/m (W_nn = {prepared.normal_inertia:.2f} kg)"
     )
     results = [
-        hic.run_scenario(prepared, case, substeps=args.substeps, duration_s=args.duration)
+        hic.apps.scenarios.run_scenario(
+            prepared, case, substeps=args.substeps, duration_s=args.duration
+        )
         for case in cases
     ]
-    print(hic.format_table(results))
+    print(hic.apps.study.format_table(results))
     for result in results:
         slug = result.case.name.replace("/", "-")
         if args.plot is not None:

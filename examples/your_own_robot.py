@@ -8,9 +8,9 @@ own robot"):
 2. build the table (``hic.Plane.table``: the material below z = height) and
    a straight line on it, after an approach along the normal;
 3. design the gains: the contact inertia W_nn = 1 / (n̂ᵀ W⁻¹ n̂) along the
-   line (``hic.effective_normal_inertia``), B_fd for a damping ratio in
-   discrete time over that range (``hic.design_force_damping``), checked
-   with ``hic.contact_stability``;
+   line (``hic.control.stability.effective_normal_inertia``), B_fd for a damping ratio in
+   discrete time over that range (``hic.control.stability.design_force_damping``), checked
+   with ``hic.control.stability.contact_stability``;
 4. run it (``hic.simulate``), plot it (``hic.plot_log``) and record it
    (``hic.save_log``); ``--hand-written-loop`` runs the same loop by hand
    with a ``hic.LogRecorder``, as on hardware.
@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 import hic
+import hic.control.stability
 
 TABLE_HEIGHT = 0.30  # [m]
 LINE = (np.array([0.55, -0.10, TABLE_HEIGHT]), np.array([0.55, 0.10, TABLE_HEIGHT]))  # [m]
@@ -33,7 +34,7 @@ FORCE = 20.0  # λ_d [N]
 STIFFNESS = 1.0e5  # the table's k_e [N/m]
 PERIOD = 1.0 / 500.0  # control period T [s]
 # ζ of the contact mode: the DOB's Q-filter lag caps it at 0.44 here at 500 Hz
-# (hic.design_force_damping warns and returns its best if asked for more).
+# (hic.control.stability.design_force_damping warns and returns its best if asked for more).
 DAMPING_RATIO = {"model_based": 1.0, "dob": 0.4}
 
 
@@ -62,16 +63,16 @@ def main() -> None:
     guess = robot.neutral_configuration()  # selects the IK branch [rad]
     q_start = hic.solve_position_ik(robot, above, guess)
 
-    # 3. Gains. W_nn along the line sets B_fd (hic.stability); K_d and B_pd
+    # 3. Gains. W_nn along the line sets B_fd (hic.control.stability); K_d and B_pd
     # give the tangential rows W ë + B ė + K e = 0 a bandwidth of √(K/W).
     inertias: list[float] = []
     q = q_start
     for s in np.linspace(0.0, 1.0, 5):
         q = hic.solve_position_ik(robot, (1.0 - s) * LINE[0] + s * LINE[1], q)
         inertia = robot.compute_task_dynamics(q, np.zeros(robot.nv)).inertia
-        inertias.append(hic.effective_normal_inertia(inertia, normal))
+        inertias.append(hic.control.stability.effective_normal_inertia(inertia, normal))
     span = (min(inertias), max(inertias))
-    design = hic.design_force_damping(
+    design = hic.control.stability.design_force_damping(
         DAMPING_RATIO[args.law],
         0.8,
         STIFFNESS,
@@ -84,7 +85,7 @@ def main() -> None:
         alpha=0.8, damping_position=80.0, damping_force=design.damping_force, stiffness=1600.0
     )
     for w_nn in span:
-        loop = hic.ContactLoop(
+        loop = hic.control.stability.ContactLoop(
             PERIOD,
             STIFFNESS,
             gains.alpha,
@@ -93,7 +94,7 @@ def main() -> None:
             law=args.law,
             nominal_inertia_ratio=args.mass_scale,
         )
-        verdict = hic.contact_stability(loop)
+        verdict = hic.control.stability.contact_stability(loop)
         print(
             f"W_nn = {w_nn:.2f} kg: B_fd = {design.damping_force:.0f} N s/m is "
             f"{'stable' if verdict.stable else 'UNSTABLE'} (ρ = {verdict.spectral_radius:.3f})"

@@ -1,221 +1,166 @@
 """hic: hybrid impedance control for free and contact motion, on Pinocchio.
 
-The public API re-exported here covers one control step and the plant to
-close the loop around it::
+The top level holds what a newcomer needs to load a robot, describe a
+surface, build the controller, close the loop, log, plot and view::
 
     robot = hic.load_robot("planar_2link")
     controller = hic.HybridImpedanceController(robot, hic.Plane((5, 1, 0), -2.0))
     output = controller.compute(q, v, force, reference)   # output.tau [N m]
+
+Everything else lives in its layer, each importing only the ones before it:
+:mod:`hic.model` (robot, task space, surfaces, IK) -> :mod:`hic.control`
+(the controller, its parts, the laws, the stability design, the step's two
+backends) -> :mod:`hic.trajectory` -> :mod:`hic.logs` (logs, recording,
+files, metrics) -> :mod:`hic.sim` (plants, sensors, the simulate loop) ->
+:mod:`hic.apps` (the paper's study, scenarios, plots, sweeps, benchmarks,
+the viewer and the command line). The errors are in :mod:`hic.exceptions`.
+A name that used to be at the top level still works for one release, with a
+``DeprecationWarning`` naming its new place.
 """
 
 from importlib.metadata import PackageNotFoundError, version
 
-from hic.constraint_frame import ConstraintFrame, compute_constraint_rotation
-from hic.contact import ContactDetection, ContactDetector
-from hic.controller import ControlOutput, HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.exceptions import (
-    ContactStabilityWarning,
-    DegenerateSurface,
-    FrameNotFound,
-    HicError,
-    InvalidGains,
-    InvalidInput,
-    InvalidParameter,
-    InvalidShape,
-    InverseKinematicsFailed,
-    MissingDependency,
-    MissingMeshWarning,
-    NonFiniteInput,
-    NonFiniteResult,
-    NotSetUp,
-    OutputPathError,
-    OutsideJointLimits,
-    PlantDiverged,
-    RedundancyWarning,
-    ResourceLimitExceeded,
-    RobotDescriptionError,
-    RobotNotFound,
-    ScenarioNotFound,
-    SensorFault,
-    SensorFaultWarning,
-    SingularConfiguration,
-    StartStateWarning,
-    UnstableContact,
-    ViewerError,
-    WorkspaceError,
-)
-from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
-from hic.kinematics import solve_position_ik
-from hic.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
-from hic.log_io import load_log, save_log
-from hic.metrics import RunMetrics, compute_metrics
-from hic.plant import Plant, PlantState
-from hic.plotting import figure_for_log, plot_log
-from hic.posture import NullSpacePosture, PostureGains
-from hic.qfilter import QFilter
-from hic.reference import TaskReference
-from hic.robot import JointState, RobotModel
-from hic.robots import available_robots, load_robot
-from hic.saturation import compute_saturated_torque
-from hic.scenarios import (
-    PreparedScenario,
-    Scenario,
-    get_scenario,
-    prepare_scenario,
-    run_scenario,
-    scenario_cases,
-)
-from hic.selection import Selection, compute_selection
-from hic.sensing import FaultySensor, IdealSensor, Measurement, Sensor, SensorFaults, bias_along
-from hic.simulation import LogRecorder, SimulationLog, Tick, simulate
-from hic.stability import (
-    ContactLoop,
-    ContactStability,
-    contact_stability,
-    design_force_damping,
-    effective_normal_inertia,
-)
-from hic.study import (
-    Case,
-    CaseResult,
-    StudyConfig,
-    format_table,
-    paper_cases,
-    run_case,
-    single_case,
-)
-from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
-from hic.task_space import TaskAxes, TaskDynamics
-from hic.trajectory import (
-    CircleTrajectory,
-    ForceProfile,
-    LineTrajectory,
-    SequenceTrajectory,
-    Trajectory,
-    approach_then,
-)
+from hic import _moved
+from hic.control.contact import ContactDetection
+from hic.control.controller import ControlOutput, HybridImpedanceController
+from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
+from hic.control.posture import NullSpacePosture, PostureGains
+from hic.control.reference import TaskReference
+from hic.exceptions import HicError
+from hic.logs.io import load_log, save_log
+from hic.logs.log import SimulationLog
+from hic.logs.metrics import compute_metrics
+from hic.logs.recording import LogRecorder
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.loading import available_robots, load_robot
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.model.task_space import TaskAxes
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import simulate
+from hic.sim.plant import Plant
+from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
+
+_moved.install()
 
 try:
     __version__ = version("hic")
 except PackageNotFoundError:  # pragma: no cover - running from a source tree
     __version__ = "0.0.0+unknown"
 
+_OPTIONAL = {
+    "MujocoPlant": "hic.sim.mujoco_plant",  # the mujoco extra
+    "Viewer": "hic.apps.visualization",  # the viz extra
+    "plot_log": "hic.apps.plotting",  # the plot extra (matplotlib, imported when called)
+}
+"""Top-level names imported on first use, so that ``import hic`` needs no optional extra."""
+
+_MOVED_NAMES = {
+    **dict.fromkeys(
+        "Case CaseResult StudyConfig format_table paper_cases run_case single_case".split(),
+        "hic.apps.study",
+    ),
+    **dict.fromkeys(
+        "PreparedScenario Scenario get_scenario prepare_scenario run_scenario "
+        "scenario_cases".split(),
+        "hic.apps.scenarios",
+    ),
+    "figure_for_log": "hic.apps.plotting",
+    "run_benchmark": "hic.apps.bench",
+    **dict.fromkeys(
+        "ConstraintFrame compute_constraint_rotation ContactDetector ControlLaw "
+        "DisturbanceObserverLaw ModelBasedLaw QFilter compute_saturated_torque Selection "
+        "compute_selection".split(),
+        "hic.control",
+    ),
+    **dict.fromkeys(
+        "ContactLoop ContactStability contact_stability design_force_damping "
+        "effective_normal_inertia".split(),
+        "hic.control.stability",
+    ),
+    **dict.fromkeys(
+        "ContactStabilityWarning DegenerateSurface FrameNotFound InvalidGains InvalidInput "
+        "InvalidParameter InvalidShape InverseKinematicsFailed MissingDependency "
+        "MissingMeshWarning NonFiniteInput NonFiniteResult NotSetUp OutputPathError "
+        "OutsideJointLimits PlantDiverged RedundancyWarning ResourceLimitExceeded "
+        "RobotDescriptionError RobotNotFound ScenarioNotFound SensorFault SensorFaultWarning "
+        "SingularConfiguration StartStateWarning UnstableContact ViewerError "
+        "WorkspaceError".split(),
+        "hic.exceptions",
+    ),
+    "RunMetrics": "hic.logs",
+    **dict.fromkeys("JointState ImplicitSurface TaskDynamics".split(), "hic.model"),
+    **dict.fromkeys(
+        "Tick PlantState FaultySensor IdealSensor Measurement Sensor SensorFaults "
+        "bias_along".split(),
+        "hic.sim",
+    ),
+    **dict.fromkeys("Trajectory ForceProfile SequenceTrajectory".split(), "hic.trajectory"),
+}
+"""Names that left the top level in 0.2, and the module that has them now."""
+
 
 def __getattr__(name: str) -> object:
-    """``hic.benchmark`` and ``hic.run_benchmark``, imported on first use, not by ``import hic``."""
-    if name in ("benchmark", "run_benchmark"):
-        from importlib import import_module
+    """The optional top-level names on first use; moved names with a ``DeprecationWarning``."""
+    from importlib import import_module
 
-        module = import_module("hic.benchmark")
-        return module if name == "benchmark" else module.run_benchmark
+    if name in _OPTIONAL:
+        value = getattr(import_module(_OPTIONAL[name]), name)
+        globals()[name] = value
+        return value
+    if name in _MOVED_NAMES or name == "benchmark":
+        import warnings
+
+        if name == "benchmark":  # the package hic.benchmark, now hic.apps.bench
+            warnings.warn(
+                "hic.benchmark moved to hic.apps.bench; the old name works until the next release",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+            return import_module("hic.apps.bench")
+        place = _MOVED_NAMES[name]
+        warnings.warn(
+            f"hic.{name} moved to {place}.{name}; the top-level name works until the next release",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return getattr(import_module(place), name)
     raise AttributeError(f"module 'hic' has no attribute {name!r}")
 
 
 __all__ = [
-    "Case",
-    "CaseResult",
     "CircleTrajectory",
-    "ConstraintFrame",
     "ContactDetection",
-    "ContactDetector",
-    "ContactLoop",
-    "ContactStability",
-    "ContactStabilityWarning",
-    "ControlLaw",
     "ControlOutput",
     "Cylinder",
-    "DegenerateSurface",
-    "DisturbanceObserverLaw",
-    "FaultySensor",
-    "ForceProfile",
-    "FrameNotFound",
     "HicError",
     "HybridImpedanceController",
-    "IdealSensor",
     "ImpedanceGains",
-    "ImplicitSurface",
-    "InvalidGains",
-    "InvalidInput",
-    "InvalidParameter",
-    "InvalidShape",
-    "InverseKinematicsFailed",
-    "JointState",
     "LineTrajectory",
     "LogRecorder",
-    "Measurement",
-    "MissingDependency",
-    "MissingMeshWarning",
-    "ModelBasedLaw",
-    "NonFiniteInput",
-    "NonFiniteResult",
-    "NotSetUp",
+    "MujocoPlant",
     "NullSpacePosture",
     "ObserverParams",
-    "OutputPathError",
-    "OutsideJointLimits",
     "Plane",
     "Plant",
-    "PlantDiverged",
-    "PlantState",
     "PostureGains",
-    "PreparedScenario",
-    "QFilter",
-    "RedundancyWarning",
-    "ResourceLimitExceeded",
-    "RobotDescriptionError",
     "RobotModel",
-    "RobotNotFound",
-    "RunMetrics",
-    "Scenario",
-    "ScenarioNotFound",
-    "Selection",
-    "Sensor",
-    "SensorFault",
-    "SensorFaultWarning",
-    "SensorFaults",
-    "SequenceTrajectory",
     "SimulationLog",
-    "SingularConfiguration",
     "Sphere",
     "SpringEnvironment",
-    "StartStateWarning",
-    "StudyConfig",
     "Surface",
     "TaskAxes",
-    "TaskDynamics",
     "TaskReference",
-    "Tick",
-    "Trajectory",
-    "UnstableContact",
-    "ViewerError",
-    "WorkspaceError",
+    "Viewer",
     "__version__",
     "approach_then",
     "available_robots",
-    "bias_along",
-    "compute_constraint_rotation",
     "compute_metrics",
-    "compute_saturated_torque",
-    "compute_selection",
-    "contact_stability",
-    "design_force_damping",
-    "effective_normal_inertia",
-    "figure_for_log",
     "force_damping_for_ratio",
-    "format_table",
-    "get_scenario",
     "load_log",
     "load_robot",
-    "paper_cases",
     "plot_log",
-    "prepare_scenario",
-    "run_benchmark",
-    "run_case",
-    "run_scenario",
     "save_log",
-    "scenario_cases",
     "simulate",
-    "single_case",
     "solve_position_ik",
 ]

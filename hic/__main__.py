@@ -2,6 +2,6 @@
 
 import sys
 
-from hic.cli import main
+from hic.apps.cli import main
 
 sys.exit(main())

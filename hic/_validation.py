@@ -390,9 +390,9 @@ JOINT_LIMIT_TOLERANCE = 1e-9
 def joint_limit_violation(model: object, q: np.ndarray) -> str | None:
     """The first joint of ``q`` outside ``model``'s position limits, in words, or None.
 
-    Uses :func:`hic.urdf.joint_limits`, so continuous joints (two
+    Uses :func:`hic.model.description_checks.joint_limits`, so continuous joints (two
     coordinates cos θ, sin θ, nq ≠ nv) and revolute joints with limits
-    beyond ±:data:`hic.urdf.UNBOUNDED_ANGLE` count as unbounded. A bounded
+    beyond ±:data:`hic.model.description_checks.UNBOUNDED_ANGLE` count as unbounded. A bounded
     angle outside its limits that has an equivalent θ ± 2πk inside them is
     reported as such (the hint says so). Not for a hot path: it reads the
     model's joints each call.
@@ -404,8 +404,8 @@ def joint_limit_violation(model: object, q: np.ndarray) -> str | None:
     Returns:
         E.g. ``"joint 'elbow' at 3.5 rad, outside [-3.14, 3.14] rad"``, or None.
     """
-    from hic.kinematics import wrap_to_limits
-    from hic.urdf import joint_limits
+    from hic.model.description_checks import joint_limits
+    from hic.model.inverse_kinematics import wrap_to_limits
 
     limits = joint_limits(model)
     below = q < limits.lower - JOINT_LIMIT_TOLERANCE

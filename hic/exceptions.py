@@ -90,7 +90,7 @@ class RobotNotFound(HicError, LookupError):
 
 
 class ScenarioNotFound(HicError, LookupError):
-    """A scenario name is not in :data:`hic.scenarios.SCENARIOS`.
+    """A scenario name is not in :data:`hic.apps.scenarios.SCENARIOS`.
 
     Attributes:
         name: The name that was asked for.
@@ -255,7 +255,7 @@ class RedundancyWarning(UserWarning):
 class UnstableContact(InvalidGains):
     """Gains that cannot hold a stable contact at the control period.
 
-    Raised by the discrete-time design helpers of :mod:`hic.stability` when
+    Raised by the discrete-time design helpers of :mod:`hic.control.stability` when
     no gain in the searched range is stable, and by the command line when a
     user's fixed gains are predicted unstable before a run.
 
@@ -311,7 +311,7 @@ class SensorFaultWarning(UserWarning):
 class OutsideJointLimits(InverseKinematicsFailed, WorkspaceError):
     """The IK reached its target only by leaving the joint limits.
 
-    Raised by :mod:`hic.kinematics` when no attempt within the limits
+    Raised by :mod:`hic.model.inverse_kinematics` when no attempt within the limits
     converges but the unconstrained iteration from the same start does: the
     target is out of reach within the limits, or (when the message says
     "another branch") reachable within them only on another branch than the
@@ -349,12 +349,12 @@ class ResourceLimitExceeded(InvalidParameter):
     """A run would take more time or memory than hic's resource limits allow.
 
     Raised before any work: by :class:`hic.Plant` (substeps per control
-    period above :data:`hic.plant.MAX_SUBSTEPS_PER_PERIOD`), by
+    period above :data:`hic.sim.plant.MAX_SUBSTEPS_PER_PERIOD`), by
     :func:`hic.simulate` (plant substeps in total above
-    :data:`hic.simulation.MAX_PLANT_SUBSTEPS`, or a log larger than
-    :data:`hic.simulation.MAX_LOG_BYTES`) and by the command line, which
+    :data:`hic.sim.loop.MAX_PLANT_SUBSTEPS`, or a log larger than
+    :data:`hic.sim.loop.MAX_LOG_BYTES`) and by the command line, which
     names the flag. Pass ``resource_limits=False`` (``--no-resource-limits``
-    on the command line, or ``with hic.simulation.resource_limits(False):``)
+    on the command line, or ``with hic.sim.loop.resource_limits(False):``)
     to go past a limit on purpose.
 
     Attributes:

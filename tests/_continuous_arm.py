@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from hic.robot import RobotModel
+from hic.model.robot import RobotModel
 
 
 def continuous_arm() -> RobotModel:

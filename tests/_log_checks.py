@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from hic.log import ARRAY_FIELDS, SimulationLog
+from hic.logs.log import ARRAY_FIELDS, SimulationLog
 
 
 def assert_logs_identical(actual: SimulationLog, expected: SimulationLog) -> None:

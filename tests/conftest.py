@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import pytest
 
-from hic.robot import RobotModel
-from hic.robots import load_robot
-from hic.surfaces import Plane
+from hic.model.loading import load_robot
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
 
 
 @pytest.fixture(scope="session")
@@ -52,7 +52,7 @@ def paper_plane() -> Plane:
 @pytest.fixture(scope="session")
 def contact_log():
     """A short run of the paper's study that reaches the plane (contact from ~0.28 s)."""
-    from hic.study import StudyConfig, run_case, single_case
+    from hic.apps.study import StudyConfig, run_case, single_case
 
     config = StudyConfig(duration_s=0.6, move_start_s=0.0, move_duration_s=0.5)
     log = run_case(config, single_case("model_based")).log

@@ -22,14 +22,14 @@ from pathlib import Path
 
 import pytest
 
-import hic.cli
-import hic.cli.outputs
-import hic.cli.paper
-import hic.plant
-import hic.visualization
-from hic.cli import main
-from hic.metrics import RunMetrics
-from hic.study import CaseResult
+import hic.apps.cli
+import hic.apps.cli.outputs
+import hic.apps.cli.paper
+import hic.apps.visualization
+import hic.sim.plant
+from hic.apps.cli import main
+from hic.apps.study import CaseResult
+from hic.logs.metrics import RunMetrics
 
 SHORT = ["--law", "model_based", "--duration", "0.1", "--move-start", "0.0"]
 """A paper run of 50 ticks, for the tests that do run."""
@@ -50,8 +50,8 @@ def nothing_runs(monkeypatch):
     def viewer(*args, **kwargs):
         raise AssertionError("a MeshCat Viewer was built before the refusal")
 
-    monkeypatch.setattr(hic.plant.Plant, "step", step)
-    monkeypatch.setattr(hic.visualization, "Viewer", viewer)
+    monkeypatch.setattr(hic.sim.plant.Plant, "step", step)
+    monkeypatch.setattr(hic.apps.visualization, "Viewer", viewer)
 
 
 def _no_matplotlib(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -68,7 +68,9 @@ def _no_meshcat(monkeypatch: pytest.MonkeyPatch) -> None:
 
 def _full_disk(monkeypatch: pytest.MonkeyPatch) -> None:
     usage = collections.namedtuple("usage", "total used free")
-    monkeypatch.setattr(hic.cli.outputs.shutil, "disk_usage", lambda path: usage(10**9, 10**9, 0))
+    monkeypatch.setattr(
+        hic.apps.cli.outputs.shutil, "disk_usage", lambda path: usage(10**9, 10**9, 0)
+    )
 
 
 # Each case: (id, argv with "{tmp}" for the output directory, the flag named,
@@ -274,17 +276,17 @@ def fake_runs(monkeypatch):
     calls = []
 
     def fake_run_case(config, case, *, on_tick=None, fast=False):
-        from hic.robots import load_robot
+        from hic.model.loading import load_robot
 
         # The plant run_case would build: allowed only with the limits off.
         robot = load_robot("planar_2link")
-        plant = hic.plant.Plant(robot, None, [0.1, 1.5], substeps=config.substeps)
+        plant = hic.sim.plant.Plant(robot, None, [0.1, 1.5], substeps=config.substeps)
         calls.append((config, case, plant))
         names = [field.name for field in dataclasses.fields(RunMetrics)]
         metrics = RunMetrics(**{**dict.fromkeys(names, 0), "peak_torque_nm": [0.0, 0.0]})
         return CaseResult(case=case, metrics=metrics, log=None)
 
-    monkeypatch.setattr(hic.cli.paper, "run_case", fake_run_case)
+    monkeypatch.setattr(hic.apps.cli.paper, "run_case", fake_run_case)
     return calls
 
 

@@ -14,12 +14,12 @@ import numpy as np
 import pytest
 
 from hic._validation import MAX_FORCE, as_force_vector
-from hic.controller import HybridImpedanceController
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains, ObserverParams
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidGains, InvalidInput, InvalidParameter
-from hic.gains import ImpedanceGains, ObserverParams
-from hic.kinematics import solve_position_ik
-from hic.reference import TaskReference
-from hic.surfaces import Plane
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.surfaces import Plane
 from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
 
 ATOL = 1e-12

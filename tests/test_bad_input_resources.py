@@ -15,10 +15,10 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-import hic.controller
-import hic.plant
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+import hic.control.controller
+import hic.sim.plant
+from hic.control.controller import HybridImpedanceController
+from hic.control.reference import TaskReference
 from hic.exceptions import (
     DegenerateSurface,
     InvalidInput,
@@ -27,26 +27,26 @@ from hic.exceptions import (
     ResourceLimitExceeded,
     StartStateWarning,
 )
-from hic.kinematics import solve_position_ik
-from hic.plant import (
-    MAX_KINETIC_ENERGY_J,
-    MAX_SUBSTEPS_PER_PERIOD,
-    Plant,
-    resource_limits,
-    resource_limits_enabled,
-)
-from hic.reference import TaskReference
-from hic.robots import load_robot
-from hic.simulation import (
+from hic.model.description_checks import sample_configuration
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.loading import load_robot
+from hic.model.surfaces import Plane, Sphere
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import (
     MAX_LOG_BYTES,
     MAX_PLANT_SUBSTEPS,
     check_run_size,
     log_bytes_per_tick,
     simulate,
 )
-from hic.surfaces import Plane, Sphere
+from hic.sim.plant import (
+    MAX_KINETIC_ENERGY_J,
+    MAX_SUBSTEPS_PER_PERIOD,
+    Plant,
+    resource_limits,
+    resource_limits_enabled,
+)
 from hic.trajectory import LineTrajectory
-from hic.urdf import sample_configuration
 
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)
 """The paper's surface, 5x + y − 2 = 0."""
@@ -65,7 +65,7 @@ def no_steps(monkeypatch):
     def step(*args, **kwargs):
         raise AssertionError("Plant.step was called: the work started before the refusal")
 
-    monkeypatch.setattr(hic.plant.Plant, "step", step)
+    monkeypatch.setattr(hic.sim.plant.Plant, "step", step)
 
 
 def _q(robot, point):
@@ -380,9 +380,9 @@ def test_the_controller_warns_once_when_its_first_step_is_outside_the_limits(pla
 
 def test_the_controller_does_not_warn_inside_the_limits(planar_robot, monkeypatch):
     calls = []
-    original = hic.controller.warn_outside_joint_limits
+    original = hic.control.controller.warn_outside_joint_limits
     monkeypatch.setattr(
-        hic.controller,
+        hic.control.controller,
         "warn_outside_joint_limits",
         lambda *args: calls.append(args) or original(*args),
     )

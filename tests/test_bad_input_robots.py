@@ -17,7 +17,8 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.controller import HybridImpedanceController
+from hic.control.controller import HybridImpedanceController
+from hic.control.reference import TaskReference
 from hic.exceptions import (
     InvalidInput,
     InvalidParameter,
@@ -26,11 +27,10 @@ from hic.exceptions import (
     RobotDescriptionError,
     RobotNotFound,
 )
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.robots import EXAMPLE_ROBOT_DATA_REFUSED, available_robots, load_robot
-from hic.surfaces import Plane
-from hic.urdf import INERTIA_RTOL, inertia_problem
+from hic.model.description_checks import INERTIA_RTOL, inertia_problem
+from hic.model.loading import EXAMPLE_ROBOT_DATA_REFUSED, available_robots, load_robot
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
 
 ATOL = 1e-12
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)

@@ -1,4 +1,4 @@
-"""hic.benchmark: recorded contact inputs, their replay, the report (no timed assertions)."""
+"""hic.apps.bench: recorded contact inputs, their replay, the report (no timed assertions)."""
 
 import dataclasses
 import json
@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 import hic
-from hic.benchmark import (
+import hic.apps.bench
+import hic.exceptions
+from hic.apps.bench import (
     BenchmarkReport,
     Spread,
     build_cases,
@@ -17,9 +19,9 @@ from hic.benchmark import (
     run_benchmark,
     select_cases,
 )
-from hic.benchmark.growth import growth_rows
-from hic.benchmark.recording import SETTLE_TICKS, SLIDING_SPEED_M_S
-from hic.benchmark.timing import Block, interleave, interleave_groups
+from hic.apps.bench.growth import growth_rows
+from hic.apps.bench.recording import SETTLE_TICKS, SLIDING_SPEED_M_S
+from hic.apps.bench.timing import Block, interleave, interleave_groups
 
 FORCE_TOLERANCE_N = 1.0
 """|λ − λ_d| allowed in a recorded window (after the impact, sliding at 20 N)."""
@@ -88,9 +90,9 @@ def test_cases_select_by_name_and_group():
         "ur5_tilted_plane/dob",
     ]
     assert "baxter_plane/model-based" in select_cases(None)
-    with pytest.raises(hic.InvalidInput, match="cases"):
+    with pytest.raises(hic.exceptions.InvalidInput, match="cases"):
         select_cases(["no_such_case"])
-    with pytest.raises(hic.InvalidInput, match="'p'"):  # a string is not a list of names
+    with pytest.raises(hic.exceptions.InvalidInput, match="'p'"):  # a string is not a list of names
         select_cases("paper")  # type: ignore[arg-type]
 
 
@@ -180,7 +182,7 @@ def test_interleave_groups_visits_every_case_each_round_keeping_its_blocks_toget
     ],
 )
 def test_bad_arguments_raise_naming_them(kwargs, name):
-    with pytest.raises(hic.InvalidInput, match=name):
+    with pytest.raises(hic.exceptions.InvalidInput, match=name):
         run_benchmark(**kwargs)
 
 
@@ -188,7 +190,10 @@ def test_import_hic_does_not_import_the_benchmark():
     import subprocess
     import sys
 
-    code = "import sys, hic; print('hic.benchmark' in sys.modules, callable(hic.run_benchmark))"
+    code = (
+        "import sys, hic; print('hic.apps.bench' in sys.modules); "
+        "import hic.apps.bench; print(callable(hic.apps.bench.run_benchmark))"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["False", "True"]
 

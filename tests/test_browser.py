@@ -18,9 +18,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hic.robot import RobotModel
-from hic.simulation import SimulationLog
-from hic.surfaces import Plane
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.loop import SimulationLog
 
 pytest.importorskip("meshcat")
 pytest.importorskip("selenium", reason="selenium is not installed (pip install 'hic[dev]')")
@@ -36,7 +36,7 @@ if CHROMIUM is None or CHROMEDRIVER is None:
         allow_module_level=True,
     )
 
-from hic.visualization import (  # noqa: E402 - after the skip
+from hic.apps.visualization import (  # noqa: E402 - after the skip
     Viewer,
     export_html,
     screenshot_html,

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from hic.cli import build_parser, main
+from hic.apps.cli import build_parser, main
 
 SHORT = ["--duration", "0.3", "--move-duration", "0.2", "--move-start", "0.0"]
 
@@ -126,16 +126,16 @@ def test_unwritable_output_is_a_clear_error(tmp_path, capsys):
 
 
 def test_plot_without_matplotlib_names_the_extra(monkeypatch, tmp_path):
-    import hic.plotting
+    import hic.apps.plotting
     from hic.exceptions import MissingDependency
 
     monkeypatch.setitem(sys.modules, "matplotlib", None)  # import matplotlib now fails
     with pytest.raises(MissingDependency, match=r"hic\[plot\]"):
-        hic.plotting.plot_study([], tmp_path / "x.png")
+        hic.apps.plotting.plot_study([], tmp_path / "x.png")
 
 
 def test_list_names_every_scenario(capsys):
-    from hic.scenarios import SCENARIOS
+    from hic.apps.scenarios import SCENARIOS
 
     assert main(["list"]) == 0
     out = capsys.readouterr().out

@@ -6,9 +6,9 @@ import sys
 
 import pytest
 
-from hic.benchmark import BenchmarkReport
-from hic.benchmark.runner import DEFAULT_CALLS, DEFAULT_PLANT_PERIODS, DEFAULT_ROUNDS, QUICK
-from hic.cli import main
+from hic.apps.bench import BenchmarkReport
+from hic.apps.bench.runner import DEFAULT_CALLS, DEFAULT_PLANT_PERIODS, DEFAULT_ROUNDS, QUICK
+from hic.apps.cli import main
 
 
 def test_the_quick_run_prints_the_tables_and_writes_json(tmp_path, capsys):
@@ -82,8 +82,8 @@ def test_the_help_states_the_library_s_defaults(capsys):
 
 def test_the_parser_does_not_import_the_benchmark():
     code = (
-        "import sys; from hic.cli import build_parser; build_parser(); "
-        "print('hic.benchmark' in sys.modules)"
+        "import sys; from hic.apps.cli import build_parser; build_parser(); "
+        "print('hic.apps.bench' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from hic.cli import main
+from hic.apps.cli import main
 
 PAPER = ["paper", "--law", "dob", "--mass-scale", "0.5", "--duration", "1.8"]
 """Through the impact (about 1.33 s) and into sliding."""
@@ -38,16 +38,16 @@ def test_run_fast_gives_the_readable_step_s_metrics(tmp_path):
 
 
 def test_no_fast_runs_the_readable_step(monkeypatch, tmp_path):
-    import hic.controller
+    import hic.control.controller
 
     seen = []
-    original = hic.controller.HybridImpedanceController.__init__
+    original = hic.control.controller.HybridImpedanceController.__init__
 
     def spy(self, *args, **kwargs):  # type: ignore[no-untyped-def]
         seen.append(kwargs.get("fast"))
         original(self, *args, **kwargs)
 
-    monkeypatch.setattr(hic.controller.HybridImpedanceController, "__init__", spy)
+    monkeypatch.setattr(hic.control.controller.HybridImpedanceController, "__init__", spy)
     assert main([*PAPER, "--quiet", "--duration", "0.1", "--no-fast"]) == 0
     assert main([*PAPER, "--quiet", "--duration", "0.1"]) == 0
     assert seen == [False, True]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import hic
-from hic.cli import main
+from hic.apps.cli import main
 
 SHORT = ["--duration", "0.4", "--move-duration", "0.3", "--substeps", "5"]
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import hic
-from hic.cli import main
+from hic.apps.cli import main
 from hic.exceptions import InvalidInput
 
 SHORT = ["--duration", "0.4", "--move-duration", "0.3", "--substeps", "5"]
@@ -97,7 +97,7 @@ def test_mujoco_plant_from_the_command_line(capsys):
 
 
 def test_make_plant_refuses_an_unknown_plant():
-    from hic.plants import make_plant
+    from hic.sim.factory import make_plant
 
     robot = hic.load_robot("planar_2link")
     with pytest.raises(InvalidInput, match=r"^plant"):

@@ -11,10 +11,10 @@ import dataclasses
 
 import pytest
 
-import hic.cli
-import hic.cli.paper
-from hic.metrics import RunMetrics
-from hic.study import CaseResult
+import hic.apps.cli
+import hic.apps.cli.paper
+from hic.apps.study import CaseResult
+from hic.logs.metrics import RunMetrics
 
 FLAGS = {
     "--alpha": ("alpha", 0.55),
@@ -42,7 +42,7 @@ def recorded(monkeypatch):
         metrics = RunMetrics(**{**dict.fromkeys(names, 0), "peak_torque_nm": [0.0, 0.0]})
         return CaseResult(case=case, metrics=metrics, log=None)
 
-    monkeypatch.setattr(hic.cli.paper, "run_case", fake_run_case)
+    monkeypatch.setattr(hic.apps.cli.paper, "run_case", fake_run_case)
     return calls
 
 
@@ -51,7 +51,7 @@ def test_every_paper_flag_sets_its_config_field(recorded):
     for flag, (_, value) in FLAGS.items():
         argv += [flag, str(value)]
     argv += ["--start", "0.31", "-0.02", "--end", "0.36", "0.21"]
-    assert hic.cli.main(argv) == 0
+    assert hic.apps.cli.main(argv) == 0
     [(config, case)] = recorded
     for flag, (field, value) in FLAGS.items():
         assert getattr(config, field) == pytest.approx(value), flag
@@ -61,6 +61,6 @@ def test_every_paper_flag_sets_its_config_field(recorded):
 
 
 def test_without_a_law_the_three_cases_share_the_mass_scale(recorded):
-    assert hic.cli.main(["paper", "--mass-scale", "0.7", "--alpha", "0.6"]) == 0
+    assert hic.apps.cli.main(["paper", "--mass-scale", "0.7", "--alpha", "0.6"]) == 0
     assert [case.mass_scale for _, case in recorded] == [1.0, 0.7, 0.7]
     assert all(config.alpha == 0.6 and config.mass_scale == 0.7 for config, _ in recorded)

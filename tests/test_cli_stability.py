@@ -6,8 +6,8 @@ import json
 
 import pytest
 
-from hic.cli import build_parser, main
-from hic.cli.stability import PAPER_NORMAL_INERTIA
+from hic.apps.cli import build_parser, main
+from hic.apps.cli.stability import PAPER_NORMAL_INERTIA
 
 
 def test_paper_point_is_stable(capsys):

@@ -1,4 +1,4 @@
-"""Tests of hic.constraint_frame: R = [t̂1 t̂2 n̂]ᵀ of Eqs. (3)-(5)."""
+"""Tests of hic.control.constraint_frame: R = [t̂1 t̂2 n̂]ᵀ of Eqs. (3)-(5)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from hic.constraint_frame import (
+from hic.control.constraint_frame import (
     DEFAULT_MIN_TANGENTIAL_SPEED,
     ConstraintFrame,
     compute_constraint_rotation,
@@ -21,8 +21,8 @@ from hic.constraint_frame import (
     task_normal_rate,
 )
 from hic.exceptions import DegenerateSurface, InvalidInput
-from hic.surfaces import Cylinder, Sphere, Surface
-from hic.task_space import TaskAxes
+from hic.model.surfaces import Cylinder, Sphere, Surface
+from hic.model.task_space import TaskAxes
 
 ATOL = 1e-12
 """Tolerance of exact values and orthonormality."""

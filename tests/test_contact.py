@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.contact import ContactDetection, ContactDetector
+from hic.control.contact import ContactDetection, ContactDetector
 from hic.exceptions import InvalidParameter
 
 PERIOD = 0.002

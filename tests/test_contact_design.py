@@ -14,11 +14,11 @@ import warnings
 import numpy as np
 import pytest
 
-from hic.cli import main
+from hic.apps.cli import main
+from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import StudyConfig, check_case_contact, paper_cases, run_case
 from hic.exceptions import ContactStabilityWarning
-from hic.plant import Plant
-from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-from hic.study import StudyConfig, check_case_contact, paper_cases, run_case
+from hic.sim.plant import Plant
 
 CELLS = [(1e3, 0.2), (1e3, 1.0), (1e4, 1.0), (1e5, 0.2), (1e5, 0.6), (1e6, 0.2), (1e6, 1.0)]
 

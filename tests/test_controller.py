@@ -6,8 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.contact import ContactDetection
-from hic.controller import HybridImpedanceController
+from hic.control.contact import ContactDetection
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
+from hic.control.laws import DisturbanceObserverLaw
+from hic.control.reference import TaskReference
 from hic.exceptions import (
     DegenerateSurface,
     InvalidGains,
@@ -19,13 +22,10 @@ from hic.exceptions import (
     RedundancyWarning,
     SingularConfiguration,
 )
-from hic.gains import ImpedanceGains
-from hic.laws import DisturbanceObserverLaw
-from hic.plant import Plant
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.robots import load_robot
-from hic.surfaces import Plane, Sphere
+from hic.model.loading import load_robot
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane, Sphere
+from hic.sim.plant import Plant
 
 ATOL = 1e-9
 PAPER_PLANE = Plane((5.0, 1.0, 0.0), -2.0)

@@ -6,16 +6,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.gains import ImpedanceGains
-from hic.impedance import compute_damping, compute_impedance_residual
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.reference import TaskReference
-from hic.robots import load_robot
-from hic.sensing import IdealSensor
-from hic.surfaces import Plane
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
+from hic.control.impedance import compute_damping, compute_impedance_residual
+from hic.control.reference import TaskReference
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.loading import load_robot
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
+from hic.sim.sensing import IdealSensor
 from hic.trajectory import LineTrajectory
 
 RESIDUAL_ATOL = 1e-6  # [N] Eq. (10) residual with a perfect model

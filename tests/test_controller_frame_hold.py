@@ -1,7 +1,7 @@
 """The controller's held tangent: R stays put when ẋ_d stops, Eqs. (3)-(5).
 
 When ẋ_d vanishes Eq. (3) is degenerate and the constraint frame keeps the
-last valid tangent (:class:`hic.constraint_frame.ConstraintFrame`). The
+last valid tangent (:class:`hic.control.constraint_frame.ConstraintFrame`). The
 controller must commit the tangent of every successful step, or R jumps to
 the fallback tangent when the motion stops: a torque step with per-axis
 tangential gains or on pose tasks, and a sign flip of t̂ on the planar arm.
@@ -14,16 +14,16 @@ import warnings
 import numpy as np
 import pytest
 
-from hic.constraint_frame import fallback_tangent
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.gains import ImpedanceGains
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.sensing import IdealSensor
-from hic.surfaces import Plane, Surface
+from hic.control.constraint_frame import fallback_tangent
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
+from hic.control.reference import TaskReference
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane, Surface
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
+from hic.sim.sensing import IdealSensor
 from hic.trajectory import LineTrajectory
 
 ATOL = 1e-12

@@ -14,11 +14,11 @@ import warnings
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.laws import LawInputs, ModelBasedLaw
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.surfaces import Plane, Surface
+from hic.control.controller import HybridImpedanceController
+from hic.control.laws import LawInputs, ModelBasedLaw
+from hic.control.reference import TaskReference
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane, Surface
 from hic.trajectory import CircleTrajectory, LineTrajectory
 
 ATOL = 1e-12

@@ -15,13 +15,13 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.contact import ContactDetection
-from hic.controller import HybridImpedanceController
-from hic.gains import ImpedanceGains
-from hic.kinematics import solve_position_ik
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.surfaces import Plane, Surface
+from hic.control.contact import ContactDetection
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
+from hic.control.reference import TaskReference
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane, Surface
 
 ATOL = 1e-9
 """Forces of one step against a hand computation [N]."""

@@ -8,16 +8,16 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.controller import HybridImpedanceController
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
+from hic.control.posture import NullSpacePosture
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput, RedundancyWarning
-from hic.gains import ImpedanceGains
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.posture import NullSpacePosture
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.simulation import SimulationLog, simulate
-from hic.surfaces import Plane
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.loop import SimulationLog, simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 Q_READY = np.array([0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398])

@@ -7,19 +7,19 @@ import warnings
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.gains import ImpedanceGains, force_damping_for_ratio
-from hic.kinematics import solve_position_ik
-from hic.laws import LawInputs, ModelBasedLaw
-from hic.plant import Plant
-from hic.posture import NullSpacePosture
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.sensing import IdealSensor
-from hic.simulation import SimulationLog, simulate
-from hic.stability import effective_normal_inertia
-from hic.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains, force_damping_for_ratio
+from hic.control.laws import LawInputs, ModelBasedLaw
+from hic.control.posture import NullSpacePosture
+from hic.control.reference import TaskReference
+from hic.control.stability import effective_normal_inertia
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import SimulationLog, simulate
+from hic.sim.plant import Plant
+from hic.sim.sensing import IdealSensor
 from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
 
 ATOL = 1e-12

@@ -1,7 +1,7 @@
 """Actuator saturation in the controller, and the DOB while the torques saturate.
 
 These tests hold for any saturation that keeps every joint within its own
-limit (per-joint clipping, or the scaling by priority of :mod:`hic.saturation`
+limit (per-joint clipping, or the scaling by priority of :mod:`hic.control.saturation`
 that keeps each part of the task force in its direction): they check the
 invariants, not the method. The DOB tests use the paper's bare σ(λ)
 (``ContactDetection.paper()``), so that the measured force enters Eq. (16)
@@ -22,18 +22,18 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.contact import ContactDetection
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.gains import ObserverParams
-from hic.kinematics import solve_position_ik
-from hic.laws import DisturbanceObserverLaw
-from hic.plant import Plant
-from hic.posture import NullSpacePosture
-from hic.qfilter import QFilter
-from hic.reference import TaskReference
-from hic.robot import RobotModel
-from hic.surfaces import Plane
+from hic.control.contact import ContactDetection
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ObserverParams
+from hic.control.laws import DisturbanceObserverLaw
+from hic.control.posture import NullSpacePosture
+from hic.control.qfilter import QFilter
+from hic.control.reference import TaskReference
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
 
 PAPER_PLANE = Plane((5.0, 1.0, 0.0), -2.0)
 """φ = 5x + y − 2 of the paper's Section 4."""

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import hic
+import hic.exceptions
+from hic.apps.study import PAPER_SURFACE, StudyConfig
 from hic.exceptions import ContactStabilityWarning, InvalidParameter
-from hic.study import PAPER_SURFACE, StudyConfig
 
 PAPER_INERTIA = 0.369  # W_nn of the paper's arm at first contact [kg]
 
@@ -50,7 +51,7 @@ def test_a_range_of_walls_is_checked_over_the_whole_range():
 
 @pytest.mark.parametrize("value", [0.0, -1e5, (1e5,), (2e5, 1e5), (1e5, float("inf")), "1e5"])
 def test_bad_stiffness_estimates_are_refused(value):
-    with pytest.raises(hic.InvalidInput, match=r"^environment_stiffness"):
+    with pytest.raises(hic.exceptions.InvalidInput, match=r"^environment_stiffness"):
         _controller(environment_stiffness=value)
 
 

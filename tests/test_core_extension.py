@@ -6,10 +6,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic import _core, _kernel
-from hic._fast_step import _JOINT_KINDS as _FAST_JOINTS
-from hic._fast_step import model_description
-from hic.robots import load_robot
+from hic import _core
+from hic.control.backends import native_layout as _kernel
+from hic.control.backends.native import _JOINT_KINDS as _FAST_JOINTS
+from hic.control.backends.native import model_description
+from hic.model.loading import load_robot
 
 
 def test_every_kernel_constant_equals_the_python_layout():

@@ -17,8 +17,11 @@ import numpy as np
 import pytest
 
 import hic
-from hic import scenarios as scenarios_module
-from hic.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
+import hic.control
+import hic.exceptions
+import hic.trajectory
+from hic.apps import scenarios as scenarios_module
+from hic.apps.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
 
 ATOL = 1e-12
 """Torques and outputs of the two paths agree to this [N m, N, m]."""
@@ -106,7 +109,8 @@ def test_saturated_force_step_in_lockstep(law, lockstep):
     """A λ_d step to 400 N the Panda cannot follow: priority saturation, DOB anti-windup."""
     prepared = prepare_scenario(SCENARIOS["panda_sphere_circle"])
     stepped = dataclasses.replace(
-        prepared, trajectory=hic.ForceProfile(prepared.trajectory, [(1.9, 20.0), (1.95, 400.0)])
+        prepared,
+        trajectory=hic.trajectory.ForceProfile(prepared.trajectory, [(1.9, 20.0), (1.95, 400.0)]),
     )
     case = scenario_cases(prepared.scenario)[0 if law == "model_based" else 1]
     with warnings.catch_warnings():
@@ -130,13 +134,13 @@ def test_planar_paper_case_in_lockstep(law):
 
 def test_fast_refused_where_unsupported():
     robot = hic.load_robot("planar_2link")
-    with pytest.raises(hic.InvalidInput, match="fast"):
+    with pytest.raises(hic.exceptions.InvalidInput, match="fast"):
         hic.HybridImpedanceController(
             robot, hic.Plane((1.0, 0.0, 0.0), -1.0), law=_OtherLaw(), fast=True
         )
 
 
-class _OtherLaw(hic.ModelBasedLaw):
+class _OtherLaw(hic.control.ModelBasedLaw):
     pass
 
 
@@ -148,9 +152,9 @@ def test_fast_reset_tare_and_bad_input_like_reference():
     np.testing.assert_allclose(fast.force_bias, [0.6, -0.1])
     q = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
     reference = hic.TaskReference(np.array([0.39, 0.08]), np.zeros(2), np.zeros(2), 5.0)
-    with pytest.raises(hic.NonFiniteInput):
+    with pytest.raises(hic.exceptions.NonFiniteInput):
         fast.compute(np.array([np.nan, 0.0]), np.zeros(2), np.zeros(2), reference)
-    with pytest.raises(hic.InvalidShape):
+    with pytest.raises(hic.exceptions.InvalidShape):
         fast.compute(q, np.zeros(3), np.zeros(2), reference)
     fast.compute(q, np.zeros(2), np.zeros(2), reference)
     fast.reset()
@@ -212,7 +216,7 @@ def test_pose_reference_that_is_not_a_rotation_is_refused_as_the_reference_path_
         )
     reference = prepared.trajectory.sample(0.0)
     bad = dataclasses.replace(reference, rotation=2.0 * np.asarray(reference.rotation))
-    with pytest.raises(hic.InvalidInput, match=r"reference\.rotation"):
+    with pytest.raises(hic.exceptions.InvalidInput, match=r"reference\.rotation"):
         fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), bad)
     output = fast.compute(prepared.q_start, np.zeros(robot.nv), np.zeros(3), reference)
     assert np.isfinite(output.tau).all()
@@ -315,7 +319,7 @@ def test_held_force_and_converted_inputs_like_reference():
 
 
 def test_first_contact_warning_points_at_the_caller_of_compute():
-    from hic.study import PAPER_SURFACE, StudyConfig
+    from hic.apps.study import PAPER_SURFACE, StudyConfig
 
     config = StudyConfig(substeps=10, duration_s=1.8)
     robot = hic.load_robot("planar_2link")
@@ -328,7 +332,7 @@ def test_first_contact_warning_points_at_the_caller_of_compute():
     )
     q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
     plant = hic.Plant(robot, hic.SpringEnvironment(PAPER_SURFACE, 1e5), q0, substeps=10)
-    with pytest.warns(hic.ContactStabilityWarning, match="at first contact") as record:
+    with pytest.warns(hic.exceptions.ContactStabilityWarning, match="at first contact") as record:
         hic.simulate(controller, plant, config.trajectory(), config.duration_s)
     first = [r for r in record if "first contact" in str(r.message)]
     assert len(first) == 1

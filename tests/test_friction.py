@@ -19,13 +19,14 @@ import numpy as np
 import pytest
 
 import hic
-from hic.environment import SpringEnvironment, compute_friction_force
+import hic.logs
+from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import StudyConfig, paper_cases, run_case
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.plant import Plant
-from hic.robot import RobotModel
-from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-from hic.study import StudyConfig, paper_cases, run_case
-from hic.surfaces import Plane
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment, compute_friction_force
+from hic.sim.plant import Plant
 
 POINT_MASS_URDF = Path(__file__).parent.parent / "robots" / "point_mass_xy" / "point_mass_xy.urdf"
 STIFF_SLOPE = 2000.0  # [N s/m]
@@ -145,7 +146,7 @@ def test_controller_refuses_an_unknown_force_feedback(planar_robot, paper_plane)
         )
 
 
-def _check_contact(metrics: hic.RunMetrics, what: str) -> None:
+def _check_contact(metrics: hic.logs.RunMetrics, what: str) -> None:
     assert metrics.first_contact_time_s is not None, what
     assert metrics.contact_losses == 0, what
     assert metrics.steady_force_error_n is not None

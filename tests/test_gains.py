@@ -1,4 +1,4 @@
-"""Tests of hic.gains: the target impedance of Eq. (10) and the observer of Eq. (19)."""
+"""Tests of hic.control.gains: the target impedance of Eq. (10) and the observer of Eq. (19)."""
 
 from __future__ import annotations
 
@@ -7,15 +7,15 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
+from hic.control.stability import effective_normal_inertia
 from hic.exceptions import InvalidGains
-from hic.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.simulation import simulate
-from hic.stability import effective_normal_inertia
-from hic.surfaces import Plane
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 GAIN_NAMES = ("damping_position", "damping_force", "stiffness")

@@ -1,7 +1,7 @@
-"""Tests of hic.impedance (Eqs. (10), (12), (13)) and the laws' force formulas.
+"""Tests of hic.control.impedance (Eqs. (10), (12), (13)) and the laws' force formulas.
 
-Eq. (14) is ``hic.laws.model_based.compute_model_based_force``; Eqs. (16) and
-(18) are in ``hic.laws.disturbance_observer``.
+Eq. (14) is ``hic.control.laws.model_based.compute_model_based_force``; Eqs. (16) and
+(18) are in ``hic.control.laws.disturbance_observer``.
 """
 
 from __future__ import annotations
@@ -12,8 +12,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hic.exceptions import InvalidInput
-from hic.impedance import (
+from hic.control.impedance import (
     compute_command_acceleration,
     compute_damping,
     compute_impedance_force,
@@ -21,10 +20,11 @@ from hic.impedance import (
     compute_position_error,
     compute_task_error,
 )
-from hic.laws.disturbance_observer import compute_disturbance, compute_dob_reference_force
-from hic.laws.model_based import compute_model_based_force
-from hic.selection import compute_selection
-from hic.task_space import TaskAxes
+from hic.control.laws.disturbance_observer import compute_disturbance, compute_dob_reference_force
+from hic.control.laws.model_based import compute_model_based_force
+from hic.control.selection import compute_selection
+from hic.exceptions import InvalidInput
+from hic.model.task_space import TaskAxes
 
 ATOL = 1e-12
 """Tolerance of hand-computed values."""

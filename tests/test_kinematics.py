@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hic.exceptions import InvalidInput, InverseKinematicsFailed
-from hic.kinematics import solve_pose_ik, solve_position_ik
+from hic.model.inverse_kinematics import solve_pose_ik, solve_position_ik
 
 
 def test_pose_ik_reaches_poses_of_random_configurations(ur5_pose_robot):

@@ -16,16 +16,16 @@ from hic.exceptions import (
     OutsideJointLimits,
     WorkspaceError,
 )
-from hic.kinematics import (
+from hic.model.description_checks import JointLimits, joint_limits, sample_configuration
+from hic.model.inverse_kinematics import (
     DEFAULT_RESTARTS,
     project_to_limits,
     solve_pose_ik,
     solve_position_ik,
     wrap_to_limits,
 )
-from hic.robot import RobotModel
-from hic.robots import load_robot
-from hic.urdf import JointLimits, joint_limits, sample_configuration
+from hic.model.loading import load_robot
+from hic.model.robot import RobotModel
 
 POSITION_ATOL = 1e-8
 """Position reached by the IK [m] (its tolerance is 1e-9 m)."""

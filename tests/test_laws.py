@@ -1,4 +1,4 @@
-"""Tests of hic.laws: the rotating-frame term −W_c Ṙ ẋ of both laws."""
+"""Tests of hic.control.laws: the rotating-frame term −W_c Ṙ ẋ of both laws."""
 
 from __future__ import annotations
 
@@ -7,10 +7,10 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hic.constraint_frame import compute_constraint_rotation
-from hic.laws import DisturbanceObserverLaw, LawInputs, ModelBasedLaw
-from hic.robot import RobotModel
-from hic.selection import compute_selection
+from hic.control.constraint_frame import compute_constraint_rotation
+from hic.control.laws import DisturbanceObserverLaw, LawInputs, ModelBasedLaw
+from hic.control.selection import compute_selection
+from hic.model.robot import RobotModel
 
 ATOL = 1e-9
 """Tolerance of the laws' forces [N]."""

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from hic._linalg import inverse_symmetric
+from hic.model._linalg import inverse_symmetric
 
 
 def _spd(rng, size, condition):

@@ -1,4 +1,4 @@
-"""Tests of hic.log_io: exact round trips through .npz and .csv, errors, atomic writes."""
+"""Tests of hic.logs.io: exact round trips through .npz and .csv, errors, atomic writes."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import hic.log_io
+import hic.logs.io
 from hic.exceptions import InvalidInput
-from hic.log_io import load_log, save_log
-from hic.simulation import SimulationLog
+from hic.logs.io import load_log, save_log
+from hic.sim.loop import SimulationLog
 
 SUFFIXES = (".npz", ".csv")
 
@@ -231,8 +231,8 @@ def test_a_failed_write_leaves_the_previous_file_and_no_temporary(tmp_path, monk
         f.write(b"partial" if "b" in f.mode else "partial")
         raise OSError("disk full")
 
-    monkeypatch.setattr(hic.log_io, "_write_csv", fail)
-    monkeypatch.setattr(hic.log_io.np, "savez", fail)
+    monkeypatch.setattr(hic.logs.io, "_write_csv", fail)
+    monkeypatch.setattr(hic.logs.io.np, "savez", fail)
     with pytest.raises(OSError, match="disk full"):
         save_log(synthetic_log(seed=2), path)
     assert path.read_bytes() == before

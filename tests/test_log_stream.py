@@ -1,4 +1,4 @@
-"""hic.log_stream: a log streamed to disk equals the one in memory; partial files; mmap."""
+"""hic.logs.stream: a log streamed to disk equals the one in memory; partial files; mmap."""
 
 from __future__ import annotations
 
@@ -9,17 +9,17 @@ import numpy as np
 import pytest
 from _log_checks import assert_logs_identical
 
-import hic.recording
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+import hic.logs.recording
+from hic.control.controller import HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.kinematics import solve_position_ik
-from hic.log import ARRAY_FIELDS
-from hic.log_io import load_log, save_log
-from hic.plant import Plant
-from hic.recording import LogRecorder
-from hic.simulation import simulate
-from hic.surfaces import Plane
+from hic.logs.io import load_log, save_log
+from hic.logs.log import ARRAY_FIELDS
+from hic.logs.recording import LogRecorder
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)
@@ -29,7 +29,7 @@ CHUNK = 64
 
 @pytest.fixture(autouse=True)
 def small_chunks(monkeypatch):
-    monkeypatch.setattr(hic.recording, "CHUNK_ROWS", CHUNK)
+    monkeypatch.setattr(hic.logs.recording, "CHUNK_ROWS", CHUNK)
 
 
 def _parts(robot):

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.metrics import compute_metrics, tangential_error
-from hic.simulation import SimulationLog
+from hic.logs.metrics import compute_metrics, tangential_error
+from hic.sim.loop import SimulationLog
 
 PERIOD = 0.01
 

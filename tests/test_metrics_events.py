@@ -22,8 +22,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from hic.metrics import compute_metrics
-from hic.simulation import SimulationLog
+from hic.logs.metrics import compute_metrics
+from hic.sim.loop import SimulationLog
 
 PERIOD = 0.01
 """Control period of the logs [s]."""

@@ -18,22 +18,22 @@ mujoco = pytest.importorskip(
     "mujoco", reason="the MuJoCo plant needs mujoco (pip install 'hic[mujoco]')"
 )
 
-from hic.controller import HybridImpedanceController  # noqa: E402
-from hic.environment import SpringEnvironment  # noqa: E402
+from hic.apps.scenarios import get_scenario, prepare_scenario, scenario_cases  # noqa: E402
+from hic.apps.study import PAPER_SURFACE, Case, StudyConfig, paper_cases  # noqa: E402
+from hic.control.controller import HybridImpedanceController  # noqa: E402
+from hic.control.gains import ObserverParams  # noqa: E402
+from hic.control.laws import make_law  # noqa: E402
+from hic.control.posture import NullSpacePosture  # noqa: E402
 from hic.exceptions import InvalidInput, InvalidParameter  # noqa: E402
-from hic.gains import ObserverParams  # noqa: E402
-from hic.kinematics import solve_position_ik  # noqa: E402
-from hic.laws import make_law  # noqa: E402
-from hic.metrics import RunMetrics, compute_metrics  # noqa: E402
-from hic.mujoco_plant import MujocoPlant  # noqa: E402
-from hic.plant import Plant  # noqa: E402
-from hic.posture import NullSpacePosture  # noqa: E402
-from hic.robot import RobotModel  # noqa: E402
-from hic.robots import load_robot  # noqa: E402
-from hic.scenarios import get_scenario, prepare_scenario, scenario_cases  # noqa: E402
-from hic.simulation import simulate  # noqa: E402
-from hic.study import PAPER_SURFACE, Case, StudyConfig, paper_cases  # noqa: E402
-from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere  # noqa: E402
+from hic.logs.metrics import RunMetrics, compute_metrics  # noqa: E402
+from hic.model.inverse_kinematics import solve_position_ik  # noqa: E402
+from hic.model.loading import load_robot  # noqa: E402
+from hic.model.robot import RobotModel  # noqa: E402
+from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere  # noqa: E402
+from hic.sim.environment import SpringEnvironment  # noqa: E402
+from hic.sim.loop import simulate  # noqa: E402
+from hic.sim.mujoco_plant import MujocoPlant  # noqa: E402
+from hic.sim.plant import Plant  # noqa: E402
 
 DYNAMICS_ATOL = 1e-12
 """MuJoCo's M and bias forces vs Pinocchio's [kg m², N m] (seen: 4e-15, 3e-14)."""
@@ -303,7 +303,7 @@ def test_invalid_arguments_raise(planar_robot):
 
 
 def run_paper_case(config: StudyConfig, case: Case, plant_class) -> RunMetrics:
-    """hic.study.run_case with the plant class as a parameter."""
+    """hic.apps.study.run_case with the plant class as a parameter."""
     robot = load_robot("planar_2link")
     nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
     q0 = solve_position_ik(robot, config.start, config.elbow_guess)

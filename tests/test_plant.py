@@ -1,4 +1,4 @@
-"""Tests of hic.plant (and the spring of hic.environment it integrates)."""
+"""Tests of hic.sim.plant (and the spring of hic.sim.environment it integrates)."""
 
 from __future__ import annotations
 
@@ -6,15 +6,15 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.environment import SpringEnvironment
 from hic.exceptions import (
     InvalidInput,
     InvalidParameter,
     InvalidShape,
     NonFiniteInput,
 )
-from hic.plant import Plant
-from hic.surfaces import Plane
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
 
 PAPER_CONTROL_PERIOD = 1.0 / 500.0
 """The paper's sampling period, Section 4 [s]."""

@@ -1,6 +1,6 @@
 """The default plant (RK4, 4 steps per 2 ms tick) against a converged reference.
 
-The paper's three cases (hic.study) in closed loop, compared on the contact
+The paper's three cases (hic.apps.study) in closed loop, compared on the contact
 force λ at every control tick (the max abs difference over the run, in N).
 The reference is RK4 at 32 steps per tick; halving its step to 16 moves λ by
 less than 0.002 N, and its error is at most that (RK4's error falls at least
@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.study import StudyConfig, paper_cases, run_case
+from hic.apps.study import StudyConfig, paper_cases, run_case
 
 TOLERANCE_N = 0.01
 """The default plant's distance to the converged λ trace, max over the ticks [N]."""

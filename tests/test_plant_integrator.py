@@ -21,9 +21,9 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic.environment import SpringEnvironment
-from hic.plant import Plant
-from hic.robot import RobotModel
+from hic.model.robot import RobotModel
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
 
 ATOL = 1e-12
 """One hand-written step against the plant's: the same arithmetic, round-off only."""

@@ -17,14 +17,14 @@ import pytest
 from _continuous_arm import continuous_arm
 
 from hic import _core
-from hic._compiled_rk4 import CompiledRk4, supports
-from hic._fast_step import model_description
-from hic.environment import SpringEnvironment
+from hic.control.backends.native import model_description
 from hic.exceptions import DegenerateSurface, InvalidInput, PlantDiverged
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.robot import RobotModel
-from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere
+from hic.sim.compiled_rk4 import CompiledRk4, supports
+from hic.sim.environment import SpringEnvironment
+from hic.sim.plant import Plant
 
 ATOL = 1e-10
 """q [rad], v [rad/s] and force/k_e [m] of the two paths, tick by tick (seen: 4e-11)."""
@@ -260,7 +260,7 @@ def test_compiled_is_used_only_where_it_applies(planar_robot):
 
 def test_supports_requires_the_joint_kinds_the_extension_rebuilds(planar_robot):
     # A 3-dof translation joint is a vector space, but hic._core does not
-    # rebuild it (hic._fast_step._JOINT_KINDS): the NumPy path.
+    # rebuild it (hic.control.backends.native._JOINT_KINDS): the NumPy path.
     model = pin.Model()
     joint = model.addJoint(0, pin.JointModelTranslation(), pin.SE3.Identity(), "slider")
     model.appendBodyToJoint(joint, pin.Inertia.FromSphere(1.0, 0.05), pin.SE3.Identity())

@@ -11,18 +11,18 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from hic._integrators import AUTOMATIC_SUBSTEPS_MAX, is_vector_space
-from hic.environment import SpringEnvironment
 from hic.exceptions import InvalidInput, PlantDiverged
-from hic.plant import (
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Sphere
+from hic.sim.environment import SpringEnvironment
+from hic.sim.integrators import AUTOMATIC_SUBSTEPS_MAX, is_vector_space
+from hic.sim.plant import (
     DEFAULT_SUBSTEPS,
     STABLE_DECAY_DT,
     STABLE_OMEGA_DT,
     Plant,
     default_substeps,
 )
-from hic.robot import RobotModel
-from hic.surfaces import Sphere
 
 ATOL = 1e-12
 """Hand-written RK4 against the plant's: the same arithmetic up to round-off."""
@@ -58,7 +58,7 @@ def hand_rk4(robot: RobotModel, environment, q, v, tau, damping, steps: int, dt:
 
 def _pressed_start(robot: RobotModel, sphere: Sphere, depth: float) -> np.ndarray:
     """The planar arm's tip ``depth`` inside the sphere, on the side facing the arm."""
-    from hic.kinematics import solve_position_ik
+    from hic.model.inverse_kinematics import solve_position_ik
 
     point = sphere.center - (sphere.radius - depth) * np.array([1.0, 0.0, 0.0])
     return solve_position_ik(robot, point[:2], np.array([0.0, 1.5]))

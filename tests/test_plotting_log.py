@@ -1,4 +1,4 @@
-"""Tests of hic.plotting: the figure of a log (panels, lines, labels) and the study plot."""
+"""Tests of hic.apps.plotting: the figure of a log (panels, lines, labels) and the study plot."""
 
 from __future__ import annotations
 
@@ -9,14 +9,14 @@ import types
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.apps.plotting import PANEL_LABELS, figure_for_log, plot_log, plot_study
+from hic.control.controller import HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter, MissingDependency
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.plotting import PANEL_LABELS, figure_for_log, plot_log, plot_study
-from hic.simulation import LogRecorder, SimulationLog
-from hic.surfaces import Plane
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import LogRecorder, SimulationLog
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 pytest.importorskip("matplotlib")
@@ -166,7 +166,7 @@ def test_plot_log_writes_the_image_and_returns_its_path(contact_log, tmp_path):
 
 
 def test_plot_log_accepts_a_log_read_back_from_disk(contact_log, tmp_path):
-    from hic.log_io import load_log, save_log
+    from hic.logs.io import load_log, save_log
 
     log = load_log(save_log(contact_log, tmp_path / "run.npz"))
     assert plot_log(log, tmp_path / "run.png").is_file()

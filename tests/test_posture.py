@@ -1,4 +1,4 @@
-"""Tests of hic.posture: the inertia-weighted null-space posture PD and its projector."""
+"""Tests of hic.control.posture: the inertia-weighted null-space posture PD and its projector."""
 
 from __future__ import annotations
 
@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hic.control.posture import NullSpacePosture, PostureGains, compute_null_space_torque
 from hic.exceptions import InvalidGains, InvalidInput, InvalidShape, NonFiniteInput
-from hic.posture import NullSpacePosture, PostureGains, compute_null_space_torque
-from hic.robot import RobotModel
+from hic.model.robot import RobotModel
 
 NULL_RTOL = 1e-9
 """‖J M⁻¹ Nᵀ τ‖ relative to ‖J M⁻¹ τ‖: the projected torque has no task acceleration."""

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from _continuous_arm import continuous_arm
 
-from hic.posture import NullSpacePosture
+from hic.control.posture import NullSpacePosture
 
 ATOL = 1e-12
 

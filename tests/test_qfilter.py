@@ -1,4 +1,4 @@
-"""Tests of hic.qfilter: Q(s) = a²/(s + a)² of Eq. (19), discretised by Tustin."""
+"""Tests of hic.control.qfilter: Q(s) = a²/(s + a)² of Eq. (19), discretised by Tustin."""
 
 from __future__ import annotations
 
@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from hic.control.qfilter import QFilter, continuous_response, pole_from_cutoff
 from hic.exceptions import InvalidGains, InvalidInput, InvalidParameter, InvalidShape
-from hic.qfilter import QFilter, continuous_response, pole_from_cutoff
 
 PAPER_PERIOD = 1.0 / 500.0
 """The paper's control period [s]."""

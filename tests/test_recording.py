@@ -1,4 +1,4 @@
-"""hic.recording: the preallocated LogRecorder, its growth, every Nth tick, bad arguments."""
+"""hic.logs.recording: the preallocated LogRecorder, its growth, every Nth tick, bad arguments."""
 
 from __future__ import annotations
 
@@ -8,16 +8,16 @@ import numpy as np
 import pytest
 from _log_checks import assert_logs_identical
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.control.controller import HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.kinematics import solve_position_ik
-from hic.log import ARRAY_FIELDS, SimulationLog
-from hic.metrics import compute_metrics
-from hic.plant import Plant
-from hic.recording import INITIAL_CAPACITY, LogRecorder
-from hic.simulation import simulate
-from hic.surfaces import Plane
+from hic.logs.log import ARRAY_FIELDS, SimulationLog
+from hic.logs.metrics import compute_metrics
+from hic.logs.recording import INITIAL_CAPACITY, LogRecorder
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)

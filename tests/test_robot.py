@@ -1,4 +1,4 @@
-"""Tests of hic.robot and hic.robots: task kinematics and dynamics of Eq. (9)."""
+"""Tests of hic.model.robot and hic.model.loading: task kinematics and dynamics of Eq. (9)."""
 
 from __future__ import annotations
 
@@ -16,9 +16,9 @@ from hic.exceptions import (
     RobotDescriptionError,
     RobotNotFound,
 )
-from hic.robot import RobotModel
-from hic.robots import available_robots, load_robot, shipped_urdf_path
-from hic.task_space import TaskAxes
+from hic.model.loading import available_robots, load_robot, shipped_urdf_path
+from hic.model.robot import RobotModel
+from hic.model.task_space import TaskAxes
 
 FD_STEP = 1e-6
 """Central finite-difference step [rad]."""

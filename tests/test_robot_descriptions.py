@@ -15,8 +15,9 @@ import sys
 import pytest
 
 import hic
-from hic.robots import EXAMPLE_ROBOT_DATA_FRAMES, SHIPPED_ROBOTS, shipped_urdf_path
-from hic.urdf import validate_urdf
+import hic.exceptions
+from hic.model.description_checks import validate_urdf
+from hic.model.loading import EXAMPLE_ROBOT_DATA_FRAMES, SHIPPED_ROBOTS, shipped_urdf_path
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED_ROBOTS))
@@ -37,12 +38,12 @@ def test_user_urdf_is_still_validated(tmp_path):
         '<robot name="r"><link name="a"/><joint name="j" type="revolute">'
         '<parent link="a"/><child link="missing"/></joint></robot>'
     )
-    with pytest.raises(hic.RobotDescriptionError):
+    with pytest.raises(hic.exceptions.RobotDescriptionError):
         hic.RobotModel.from_urdf(broken, "a")
 
 
 def test_check_urdf_must_be_a_bool():
-    with pytest.raises(hic.InvalidInput, match="check_urdf"):
+    with pytest.raises(hic.exceptions.InvalidInput, match="check_urdf"):
         hic.RobotModel.from_urdf(shipped_urdf_path("planar_2link"), "ee", "xy", check_urdf="no")
 
 

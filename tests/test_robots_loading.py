@@ -1,6 +1,6 @@
 """``load_robot`` builds example-robot-data arms without their meshes, and the same model.
 
-:mod:`hic._erd` replaces ``example_robot_data.load`` (which loads every mesh)
+:mod:`hic.model.meshless_loading` replaces ``example_robot_data.load`` (which loads every mesh)
 by the kinematic model now and the visual geometry on first use; these
 tests hold it to the model example-robot-data itself builds.
 """
@@ -12,8 +12,9 @@ import pinocchio as pin
 import pytest
 
 import hic
-from hic._erd import load_example_robot_data
-from hic.robots import EXAMPLE_ROBOT_DATA_LOCKED_JOINTS
+import hic.exceptions
+from hic.model.loading import EXAMPLE_ROBOT_DATA_LOCKED_JOINTS
+from hic.model.meshless_loading import load_example_robot_data
 
 example_robot_data = pytest.importorskip("example_robot_data")
 
@@ -74,8 +75,8 @@ def test_meshes_load_on_first_use_only():
 
 def test_a_visual_model_that_is_not_a_geometry_is_refused():
     planar = hic.load_robot("planar_2link")
-    with pytest.raises(hic.InvalidInput, match="visual_model"):
+    with pytest.raises(hic.exceptions.InvalidInput, match="visual_model"):
         hic.RobotModel(planar.model, "ee", "xy", visual_model=42)
     robot = hic.RobotModel(planar.model, "ee", "xy", visual_model=lambda: "meshes")
-    with pytest.raises(hic.InvalidInput, match="visual_model"):
+    with pytest.raises(hic.exceptions.InvalidInput, match="visual_model"):
         robot.visual_model  # noqa: B018

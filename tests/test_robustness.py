@@ -17,13 +17,15 @@ import numpy as np
 import pytest
 
 import hic
-from hic.contact import ContactDetection
-from hic.environment import SpringEnvironment
+import hic.exceptions
+import hic.trajectory
+from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import PAPER_SURFACE, StudyConfig, paper_cases, run_case
+from hic.control.contact import ContactDetection
 from hic.exceptions import SensorFault
-from hic.metrics import tangential_error
-from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-from hic.sensing import FaultySensor, SensorFaults, bias_along
-from hic.study import PAPER_SURFACE, StudyConfig, paper_cases, run_case
+from hic.logs.metrics import tangential_error
+from hic.sim.environment import SpringEnvironment
+from hic.sim.sensing import FaultySensor, SensorFaults, bias_along
 from hic.trajectory import Trajectory
 
 SUBSTEPS = 20
@@ -121,7 +123,7 @@ def _paper_loop(case, *, faults=None, on_tick=None, duration=3.0, jitter=0.0, de
     robot = hic.load_robot("planar_2link")
     nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
     q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
-    law = hic.laws.make_law(case.law, hic.ObserverParams(cutoff_hz=config.q_cutoff_hz))
+    law = hic.control.laws.make_law(case.law, hic.ObserverParams(cutoff_hz=config.q_cutoff_hz))
     controller = hic.HybridImpedanceController(
         nominal, PAPER_SURFACE, config.gains(), law, contact_detection=detection
     )
@@ -204,7 +206,7 @@ def test_panda_keeps_its_path_when_the_force_demand_saturates(case_index):
     start = 2.6
     stepped = dataclasses.replace(
         prepared,
-        trajectory=hic.ForceProfile(
+        trajectory=hic.trajectory.ForceProfile(
             prepared.trajectory, [(start, 600.0), (start + 0.3, 600.0), (start + 0.3, 20.0)]
         ),
     )
@@ -225,7 +227,9 @@ def test_paper_arm_keeps_contact_when_the_force_demand_saturates(case_index):
     class Config(StudyConfig):
         def trajectory(self):
             # A step to 120 N for 0.3 s, then a 0.2-s ramp back to 20 N.
-            return hic.ForceProfile(super().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)])
+            return hic.trajectory.ForceProfile(
+                super().trajectory(), [(2.0, 120.0), (2.3, 120.0), (2.5, 20.0)]
+            )
 
     result = run_case(Config(substeps=SUBSTEPS), PAPER_CASES[case_index])
     assert result.log.saturated.sum() > 50
@@ -249,7 +253,7 @@ def _back_and_forth(duration: float) -> Trajectory:
         )
         points.reverse()
         start += 2.0
-    return hic.SequenceTrajectory(segments)
+    return hic.trajectory.SequenceTrajectory(segments)
 
 
 @pytest.mark.parametrize("case", PAPER_CASES, ids=["model-based", "dob"])
@@ -294,14 +298,14 @@ def test_wall_stiffness_step_with_gains_designed_for_the_range(case):
         )
 
     if case.law == "dob":
-        with pytest.raises(hic.UnstableContact, match="would be stable"):
+        with pytest.raises(hic.exceptions.UnstableContact, match="would be stable"):
             at_500_hz()
     else:
-        with pytest.warns(hic.ContactStabilityWarning, match="not reachable"):
+        with pytest.warns(hic.exceptions.ContactStabilityWarning, match="not reachable"):
             at_500_hz()
     period = 1.0 / 2000.0
     with warnings.catch_warnings():
-        warnings.simplefilter("ignore", hic.ContactStabilityWarning)  # the DOB: ζ = 0.73
+        warnings.simplefilter("ignore", hic.exceptions.ContactStabilityWarning)  # the DOB: ζ = 0.73
         damping = hic.force_damping_for_ratio(
             1.0,
             0.8,

@@ -1,4 +1,4 @@
-"""Saturation by priority (hic.saturation)."""
+"""Saturation by priority (hic.control.saturation)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hic.saturation import compute_saturated_torque
+from hic.control.saturation import compute_saturated_torque
 
 ATOL = 1e-12
 LIMIT = np.array([45.0, 15.0])

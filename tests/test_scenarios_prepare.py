@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.kinematics import solve_position_ik
-from hic.scenarios import get_scenario, prepare_scenario
+from hic.apps.scenarios import get_scenario, prepare_scenario
+from hic.model.inverse_kinematics import solve_position_ik
 
 ATOL = 1e-9
 """Positions [m] and times [s] derived in closed form."""

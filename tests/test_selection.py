@@ -1,4 +1,4 @@
-"""Tests of hic.selection: S, S̃ = I − S and f_d^c of Eq. (11)."""
+"""Tests of hic.control.selection: S, S̃ = I − S and f_d^c of Eq. (11)."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hic.selection import Selection, compute_selection, contact_step, desired_force_vector
+from hic.control.selection import Selection, compute_selection, contact_step, desired_force_vector
 
 SETTINGS = settings(max_examples=100, deadline=None, derandomize=True, database=None)
 

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.plant import PlantState
-from hic.sensing import FaultySensor, IdealSensor, SensorFaults, bias_along
+from hic.sim.plant import PlantState
+from hic.sim.sensing import FaultySensor, IdealSensor, SensorFaults, bias_along
 
 PERIOD = 0.002
 ATOL = 1e-12

@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
+from hic.control.controller import HybridImpedanceController
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.robots import load_robot
-from hic.simulation import LogRecorder, simulate
-from hic.surfaces import Plane
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.loading import load_robot
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import LogRecorder, simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)

@@ -13,13 +13,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.robot import RobotModel
-from hic.simulation import simulate
-from hic.surfaces import Plane
+from hic.control.controller import HybridImpedanceController
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 ATOL = 1e-12

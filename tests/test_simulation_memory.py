@@ -15,17 +15,17 @@ import warnings
 
 import pytest
 
-import hic.recording
-from hic.controller import HybridImpedanceController
-from hic.environment import SpringEnvironment
-from hic.kinematics import solve_position_ik
-from hic.log import ARRAY_FIELDS
-from hic.plant import Plant
-from hic.robots import load_robot
-from hic.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
-from hic.simulation import log_bytes_per_tick, simulate
-from hic.study import StudyConfig, paper_cases, run_case
-from hic.surfaces import Plane
+import hic.logs.recording
+from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.study import StudyConfig, paper_cases, run_case
+from hic.control.controller import HybridImpedanceController
+from hic.logs.log import ARRAY_FIELDS
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.loading import load_robot
+from hic.model.surfaces import Plane
+from hic.sim.environment import SpringEnvironment
+from hic.sim.loop import log_bytes_per_tick, simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory
 
 PLANE = Plane((5.0, 1.0, 0.0), -2.0)
@@ -122,7 +122,7 @@ def test_a_log_of_every_tenth_tick_keeps_a_tenth_of_the_memory():
 
 
 def test_a_log_streamed_to_disk_keeps_a_chunk_in_memory(tmp_path, monkeypatch):
-    monkeypatch.setattr(hic.recording, "CHUNK_ROWS", 64)
+    monkeypatch.setattr(hic.logs.recording, "CHUNK_ROWS", 64)
     paths = iter(range(10))
     streamed, log = _bytes_per_tick(
         lambda d: _simulate(log_to=tmp_path / f"{next(paths)}.npz")(d), (0.4, 2.0)

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from hic._linalg import inverse_symmetric_clamped
-from hic.controller import HybridImpedanceController
+from hic.control.controller import HybridImpedanceController
+from hic.control.gains import ImpedanceGains
 from hic.exceptions import HicError
-from hic.gains import ImpedanceGains
-from hic.kinematics import solve_position_ik
-from hic.plant import Plant
-from hic.robot import DEFAULT_MAX_TASK_INERTIA, RobotModel
-from hic.simulation import Tick, simulate
-from hic.surfaces import Plane
+from hic.model._linalg import inverse_symmetric_clamped
+from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.robot import DEFAULT_MAX_TASK_INERTIA, RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.loop import Tick, simulate
+from hic.sim.plant import Plant
 from hic.trajectory import LineTrajectory, approach_then
 
 RTOL = 1e-10

@@ -1,4 +1,4 @@
-"""Tests of hic.stability: the sampled contact loop of Eq. (14) and Eqs. (15)-(19)."""
+"""Tests of hic.control.stability: the sampled contact loop of Eq. (14) and Eqs. (15)-(19)."""
 
 from __future__ import annotations
 
@@ -16,15 +16,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import hic
-from hic.exceptions import (
-    ContactStabilityWarning,
-    InvalidGains,
-    InvalidParameter,
-    InvalidShape,
-    UnstableContact,
-)
-from hic.gains import force_damping_for_ratio
-from hic.stability import (
+from hic.control.gains import force_damping_for_ratio
+from hic.control.stability import (
     ContactLoop,
     closed_loop_matrix,
     contact_stability,
@@ -34,6 +27,13 @@ from hic.stability import (
     max_stable_stiffness,
     stability_map,
     stable_damping_interval,
+)
+from hic.exceptions import (
+    ContactStabilityWarning,
+    InvalidGains,
+    InvalidParameter,
+    InvalidShape,
+    UnstableContact,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -316,7 +316,7 @@ def test_describe_instability_names_the_limit():
 def test_check_controller_contact():
     from types import SimpleNamespace
 
-    from hic.stability import check_controller_contact
+    from hic.control.stability import check_controller_contact
 
     def controller(damping, law="model_based", stiffness=(1e5, 1e5)):
         return SimpleNamespace(
@@ -519,7 +519,7 @@ def test_effective_normal_inertia():
 
 
 def test_paper_normal_inertia():
-    from hic.cli.stability import PAPER_NORMAL_INERTIA
+    from hic.apps.cli.stability import PAPER_NORMAL_INERTIA
 
     along, effective = _validation_module().paper_normal_inertia()
     assert along == pytest.approx(PAPER_INERTIA, abs=5e-4)  # n̂ᵀ W n̂

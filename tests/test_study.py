@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+from hic.apps.study import Case, StudyConfig, format_table, paper_cases, run_case, single_case
 from hic.exceptions import InvalidGains, InvalidInput, InvalidParameter, InverseKinematicsFailed
-from hic.study import Case, StudyConfig, format_table, paper_cases, run_case, single_case
 
 FORCE_ERROR_MAX_N = 0.1
 TANGENTIAL_ERROR_MAX_M = 2e-3

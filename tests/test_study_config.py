@@ -3,8 +3,8 @@
 ``test_study.py`` checks the outcome of the paper's three cases; a parameter
 wired to the wrong place (B_pd as B_fd, the Q-filter cut-off left at its
 default, k_e not given to the spring) can leave those bounds met. Here a
-short run is intercepted where :func:`hic.study.run_case` hands its parts to
-:func:`hic.simulation.simulate`.
+short run is intercepted where :func:`hic.apps.study.run_case` hands its parts to
+:func:`hic.sim.loop.simulate`.
 """
 
 from __future__ import annotations
@@ -12,9 +12,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import hic.study
-from hic.gains import ImpedanceGains
-from hic.study import Case, StudyConfig, run_case
+import hic.apps.study
+from hic.apps.study import Case, StudyConfig, run_case
+from hic.control.gains import ImpedanceGains
 
 CONFIG = StudyConfig(
     alpha=0.6,
@@ -51,13 +51,13 @@ def test_config_gives_the_gains_and_the_path():
 @pytest.mark.parametrize("law", ["model_based", "dob"])
 def test_run_case_builds_its_parts_from_the_config(monkeypatch, law):
     parts = {}
-    real_simulate = hic.study.simulate
+    real_simulate = hic.apps.study.simulate
 
     def recording_simulate(controller, plant, trajectory, duration, *args, **kwargs):
         parts.update(controller=controller, plant=plant, trajectory=trajectory, duration=duration)
         return real_simulate(controller, plant, trajectory, duration, *args, **kwargs)
 
-    monkeypatch.setattr(hic.study, "simulate", recording_simulate)
+    monkeypatch.setattr(hic.apps.study, "simulate", recording_simulate)
     result = run_case(CONFIG, Case("probe", law, CONFIG.mass_scale))
     controller, plant = parts["controller"], parts["plant"]
     assert controller.gains == CONFIG.gains()

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 
-from hic.metrics import RunMetrics
-from hic.study import Case, CaseResult, format_table
+from hic.apps.study import Case, CaseResult, format_table
+from hic.logs.metrics import RunMetrics
 
 
 def result(name: str, **overrides) -> CaseResult:

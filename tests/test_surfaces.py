@@ -1,4 +1,4 @@
-"""Tests of hic.surfaces: φ, ∇φ, the normal of Eq. (2) and signed distances."""
+"""Tests of hic.model.surfaces: φ, ∇φ, the normal of Eq. (2) and signed distances."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hic.exceptions import DegenerateSurface, InvalidInput, InvalidParameter
-from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
+from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 
 ATOL = 1e-12
 """Tolerance of closed-form values."""

@@ -8,7 +8,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from hic.exceptions import InvalidInput
-from hic.surfaces import Plane
+from hic.model.surfaces import Plane
 
 ATOL = 1e-12
 HEIGHT = 0.4  # [m]

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import pytest
 
+from hic.apps.study import StudyConfig, check_case_contact, single_case
+from hic.apps.sweep.cells import OutcomeRule, PaperBase, ScenarioBase, make_base, run_cell
+from hic.apps.sweep.results import COLUMNS
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.metrics import RunMetrics
-from hic.study import StudyConfig, check_case_contact, single_case
-from hic.sweep.cells import OutcomeRule, PaperBase, ScenarioBase, make_base, run_cell
-from hic.sweep.results import COLUMNS
+from hic.logs.metrics import RunMetrics
 
 BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 

@@ -20,8 +20,8 @@ import pytest
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
-from hic.study import StudyConfig
-from hic.sweep import PaperBase, sweep
+from hic.apps.study import StudyConfig
+from hic.apps.sweep import PaperBase, sweep
 
 BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 GRID = ["environment_stiffness=1e4,1e5,1e6", "alpha=0.4,0.7,1.0"]

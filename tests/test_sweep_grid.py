@@ -7,12 +7,12 @@ import dataclasses
 import numpy as np
 import pytest
 
+from hic.apps.scenarios import Scenario
+from hic.apps.study import Case, StudyConfig
+from hic.apps.sweep.grid import Axis, Grid, cell_key, load_grid_toml, make_grid, parse_axis
+from hic.apps.sweep.parameters import PARAMETERS, get_parameter
 from hic.exceptions import InvalidParameter
-from hic.scenarios import Scenario
-from hic.sensing import SensorFaults
-from hic.study import Case, StudyConfig
-from hic.sweep.grid import Axis, Grid, cell_key, load_grid_toml, make_grid, parse_axis
-from hic.sweep.parameters import PARAMETERS, get_parameter
+from hic.sim.sensing import SensorFaults
 
 RTOL = 1e-12
 

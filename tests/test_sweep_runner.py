@@ -15,10 +15,10 @@ import pytest
 pytest.importorskip("distributed")
 pytest.importorskip("pyarrow")
 
-from hic.cli import main
+from hic.apps.cli import main
+from hic.apps.study import StudyConfig
+from hic.apps.sweep import PaperBase, load_results, make_grid, sweep
 from hic.exceptions import InvalidParameter
-from hic.study import StudyConfig
-from hic.sweep import PaperBase, load_results, make_grid, sweep
 
 BASE = PaperBase(StudyConfig(substeps=10, duration_s=2.6))
 GRID = ["environment_stiffness=1e4,1e5,1e6", "alpha=0.4,1.0"]

@@ -1,4 +1,4 @@
-"""Tests of hic.visualization: the MeshCat scene, its server, replay and HTML export.
+"""Tests of hic.apps.visualization: the MeshCat scene, its server, replay and HTML export.
 
 The scene is checked through the commands MeshCat stores for a browser: the
 static HTML embeds each one as base64 msgpack, and they are decoded here.
@@ -20,11 +20,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from hic.apps.visualization import Viewer, ViewerError, export_html, screenshot_html
 from hic.exceptions import InvalidInput, InvalidParameter, InvalidShape, MissingDependency
-from hic.robot import RobotModel
-from hic.simulation import SimulationLog, Tick
-from hic.surfaces import Cylinder, ImplicitSurface, Plane, Sphere
-from hic.visualization import Viewer, ViewerError, export_html, screenshot_html
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere
+from hic.sim.loop import SimulationLog, Tick
 
 umsgpack = pytest.importorskip("umsgpack")
 pytest.importorskip("meshcat")
@@ -127,7 +127,7 @@ def offline(planar_robot: RobotModel, paper_plane: Plane) -> Viewer:
 # ------------------------------------------------------------ optional import
 def test_importing_hic_does_not_import_meshcat_or_selenium() -> None:
     code = (
-        "import sys, hic, hic.visualization; "
+        "import sys, hic, hic.apps.visualization; "
         "assert 'meshcat' not in sys.modules, 'meshcat'; "
         "assert 'selenium' not in sys.modules, 'selenium'"
     )
@@ -201,7 +201,7 @@ def test_garbage_collection_stops_the_server(planar_robot: RobotModel) -> None:
 def test_server_exits_when_its_parent_dies_without_cleanup() -> None:
     code = (
         "import os, hic\n"
-        "from hic.visualization import Viewer\n"
+        "from hic.apps.visualization import Viewer\n"
         "viewer = Viewer(hic.load_robot('planar_2link'), verbose=False)\n"
         "print(viewer.server_pid, flush=True)\n"
         "os._exit(0)  # no atexit, no finalizer\n"
@@ -216,7 +216,7 @@ def test_server_that_does_not_start_raises(
     monkeypatch: pytest.MonkeyPatch, planar_robot: RobotModel
 ) -> None:
     monkeypatch.setattr(
-        "hic.visualization._server._SERVER_CODE", "import sys; print('boom'); sys.exit(3)"
+        "hic.apps.visualization._server._SERVER_CODE", "import sys; print('boom'); sys.exit(3)"
     )
     with pytest.raises(ViewerError, match=r"did not start.*boom"):
         Viewer(planar_robot, timeout=10.0)
@@ -226,7 +226,7 @@ def test_silent_server_times_out_instead_of_hanging(
     monkeypatch: pytest.MonkeyPatch, planar_robot: RobotModel
 ) -> None:
     code = "import time\nprint('zmq_url=tcp://127.0.0.1:9')\nprint('web_url=x')\ntime.sleep(60)"
-    monkeypatch.setattr("hic.visualization._server._SERVER_CODE", code)
+    monkeypatch.setattr("hic.apps.visualization._server._SERVER_CODE", code)
     with pytest.raises(ViewerError, match="no reply"):
         Viewer(planar_robot, timeout=0.5)
 
@@ -417,12 +417,12 @@ def fake_tick(log: SimulationLog, index: int, tick_time: float) -> Tick:
 def test_live_viewer_as_the_on_tick_of_simulate(
     planar_robot: RobotModel, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from hic.controller import HybridImpedanceController
-    from hic.environment import SpringEnvironment
-    from hic.kinematics import solve_position_ik
-    from hic.plant import Plant
-    from hic.simulation import simulate
-    from hic.study import PAPER_SURFACE, StudyConfig
+    from hic.apps.study import PAPER_SURFACE, StudyConfig
+    from hic.control.controller import HybridImpedanceController
+    from hic.model.inverse_kinematics import solve_position_ik
+    from hic.sim.environment import SpringEnvironment
+    from hic.sim.loop import simulate
+    from hic.sim.plant import Plant
     from hic.trajectory import LineTrajectory
 
     config = StudyConfig()

@@ -19,11 +19,11 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+from hic.apps.visualization import Viewer, export_html
 from hic.exceptions import InvalidInput, InvalidShape
-from hic.robot import RobotModel
-from hic.simulation import SimulationLog, Tick
-from hic.surfaces import Plane
-from hic.visualization import Viewer, export_html
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Plane
+from hic.sim.loop import SimulationLog, Tick
 
 umsgpack = pytest.importorskip("umsgpack")
 pytest.importorskip("meshcat")

@@ -9,7 +9,7 @@ from typing import NamedTuple
 import numpy as np
 
 from hic._validation import check_finite
-from hic.reference import TaskReference
+from hic.control.reference import TaskReference
 
 
 class Trajectory(abc.ABC):

@@ -14,8 +14,8 @@ from hic._validation import (
     check_positive,
     check_rotation,
 )
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidParameter
-from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory, make_reference, scaling_at
 
 _PARALLEL_TOL = 1e-9

@@ -7,8 +7,8 @@ import itertools
 import math
 from collections.abc import Sequence
 
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory
 
 
@@ -33,7 +33,9 @@ class ForceProfile(Trajectory):
 
     def __init__(self, trajectory: Trajectory, points: Sequence[tuple[float, float]]) -> None:
         if not isinstance(trajectory, Trajectory):
-            raise InvalidInput("trajectory", "a hic.Trajectory", type(trajectory).__name__)
+            raise InvalidInput(
+                "trajectory", "a hic.trajectory.Trajectory", type(trajectory).__name__
+            )
         checked: list[tuple[float, float]] = []
         for point in points:
             try:

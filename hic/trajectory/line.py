@@ -12,8 +12,8 @@ from hic._validation import (
     check_positive,
     check_rotation,
 )
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput, InvalidShape
-from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory, make_reference, scaling_at
 
 

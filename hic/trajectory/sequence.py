@@ -10,8 +10,8 @@ import numpy as np
 import numpy.typing as npt
 
 from hic._validation import as_vector, check_finite, check_positive
+from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput
-from hic.reference import TaskReference
 from hic.trajectory.base import Trajectory, _check_time
 from hic.trajectory.line import LineTrajectory
 

@@ -1,0 +1,210 @@
+"""One control step, described once: the description, the state, and the backend interface.
+
+The controller builds a :class:`StepDescription` once, at construction:
+every constant a step needs (the model, the surface, the gains as the
+diagonals the step uses, the contact detection in ticks, the law and its
+Q-filter, the posture, the limits). Two backends implement
+:class:`StepBackend` on it:
+
+- ``"python"`` (:mod:`hic.control.backends.python`): the readable step,
+  one line per equation of the paper, the reference;
+- ``"native"`` (:mod:`hic.control.backends.native`): the same arithmetic
+  in C++ (``hic._core``), Pinocchio's calls included, in one call.
+
+Neither reads anything of the controller: each gets the description and
+keeps its own state, which :attr:`StepBackend.state` reports the same way
+under both (:class:`StepState`). The tests run both in lockstep.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, ClassVar
+
+import numpy as np
+
+from hic.control.contact import ContactDetection, DetectorTiming
+from hic.control.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
+from hic.control.posture import NullSpacePosture
+from hic.control.qfilter import QFilter
+from hic.model.robot import RobotModel
+from hic.model.surfaces import Surface
+
+if TYPE_CHECKING:
+    from hic.control.output import ControlOutput
+    from hic.control.reference import TaskReference
+
+BACKENDS = ("auto", "native", "python")
+"""The values of ``backend=``: the compiled step where it supports the
+controller and the readable one otherwise, or one of them forced."""
+
+
+@dataclass(frozen=True)
+class LawDescription:
+    """The law of a step: which one, and the DOB's discrete Q-filter of Eq. (19).
+
+    Attributes:
+        kind: ``"model_based"`` (Eq. (14)), ``"dob"`` (Eqs. (15)-(19)) or
+            ``"custom"`` (a user's :class:`~hic.control.laws.ControlLaw`,
+            which only the readable backend runs).
+        prototype: The law object the controller was given (or made by
+            name): its parameters; a backend steps a copy of a built-in law.
+        q_numerator: (b0, b1, b2) of the Tustin-discretised Q-filter (DOB).
+        q_denominator: (1, a1, a2) of the same (DOB).
+    """
+
+    kind: str
+    prototype: ControlLaw
+    q_numerator: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    q_denominator: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+    @classmethod
+    def of(cls, law: ControlLaw, task_dimension: int, control_period: float) -> LawDescription:
+        """The description of ``law`` at the period ``control_period`` [s]."""
+        if type(law) is ModelBasedLaw:
+            return cls("model_based", law)
+        if type(law) is DisturbanceObserverLaw:
+            params = law.params
+            qfilter = QFilter(
+                params.cutoff_hz, control_period, task_dimension, prewarp=params.prewarp
+            )
+            b0, b1, b2 = (float(x) for x in qfilter.numerator)
+            a0, a1, a2 = (float(x) for x in qfilter.denominator)
+            return cls("dob", law, (b0, b1, b2), (a0, a1, a2))
+        return cls("custom", law)
+
+
+@dataclass(frozen=True)
+class StepDescription:
+    """Every constant of one controller's step, built once (arrays read-only).
+
+    Attributes:
+        robot: The controller's (nominal) model.
+        surface: The contact surface, Eqs. (1)-(2).
+        task_dimension: m.
+        force_dimension: k, the size of the measured force (2 planar, 3 else).
+        normal_row: The row of n̂ in Σ^c (k − 1).
+        control_period: T [s].
+        alpha: α of Eq. (10).
+        damping_free: Diagonal of B_d out of contact, shape (m,) [N s/m].
+        damping_contact: Diagonal of B_d in contact (B_fd on the normal
+            row), shape (m,) [N s/m].
+        stiffness: Diagonal of K_d, shape (m,) [N/m, N m/rad].
+        desired_force_unit: f_d^c of Eq. (11) for λ_d = 1 N, shape (m,).
+        effort_limit: Actuator limits, shape (nv,) [N m].
+        law: The law and its Q-filter.
+        contact: The contact detection's parameters.
+        contact_timing: The same in control ticks at T.
+        posture: The null-space posture, or None.
+        rotating_frame_terms: Whether the Ṙ terms are on.
+        normal_only_feedback: True for ``tangential_force_feedback="normal_only"``.
+        min_tangential_speed: Below this |ẋ_d| the constraint frame holds
+            its tangent [m/s] (:class:`~hic.control.constraint_frame.ConstraintFrame`).
+    """
+
+    robot: RobotModel
+    surface: Surface
+    task_dimension: int
+    force_dimension: int
+    normal_row: int
+    control_period: float
+    alpha: float
+    damping_free: np.ndarray
+    damping_contact: np.ndarray
+    stiffness: np.ndarray
+    desired_force_unit: np.ndarray
+    effort_limit: np.ndarray
+    law: LawDescription
+    contact: ContactDetection
+    contact_timing: DetectorTiming
+    posture: NullSpacePosture | None
+    rotating_frame_terms: bool
+    normal_only_feedback: bool
+    min_tangential_speed: float
+
+    def __post_init__(self) -> None:
+        for name in (
+            "damping_free",
+            "damping_contact",
+            "stiffness",
+            "desired_force_unit",
+            "effort_limit",
+        ):
+            array = np.array(getattr(self, name), dtype=float)
+            array.setflags(write=False)
+            object.__setattr__(self, name, array)
+
+
+@dataclass(frozen=True)
+class StepState:
+    """What a step remembers between ticks, read the same way under either backend.
+
+    Attributes:
+        in_contact: σ of Eq. (11) at the last committed step.
+        force_bias: The bias b̂ being removed from the force, world, shape (k,) [N].
+        noise_std: The sensor noise σ̂ the thresholds use [N].
+        tare_samples: Samples behind the bias and noise estimates.
+        tared: True if :meth:`~hic.HybridImpedanceController.tare` fixed the bias.
+        tangent: The tangent the constraint frame holds, shape (3,), or
+            None before the first step.
+        disturbance_estimate: The DOB's Q f_dist in Σ^0 [N], shape (m,), or
+            None for another law.
+        force_held_ticks: Consecutive ticks the last valid force has been
+            held in place of a missing or non-finite one.
+    """
+
+    in_contact: bool
+    force_bias: np.ndarray
+    noise_std: float
+    tare_samples: int
+    tared: bool
+    tangent: np.ndarray | None
+    disturbance_estimate: np.ndarray | None
+    force_held_ticks: int
+
+
+class StepBackend(abc.ABC):
+    """One implementation of the control step (the interface of both backends).
+
+    A backend is built from a :class:`StepDescription` and owns the step's
+    state. :meth:`step` is transactional: when it raises, the state is as
+    before the call.
+    """
+
+    name: ClassVar[str]
+    """``"python"`` or ``"native"``."""
+
+    def __init__(self, description: StepDescription) -> None:
+        self.description = description
+
+    @abc.abstractmethod
+    def step(
+        self,
+        q: object,
+        v: object,
+        force: object,
+        reference: TaskReference,
+    ) -> ControlOutput:
+        """One control step (:meth:`hic.HybridImpedanceController.compute`)."""
+
+    @abc.abstractmethod
+    def reset(self) -> None:
+        """Forget every state: the law's, the held tangent, the detector's, the tare."""
+
+    @abc.abstractmethod
+    def tare(self, samples: np.ndarray) -> None:
+        """Fix the bias to the mean of ``samples``, shape (N, k) [N], checked finite."""
+
+    @property
+    @abc.abstractmethod
+    def in_contact(self) -> bool:
+        """σ at the last committed step (cheap: the controller reads it every tick)."""
+
+    @property
+    @abc.abstractmethod
+    def state(self) -> StepState:
+        """A snapshot of the step's state (:class:`StepState`)."""
+
+
+__all__ = ["BACKENDS", "LawDescription", "StepBackend", "StepDescription", "StepState"]

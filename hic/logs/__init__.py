@@ -1,0 +1,12 @@
+"""Logs of control loops: the log, its recorder, its files, and figures of merit.
+
+Imports :mod:`hic.control` (what a step outputs) and below; a loop of your
+own records with :class:`LogRecorder` without :mod:`hic.sim`.
+"""
+
+from hic.logs.io import load_log, save_log
+from hic.logs.log import SimulationLog
+from hic.logs.metrics import RunMetrics, compute_metrics
+from hic.logs.recording import LogRecorder
+
+__all__ = ["LogRecorder", "RunMetrics", "SimulationLog", "compute_metrics", "load_log", "save_log"]

@@ -1,0 +1,27 @@
+"""The robot and its world: Pinocchio model, task spaces, loading, checks, IK, surfaces.
+
+The lowest layer: it imports nothing of hic but :mod:`hic.exceptions` and
+the input checks.
+"""
+
+from hic.model.inverse_kinematics import solve_pose_ik, solve_position_ik
+from hic.model.loading import available_robots, load_robot
+from hic.model.robot import JointState, RobotModel
+from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
+from hic.model.task_space import TaskAxes, TaskDynamics
+
+__all__ = [
+    "Cylinder",
+    "ImplicitSurface",
+    "JointState",
+    "Plane",
+    "RobotModel",
+    "Sphere",
+    "Surface",
+    "TaskAxes",
+    "TaskDynamics",
+    "available_robots",
+    "load_robot",
+    "solve_pose_ik",
+    "solve_position_ik",
+]

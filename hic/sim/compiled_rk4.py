@@ -1,0 +1,140 @@
+"""The plant's compiled RK4 steps: ``hic._core.PlantRk4`` (C++, ``cpp/plant.cpp``).
+
+Used by :class:`hic.Plant` (``integrator="rk4"``) when every joint is a
+vector space of a kind ``hic._core`` rebuilds and the surface is a
+:class:`~hic.model.surfaces.Plane`, :class:`~hic.model.surfaces.Sphere` or
+:class:`~hic.model.surfaces.Cylinder` (:func:`supports`); the NumPy stage of
+:func:`hic.sim.integrators.rk4_steps` otherwise. ``PlantRk4`` holds its own
+copy of the robot's model (rebuilt joint by joint from
+:func:`hic.control.backends.native.model_description`, as the compiled control step's)
+and runs whole steps in C++, per stage: ``aba``, the RK4 update, the frame
+Jacobian (in contact) or the forward kinematics, the frame placement, the
+contact force (spring, friction) and the stage torque ``τ − J[:3]ᵀ f − D v``,
+with the NumPy stage's arithmetic (the two agree to round-off,
+``tests/test_plant_kernel.py``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from hic.control.backends import native_layout as _kernel
+from hic.model.surfaces import Cylinder, Plane, Sphere
+from hic.sim.environment import SpringEnvironment
+from hic.sim.integrators import Contact, is_vector_space
+
+
+class CompiledRk4:
+    """The plant's RK4 steps in C++ (vector-space joints, closed-form surfaces).
+
+    Args:
+        model: The true robot's model (:func:`supports` it).
+        frame_id: The end-effector frame.
+        environment: A :class:`~hic.sim.environment.SpringEnvironment` on a
+            :class:`~hic.model.surfaces.Plane`, :class:`~hic.model.surfaces.Sphere` or
+            :class:`~hic.model.surfaces.Cylinder` (:func:`supports`), or None.
+        damping: Joint viscous friction D, shape (nv,) [N m s/rad], or None.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        frame_id: int,
+        environment: SpringEnvironment | None,
+        damping: np.ndarray | None,
+    ) -> None:
+        from hic import _core
+        from hic.control.backends.native import model_description
+
+        self.environment = environment
+        surface, vector, scalar, axis = _surface(environment)
+        stiffness = friction = slope = 0.0
+        if environment is not None:
+            stiffness = environment.stiffness
+            friction, slope = environment.friction, environment.friction_slope
+        self._native = native = _core.PlantRk4(
+            *model_description(model, frame_id),
+            surface,
+            stiffness,
+            friction,
+            slope,
+            vector,
+            scalar,
+            axis,
+            [] if damping is None else [float(d) for d in damping],
+        )
+        self._degenerate = _core.PLANT_STATUS_DEGENERATE
+        # Read-only live views of the C++ state and contact (copied when kept).
+        self._q, self._v = native.q, native.v
+        self._force, self._position = native.force, native.position
+        self._jacobian = native.jacobian
+        self._degenerate_position = native.degenerate_position
+
+    def load(self, q: np.ndarray, v: np.ndarray) -> Contact:
+        """Set the state to (q, v); returns the contact there."""
+        self._check(self._native.load(q, v))
+        return self._contact()
+
+    def steps(
+        self, tau: np.ndarray, dt: float, steps: int
+    ) -> tuple[np.ndarray, np.ndarray, Contact]:
+        """``steps`` RK4 steps of ``dt`` with ``tau`` held; returns (q, v, contact at the end).
+
+        Raises:
+            DegenerateSurface: If a stage reached a point where the surface
+                has no normal (a sphere's centre, a cylinder's axis), as the
+                NumPy stage does.
+        """
+        self._check(self._native.steps(tau, dt, steps))
+        return self._q.copy(), self._v.copy(), self._contact()
+
+    def _check(self, status: int) -> None:
+        """A NaN δ at a finite point: the surface's own error there (e.g. a sphere's centre)."""
+        if status == self._degenerate and self.environment is not None:
+            self.environment.surface.normal(self._degenerate_position.copy())
+
+    def _contact(self) -> Contact:
+        native = self._native
+        return Contact(
+            native.force_normal,
+            self._force.copy(),
+            native.depth,
+            self._position.copy(),
+            self._jacobian.copy() if native.in_contact else None,
+        )
+
+
+def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
+    """True if :class:`CompiledRk4` can run this model against this environment.
+
+    It needs ``hic._core`` built, every joint a vector space of a kind the
+    extension rebuilds (:data:`hic.control.backends.native._JOINT_KINDS`) and no surface
+    or a :class:`~hic.model.surfaces.Plane`, :class:`~hic.model.surfaces.Sphere` or
+    :class:`~hic.model.surfaces.Cylinder`.
+    """
+    from hic.control.backends.native import _JOINT_KINDS
+
+    if not _kernel.AVAILABLE or not is_vector_space(model):
+        return False
+    if any(model.joints[i].shortname() not in _JOINT_KINDS for i in range(1, model.njoints)):
+        return False
+    return environment is None or type(environment.surface) in (Plane, Sphere, Cylinder)
+
+
+def _surface(
+    environment: SpringEnvironment | None,
+) -> tuple[int, list[float], float, list[float]]:
+    """``PlantRk4``'s surface arguments: kind, vector, scalar, axis (see cpp/plant.hpp)."""
+    from hic import _core
+
+    zero = [0.0, 0.0, 0.0]
+    surface = None if environment is None else environment.surface
+    if type(surface) is Plane:
+        normal = surface.coefficients / surface._norm
+        return _core.PLANT_PLANE, normal.tolist(), surface.offset / surface._norm, zero
+    if type(surface) is Sphere:
+        return _core.PLANT_SPHERE, surface.center.tolist(), surface.radius, zero
+    if type(surface) is Cylinder:
+        return _core.PLANT_CYLINDER, surface.point.tolist(), surface.radius, surface.axis.tolist()
+    return _core.PLANT_NO_SURFACE, zero, 0.0, zero
