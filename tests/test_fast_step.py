@@ -350,6 +350,6 @@ def test_a_copied_fast_controller_steps_on_its_own_buffers():
     actual = twin.compute(q0 + 0.01, v, np.array([1.0, -20.0]), reference)
     np.testing.assert_array_equal(actual.tau, expected.tau)
     assert twin._fast.mem is not fast._fast.mem
-    assert np.shares_memory(twin._fast.state, twin._fast.mem)
+    assert np.shares_memory(twin._fast.kernel_state, twin._fast.mem)
     twin.reset()
-    assert fast._fast.state.any()  # the original keeps its state
+    assert fast._fast.kernel_state.any()  # the original keeps its state

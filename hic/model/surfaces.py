@@ -197,6 +197,16 @@ class Plane(Surface):
         self._unit_normal = coefficients / norm
         self._norm = norm
 
+    @property
+    def gradient_norm(self) -> float:
+        """‖a‖ = ‖∇φ‖, the norm of the coefficient vector (read-only)."""
+        return self._norm
+
+    @property
+    def unit_normal(self) -> np.ndarray:
+        """n̂ = a / ‖a‖, shape (3,) (a copy)."""
+        return self._unit_normal.copy()
+
     def phi(self, point: np.ndarray) -> float:
         """φ = a·x + b."""
         return float(self.coefficients @ point + self.offset)
