@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.sim.plant import PlantState
+from hic.sim.base import PlantState
 from hic.sim.sensing import FaultySensor, IdealSensor, SensorFaults, bias_along
 
 PERIOD = 0.002

@@ -1,7 +1,8 @@
 """Choosing the simulated plant by name: hic's own or MuJoCo's.
 
-Both have the interface of :class:`hic.Plant` (``state``, ``step``,
-``control_period``) and close the loop of :func:`hic.simulate` unchanged.
+Both implement :class:`~hic.sim.base.SimulatedPlant` (``state``, ``step``,
+``control_period``, ``evaluations_per_period``) and close the loop of
+:func:`hic.simulate` unchanged.
 """
 
 from __future__ import annotations
@@ -10,6 +11,7 @@ import numpy as np
 
 from hic.exceptions import InvalidInput
 from hic.model.robot import RobotModel
+from hic.sim.base import SimulatedPlant
 from hic.sim.environment import SpringEnvironment
 from hic.sim.plant import Plant
 
@@ -29,7 +31,7 @@ def make_plant(
     control_period: float,
     substeps: int | None,
     integrator: str = "rk4",
-) -> Plant:
+) -> SimulatedPlant:
     """The plant called ``name`` for ``robot`` against ``environment``, starting at ``q0``.
 
     Args:
@@ -62,14 +64,13 @@ def make_plant(
     if name == "mujoco":
         from hic.sim.mujoco_plant import MujocoPlant  # imports MuJoCo only when it is built
 
-        plant: Plant = MujocoPlant(  # type: ignore[assignment]
+        return MujocoPlant(
             robot,
             environment,
             q0,
             control_period=control_period,
             substeps=MUJOCO_SUBSTEPS if substeps is None else substeps,
         )
-        return plant
     raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(name))
 
 

@@ -19,7 +19,7 @@ velocity J q̇) and D the optional joint viscous friction.
   nq = nv) this is ``q + c_s dt k_v`` (computed so), i.e. exact RK4.
 * ``"euler"``: semi-implicit (symplectic) Euler,
   ``v₁ = v₀ + dt a(q₀, v₀)``, ``q₁ = integrate(q₀, dt v₁)``, hic's plant
-  before RK4, kept bit for bit (:meth:`hic.sim.plant.Plant.step` runs that loop).
+  before RK4, kept bit for bit (:func:`euler_steps`).
 
 Stability on the test equation ẏ = z y: RK4 is stable for z dt on the
 imaginary axis up to 2√2 ≈ 2.83 (an undamped wall, z = iω,
@@ -258,6 +258,93 @@ def rk4_steps(
         q = q + step_q if vector_space else integrate(model, q, step_q)
         v = v + sixth * (a1 + a4) + third * (a2 + a3)
         here = contact(q, v)
+    return q, v, here
+
+
+def euler_contact(
+    model: pin.Model,
+    data: pin.Data,
+    frame_id: int,
+    environment: SpringEnvironment | None,
+    q: np.ndarray,
+    v: np.ndarray,
+) -> Contact:
+    """Kinematics, contact force and (in contact) joint Jacobians at (q, v), as Euler uses them.
+
+    Leaves ``data`` with the placements at q and, in contact, the joint
+    Jacobians, which :func:`euler_steps` reads; the returned contact has no
+    ``jacobian``. The friction is evaluated at the contact point's velocity
+    J[:3] v.
+    """
+    pin.forwardKinematics(model, data, q)
+    position = pin.updateFramePlacement(model, data, frame_id).translation.copy()
+    if environment is None:
+        return Contact(0.0, np.zeros(3), 0.0, position, None)
+    force_normal, force = environment.contact_force(position)
+    penetration = force_normal / environment.stiffness
+    if force_normal > 0.0:
+        pin.computeJointJacobians(model, data)  # placements from the pass above
+        if environment.friction > 0.0:
+            # Coulomb friction at the contact point's velocity J q̇.
+            jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+            force_normal, force = environment.contact_force(position, jacobian[:3] @ v)
+    return Contact(force_normal, force, penetration, position, None)
+
+
+def euler_steps(
+    model: pin.Model,
+    data: pin.Data,
+    frame_id: int,
+    environment: SpringEnvironment | None,
+    q: np.ndarray,
+    v: np.ndarray,
+    start: Contact,
+    tau: np.ndarray,
+    damping: np.ndarray | None,
+    dt: float,
+    steps: int,
+) -> tuple[np.ndarray, np.ndarray, Contact]:
+    """``steps`` semi-implicit Euler substeps of ``dt`` with τ held; returns (q, v, contact).
+
+    ``v₁ = v₀ + dt a(q₀, v₀)``, ``q₁ = integrate(q₀, dt v₁)``: hic's plant
+    before RK4, bit for bit.
+
+    Args:
+        model: The true robot's model.
+        data: Its workspace, as :func:`euler_contact` left it at (q, v).
+        frame_id: The end-effector frame.
+        environment: The spring environment, or None.
+        q: Start configuration, shape (nq,); not written.
+        v: Start velocity, shape (nv,) [rad/s]; not written.
+        start: ``euler_contact(..., q, v)``.
+        tau: Held joint torque, shape (nv,) [N m].
+        damping: Joint viscous friction D, shape (nv,) [N m s/rad], or None.
+        dt: Substep [s].
+        steps: Number of substeps.
+
+    Raises:
+        NonFiniteStage: If the state left the finite numbers and the surface
+            raised there (its error is the ``__cause__``).
+    """
+    here = start
+    for _ in range(steps):
+        force = here.force
+        if here.force_normal > 0.0:
+            jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)
+            total = tau - jacobian[:3].T @ force
+        else:
+            total = tau
+        if damping is not None:
+            total = total - damping * v
+        acceleration = pin.aba(model, data, q, v, total)
+        v = v + dt * acceleration
+        q = pin.integrate(model, q, dt * v)
+        try:
+            here = euler_contact(model, data, frame_id, environment, q, v)
+        except HicError as err:  # e.g. a surface normal at a non-finite point
+            if np.isfinite(q).all() and np.isfinite(v).all():
+                raise
+            raise NonFiniteStage("the state is no longer finite") from err
     return q, v, here
 
 

@@ -1,6 +1,6 @@
 """Sensing: what the controller measures of the plant.
 
-A sensor turns a :class:`~hic.sim.plant.PlantState` into a :class:`Measurement`.
+A sensor turns a :class:`~hic.sim.base.PlantState` into a :class:`Measurement`.
 :class:`IdealSensor` reads the state exactly; :class:`FaultySensor` adds the
 faults of real sensors, each seeded and deterministic (:class:`SensorFaults`):
 force noise, bias, delay, dropouts and quantisation, encoder noise and
@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from hic._validation import check_count, check_non_negative, check_positive
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.sim.plant import PlantState
+from hic.sim.base import PlantState
 
 
 @dataclass(frozen=True)
