@@ -292,3 +292,45 @@ def test_overflowing_numbers_are_parameter_errors(planar_robot):
         Plant(None, None, np.zeros(2))
     with pytest.raises(InvalidParameter, match=r"^stiffness"):
         SpringEnvironment(Plane((1.0, 0.0, 0.0), 0.0), 10**400)
+
+
+# ---------------------------------------------------------------- backend
+def test_the_backend_is_chosen_and_explained(planar_robot):
+    q0 = [0.1, 1.5]
+    auto = Plant(planar_robot, None, q0)
+    assert auto.backend == "native" and "compiled" in auto.backend_reason
+    python = Plant(planar_robot, None, q0, backend="python")
+    assert python.backend == "python" and "backend='python'" in python.backend_reason
+    euler = Plant(planar_robot, None, q0, integrator="euler")
+    assert euler.backend == "python" and "euler" in euler.backend_reason
+    with pytest.raises(InvalidInput, match=r"^backend: .*RK4.*integrator 'euler'"):
+        Plant(planar_robot, None, q0, integrator="euler", backend="native")
+    with pytest.raises(InvalidInput, match=r"^backend: .*'auto', 'native', 'python'"):
+        Plant(planar_robot, None, q0, backend="fast")
+
+
+def test_the_backends_step_alike(planar_robot):
+    plane = SpringEnvironment(Plane((1.0, 0.0, 0.0), -0.47))
+    plants = [Plant(planar_robot, plane, [0.1, 1.5], backend=b) for b in ("native", "python")]
+    for _ in range(20):
+        native, python = (plant.step([2.0, 1.0]) for plant in plants)
+        np.testing.assert_allclose(native.q, python.q, atol=ATOL)
+        np.testing.assert_allclose(native.force_normal, python.force_normal, atol=ATOL)
+
+
+def test_the_backend_follows_a_new_environment(planar_robot):
+    from hic.model.surfaces import ImplicitSurface
+
+    plant = Plant(planar_robot, None, [0.1, 1.5])
+    assert plant.backend == "native"
+    plant.environment = SpringEnvironment(ImplicitSurface(lambda x: x[0] - 0.5))
+    assert plant.backend == "python" and "ImplicitSurface" in plant.backend_reason
+
+
+@pytest.mark.parametrize(("compiled", "backend"), [(True, "native"), (False, "python")])
+def test_compiled_is_deprecated_for_backend(planar_robot, compiled, backend):
+    with pytest.warns(DeprecationWarning, match=f"backend='{backend}'"):
+        plant = Plant(planar_robot, None, [0.1, 1.5], compiled=compiled)
+    assert plant.backend == backend
+    with pytest.raises(InvalidInput, match=r"^compiled"):
+        Plant(planar_robot, None, [0.1, 1.5], compiled=compiled, backend="python")
