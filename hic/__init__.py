@@ -18,9 +18,8 @@ A name that used to be at the top level still works for one release, with a
 ``DeprecationWarning`` naming its new place.
 """
 
-from importlib.metadata import PackageNotFoundError, version
-
 from hic import _moved
+from hic._version import __version__
 from hic.control.contact import ContactDetection
 from hic.control.controller import ControlOutput, HybridImpedanceController
 from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
@@ -42,11 +41,6 @@ from hic.sim.plant import Plant
 from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
 
 _moved.install()
-
-try:
-    __version__ = version("hic")
-except PackageNotFoundError:  # pragma: no cover - running from a source tree
-    __version__ = "0.0.0+unknown"
 
 _OPTIONAL = {
     "MujocoPlant": "hic.sim.mujoco_plant",  # the mujoco extra

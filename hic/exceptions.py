@@ -168,6 +168,23 @@ class NotSetUp(HicError, RuntimeError):
         super().__init__(f"{what} is not set up: call {call} first")
 
 
+class BackendStateUnavailable(HicError, AttributeError):
+    """A part of the readable step was asked for while the compiled step runs.
+
+    Attributes:
+        part: The attribute asked for (``"detector"``, ``"frame"``).
+        backend: The backend that runs the step.
+    """
+
+    def __init__(self, part: str, backend: str) -> None:
+        self.part = part
+        self.backend = backend
+        super().__init__(
+            f"controller.{part} exists only with backend='python' (this controller runs "
+            f"backend={backend!r}): read controller.state, the same under either backend"
+        )
+
+
 class MissingDependency(HicError, ImportError):
     """An optional dependency is not installed.
 

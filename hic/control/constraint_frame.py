@@ -263,6 +263,11 @@ class ConstraintFrame:
         """Forget the held tangent."""
         self._tangent = None
 
+    @property
+    def tangent(self) -> np.ndarray | None:
+        """The held tangent (shape (k,), read it, do not write it), or None before any."""
+        return self._tangent
+
     def seed(self, tangent: npt.ArrayLike) -> None:
         """Hold ``tangent`` as if it came from a previous valid ẋ_d.
 

@@ -1,70 +1,53 @@
-"""The hybrid impedance controller: the glue of one control step.
+"""The hybrid impedance controller: the glue around one control step.
 
-Data flows one way (see ``STYLE.md``):
+Data flows one way (``STYLE.md``):
 
     (q, v, force) -> robot model (Eq. 9) -> constraint frame (Eqs. 2-5) and Ṙ
       -> selection (Eq. 11) -> impedance bracket (Eqs. 12-13)
       -> law (Eq. 14 or Eqs. 15-19) -> joint torque τ = J_cᵀ f (+ null-space
       posture), saturation
 
-Rotating constraint frame: on a curved surface (or when ẋ_d turns) R
-changes in time and Eq. (6) differentiates to ``r̈ = R ẍ + Ṙ ẋ``, i.e.
-``J̇_c = R J̇ + Ṙ J`` in Eq. (8). The controller therefore uses
-``r̈_d = R ẍ_d + Ṙ ẋ_d`` and gives the laws the term ``Ṙ ẋ``, so that
-``η_c = R η − W_c Ṙ ẋ`` in Eq. (14) (and ``−Ŵ_c Ṙ ẋ`` in f_ref of
-Eq. (18), whose observer works in Σ^0). On a plane with a straight path Ṙ
-is zero and the paper's equations hold as printed. Without these terms the
-centripetal acceleration along n̂ has to come from a force deficit of about
-W_nn v²/(α ρ) on a sphere of radius ρ; ``rotating_frame_terms=False``
-drops them to show that.
+The controller checks its arguments, describes the step once
+(:class:`~hic.control.step.StepDescription`) and hands it to a backend
+(:mod:`hic.control.backends`): the compiled step (``"native"``, C++) by
+default wherever it supports the controller, the readable reference
+(``"python"``) otherwise. Both run the same arithmetic, tested tick by tick.
+The controller itself only adds what is not arithmetic of a step: the
+warnings at construction, at the first compute and at first contact.
 """
 
 from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Callable
-from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
-from hic._validation import (
-    as_effort_limit,
-    as_force_vector,
-    check_positive,
-    warn_outside_joint_limits,
-)
-from hic.control.constraint_frame import ConstraintFrame
+from hic._validation import as_effort_limit, check_positive
+from hic.control.backends.python import PythonStep
+from hic.control.constraint_frame import DEFAULT_MIN_TANGENTIAL_SPEED, ConstraintFrame
 from hic.control.contact import ContactDetection, ContactDetector
 from hic.control.gains import ImpedanceGains
-from hic.control.impedance import (
-    compute_damping,
-    compute_impedance_force,
-    compute_position_error,
-    compute_task_error,
-)
-from hic.control.laws import ControlLaw, LawInputs, make_law
+from hic.control.impedance import compute_damping
+from hic.control.laws import ControlLaw, make_law
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
-from hic.control.reference import TaskReference, validate_reference
-from hic.control.saturation import compute_saturated_torque
-from hic.control.selection import Selection, compute_selection, desired_force_vector
+from hic.control.reference import TaskReference
+from hic.control.selection import compute_selection, desired_force_vector
+from hic.control.step import BACKENDS, LawDescription, StepBackend, StepDescription, StepState
 from hic.exceptions import (
+    BackendStateUnavailable,
     ContactStabilityWarning,
     InvalidInput,
     InvalidParameter,
+    InvalidShape,
     NonFiniteInput,
-    NonFiniteResult,
     RedundancyWarning,
-    SensorFault,
-    SensorFaultWarning,
 )
+from hic.model.joint_limits import warn_outside_joint_limits
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
-
-if TYPE_CHECKING:
-    from hic.control.backends.native import FastStep
 
 TANGENTIAL_FORCE_FEEDBACK = ("measured", "normal_only")
 """What force the tangential rows feed back: the measured one (the paper) or
@@ -106,16 +89,6 @@ class HybridImpedanceController:
             contact with the W_nn actually met. None: no check.
         normal_inertia: The expected W_nn at contact [kg] for the check at
             construction; None checks at first contact only.
-        fast: Run :meth:`compute` through the compiled step
-            (``hic._core``, C++ built with hic: Pinocchio's calls and the
-            law in one call, about 1-1.5x the cost of the bare Pinocchio
-            calls): the same arithmetic as the readable reference path,
-            tested against it tick by tick to 1e-12. While it is on, the step's state (held tangent,
-            contact detector, DOB) lives in the compiled step, not in
-            ``frame``, ``detector`` and ``law``, and :meth:`compute`
-            returns a :class:`~hic.control.backends.native_shell.LazyControlOutput`: the same
-            fields, each array built from one snapshot of the step when it
-            is first read (a loop that reads only ``tau`` pays for one copy).
         tangential_force_feedback: What force f^c the laws and the bracket
             of Eq. (12) use on the tangential rows (any friction the sensor
             measures): ``"measured"`` (default, the paper) feeds back the
@@ -125,6 +98,24 @@ class HybridImpedanceController:
             so friction is an unmodelled force: the DOB estimates and
             rejects it, the model-based law yields to all of it (f_t / K_d).
             Without friction both are the same.
+        backend: Which implementation runs the step: ``"auto"`` (default)
+            the compiled one (``hic._core``, C++: Pinocchio's calls and the
+            law in one call, about 1-1.5x the cost of the bare Pinocchio
+            calls) wherever it supports this controller, the readable one
+            otherwise; ``"native"`` or ``"python"`` force one (``"native"``
+            raises if it cannot run this controller). Both give the same
+            torques to 1e-12, tested tick by tick; :attr:`backend` and
+            :attr:`backend_reason` say which runs and why. The compiled
+            step returns a :class:`ControlOutput` whose arrays are built
+            from one snapshot of the step when first read.
+        fast: Deprecated (0.2): ``True`` is ``backend="native"``,
+            ``False`` is ``backend="python"``.
+
+    Attributes:
+        backend: ``"native"`` or ``"python"``: the backend that runs the step.
+        backend_reason: Why that backend (for ``"auto"``: why not the
+            compiled one, when it is the readable one).
+        description: The step's constants (:class:`~hic.control.step.StepDescription`).
 
     Raises:
         InvalidGains: On bad gains.
@@ -146,8 +137,9 @@ class HybridImpedanceController:
         contact_detection: ContactDetection | None = None,
         environment_stiffness: float | tuple[float, float] | None = None,
         normal_inertia: float | None = None,
-        fast: bool = False,
         tangential_force_feedback: str = "measured",
+        backend: str = "auto",
+        fast: bool | None = None,
     ) -> None:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
@@ -184,26 +176,15 @@ class HybridImpedanceController:
         self.law = make_law(law) if isinstance(law, str) else law
         if not isinstance(self.law, ControlLaw):
             raise InvalidInput("law", "'model_based', 'dob' or a ControlLaw", repr(law))
+        # self.law holds the law's parameters; the step runs its own copy of a
+        # built-in law (read its state from self.state), a custom law as given.
         m = robot.task_dimension
         self.task_dimension = m
         self.translation_dimension = robot.task_axes.translation_dimension
         self.normal_row = self.translation_dimension - 1
-        damping_position, damping_force, stiffness = self.gains.diagonals(m)
-        self._stiffness = stiffness
-        self._selection = {
-            contact: _read_only(compute_selection(m, self.normal_row, contact))
-            for contact in (False, True)
-        }
-        self._damping = {
-            contact: compute_damping(damping_position, damping_force, self._selection[contact])
-            for contact in (False, True)
-        }
-        self._normal_unit = desired_force_vector(m, self.normal_row, 1.0)
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
-        self.frame = ConstraintFrame(robot.task_axes)
-        self.law.setup(m, self.control_period)
         if contact_detection is None:
             floor = self.gains.contact_threshold
             contact_detection = ContactDetection(on_threshold=floor, off_threshold=floor)
@@ -214,34 +195,22 @@ class HybridImpedanceController:
                 type(contact_detection).__name__,
             )
         self.contact_detection = contact_detection
-        self.detector = ContactDetector(
-            contact_detection, self.control_period, self.translation_dimension
-        )
-        self._force_last_valid: np.ndarray | None = None
-        self._force_invalid_ticks = 0
         self.environment_stiffness = _check_stiffness_estimate(environment_stiffness)
+        self.description = self._describe()
+        self.backend, self.backend_reason = _choose_backend(
+            _backend_argument(backend, fast), self.description
+        )
+        self._step: StepBackend = (
+            _native_step(self.description)
+            if self.backend == "native"
+            else PythonStep(self.description)
+        )
         self._stability_checked_at_contact = False
         self._first_compute = True  # the first compute checks q against the joint limits
         if normal_inertia is not None:
             inertia = check_positive("normal_inertia", normal_inertia)
             if self.environment_stiffness is not None:
                 self._check_contact_stability(inertia, "at construction", stacklevel=3)
-        self._zero_velocity = np.zeros(m)
-        self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
-        self._zero_torque = np.zeros(robot.nv)
-        self._fast: FastStep | None = None
-        self._compute_fast: Callable[..., ControlOutput] | None = None
-        if not isinstance(fast, bool):
-            raise InvalidInput("fast", "True or False", repr(fast))
-        if fast:
-            from hic.control.backends.native import FastStep, unsupported_reason
-            from hic.control.backends.native_shell import compute_fast
-
-            reason = unsupported_reason(self)
-            if reason is not None:
-                raise InvalidInput("fast", "a controller the compiled step supports", reason)
-            self._fast = FastStep(self)
-            self._compute_fast = compute_fast
         if m < robot.nv and posture is None:
             warnings.warn(
                 f"task dimension m = {m} < nv = {robot.nv}: the controller acts on the task "
@@ -251,16 +220,74 @@ class HybridImpedanceController:
                 stacklevel=2,
             )
 
+    def _describe(self) -> StepDescription:
+        """The step's constants, from the checked arguments."""
+        m, normal_row = self.task_dimension, self.normal_row
+        damping_position, damping_force, stiffness = self.gains.diagonals(m)
+        return StepDescription(
+            robot=self.robot,
+            surface=self.surface,
+            task_dimension=m,
+            force_dimension=self.translation_dimension,
+            normal_row=normal_row,
+            control_period=self.control_period,
+            alpha=self.gains.alpha,
+            damping_free=compute_damping(
+                damping_position, damping_force, compute_selection(m, normal_row, False)
+            ),
+            damping_contact=compute_damping(
+                damping_position, damping_force, compute_selection(m, normal_row, True)
+            ),
+            stiffness=stiffness,
+            desired_force_unit=desired_force_vector(m, normal_row, 1.0),
+            effort_limit=self.effort_limit,
+            law=LawDescription.of(self.law, m, self.control_period),
+            contact=self.contact_detection,
+            contact_timing=self.contact_detection.timing(self.control_period),
+            posture=self.posture,
+            rotating_frame_terms=self.rotating_frame_terms,
+            normal_only_feedback=self.tangential_force_feedback == "normal_only",
+            min_tangential_speed=DEFAULT_MIN_TANGENTIAL_SPEED,
+        )
+
+    @property
+    def state(self) -> StepState:
+        """The step's state: contact, tare, held tangent, DOB estimate, held force.
+
+        A snapshot (:class:`~hic.control.step.StepState`), the same under either backend.
+        """
+        return self._step.state
+
+    @property
+    def force_bias(self) -> np.ndarray:
+        """The force bias b̂ being removed, world frame, shape (k,) [N]."""
+        return self._step.state.force_bias
+
+    @property
+    def detector(self) -> ContactDetector:
+        """Deprecated (0.2): the readable step's contact detector; use :attr:`state`."""
+        return self._python_part("detector")  # type: ignore[no-any-return]
+
+    @property
+    def frame(self) -> ConstraintFrame:
+        """Deprecated (0.2): the readable step's constraint frame; use :attr:`state`."""
+        return self._python_part("frame")  # type: ignore[no-any-return]
+
+    def _python_part(self, name: str) -> object:
+        warnings.warn(
+            f"HybridImpedanceController.{name} is deprecated: read controller.state, the same "
+            "under either backend",
+            DeprecationWarning,
+            stacklevel=3,
+        )
+        if not isinstance(self._step, PythonStep):
+            raise BackendStateUnavailable(name, self.backend)
+        return getattr(self._step, name)
+
     def reset(self) -> None:
-        """Reset the law's state, the held tangent, the contact detector and the tare."""
-        self.law.reset()
-        self.frame.reset()
-        self.detector.reset()
-        self._force_last_valid = None
-        self._force_invalid_ticks = 0
+        """Forget the step's state: the law's, the held tangent, the detector's, tare, held force."""
+        self._step.reset()
         self._stability_checked_at_contact = False
-        if self._fast is not None:
-            self._fast.reset()
 
     def tare(self, force_samples: npt.ArrayLike) -> None:
         """Remove the force sensor's bias: the mean of samples taken off contact.
@@ -282,22 +309,10 @@ class HybridImpedanceController:
         if samples.ndim == 1:
             samples = samples[None, :]
         if samples.ndim != 2 or samples.shape[1] != k or samples.shape[0] == 0:
-            from hic.exceptions import InvalidShape
-
             raise InvalidShape("force_samples", f"shape (N, {k}) with N >= 1", f"{samples.shape}")
         if not np.isfinite(samples).all():
             raise NonFiniteInput("force_samples", np.flatnonzero(~np.isfinite(samples)).tolist())
-        self.detector.tare(samples)
-        if self._fast is not None:
-            state = self.detector._state
-            self._fast.tare(samples.mean(axis=0), state.variance, state.samples)
-
-    @property
-    def force_bias(self) -> np.ndarray:
-        """The force bias b̂ being removed, world frame, shape (k,) [N]."""
-        if self._fast is not None:
-            return self._fast.bias
-        return self.detector.bias
+        self._step.tare(samples)
 
     def _check_contact_stability(self, normal_inertia: float, when: str, stacklevel: int) -> None:
         """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``."""
@@ -310,38 +325,6 @@ class HybridImpedanceController:
                 ContactStabilityWarning,
                 stacklevel=stacklevel,
             )
-
-    def _commit_force_sample(self, force: np.ndarray, held: bool) -> None:
-        """Count a bridged sample (and warn), or keep a valid one for the next outage."""
-        if held:
-            self._force_invalid_ticks += 1
-            warnings.warn(
-                "force: invalid sample replaced by the last valid one "
-                "(ContactDetection.max_force_hold_s)",
-                SensorFaultWarning,
-                stacklevel=4,
-            )
-        else:
-            self._force_last_valid = force.copy()
-            self._force_invalid_ticks = 0
-
-    def _measured_force(self, force: npt.ArrayLike | None) -> tuple[np.ndarray, bool]:
-        """The force sample to use and whether it bridges an outage (the last valid one)."""
-        k = self.translation_dimension
-        last = self._force_last_valid
-        if force is not None:
-            try:
-                return as_force_vector("force", force, k), False
-            except NonFiniteInput:
-                if last is None:  # nothing to hold: the sample itself is the error
-                    raise
-        elif last is None:
-            raise InvalidInput("force", f"a force sample of shape ({k},)", "None before any")
-        limit = self.contact_detection.max_force_hold_s
-        outage = (self._force_invalid_ticks + 1) * self.control_period
-        if outage > limit * (1.0 + 1e-9):
-            raise SensorFault("force", outage, limit)
-        return last, True
 
     def compute(
         self,
@@ -357,9 +340,10 @@ class HybridImpedanceController:
         (Eq. 7); S and S̃ of Eq. (11) from σ(λ); the error of Eq. (13) and the
         bracket of Eq. (12); the law, Eq. (14) or Eqs. (15)-(18), with
         ``r̈_d = R ẍ_d + Ṙ ẋ_d``; τ = J_cᵀ f_c^c = Jᵀ Rᵀ f_c^c, plus the
-        null-space posture torque, and actuator saturation. Every input is
-        validated before any of this, and the torque is checked finite
-        before the law's state is committed. A
+        null-space posture torque, and actuator saturation
+        (:class:`~hic.control.backends.python.PythonStep` is the readable
+        text of it). Every input is validated before any of this, and the
+        torque is checked finite before the step's state is committed. A
         step that raises changes nothing; the DOB's next backward difference
         then spans two periods while dividing by one, a small one-step error
         (call :meth:`reset` after a long outage).
@@ -392,162 +376,28 @@ class HybridImpedanceController:
                 robot's singularity cap is off (``max_task_inertia = inf``).
             NonFiniteResult: If finite inputs still gave a non-finite torque.
         """
-        if self._compute_fast is not None:
-            return self._compute_fast(self, q, v, force, reference)
-        return self._step_reference(q, v, force, reference)
-
-    def _step_reference(
-        self,
-        q: npt.ArrayLike,
-        v: npt.ArrayLike,
-        force: npt.ArrayLike | None,
-        reference: TaskReference,
-    ) -> ControlOutput:
-        """The readable control step (see :meth:`compute`): the reference implementation."""
-        state = self.robot.validate_state(q, v)
         if self._first_compute:  # once: a StartStateWarning if q is outside the joint limits
+            state = self.robot.validate_state(q, v)
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
-        k, m = self.translation_dimension, self.task_dimension
-        force_measured, force_held = self._measured_force(force)
-        checked = validate_reference(reference, self.robot.task_axes)
-
-        # Robot model, Eq. (9).
-        dynamics = self.robot._compute_task_dynamics(state.q, state.v)
-        # Constraint frame at x, Eqs. (2)-(5), and its rate Ṙ.
-        normal_world = self.surface.normal(dynamics.position)
-        rotation, tangent = self.frame.propose(normal_world, checked.velocity[:k])
-        acceleration_desired_c = rotation @ checked.acceleration
-        # Ṙ = 0 exactly on a flat surface when ẋ_d does not turn (planar: never).
-        if self.rotating_frame_terms and not (
-            self.surface.flat and (k == 2 or not checked.acceleration[:k].any())
-        ):
-            velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
-            rotation_rate = self.frame.rate(
-                rotation,
-                normal_world,
-                self.surface.normal_rate(dynamics.position, velocity_point),
-                checked.velocity[:k],
-                checked.acceleration[:k],
-            )
-            acceleration_desired_c = acceleration_desired_c + rotation_rate @ checked.velocity
-            frame_rate_velocity = rotation_rate @ dynamics.velocity
-        else:
-            rotation_rate = np.zeros((m, m))
-            frame_rate_velocity = self._zero_velocity
-        # σ(λ) of Eq. (11) from the tared force, the measured force in Σ^c
-        # (Eq. 7) and the selection.
-        decision = self.detector.propose(
-            force_measured,
-            rotation[self.normal_row, :k],
-            self.surface.signed_distance(dynamics.position),
-        )
-        in_contact = decision.in_contact
-        force_loop = decision.force_world
-        if self.tangential_force_feedback == "normal_only":
-            normal_k = rotation[self.normal_row, :k]
-            force_loop = float(force_loop @ normal_k) * normal_k
-        if m == k:
-            force_world = force_loop
-        else:
-            force_world = np.zeros(m)
-            force_world[:k] = force_loop
-        force_c = rotation @ force_world
-        force_normal = float(force_c[self.normal_row])
-        selection = self._selection[in_contact]
-        # Impedance bracket of Eq. (12) with the error of Eq. (13).
-        error_world = compute_task_error(
-            self.robot.task_axes,
-            dynamics.position,
-            dynamics.rotation,
-            checked.position,
-            checked.rotation,
-        )
-        impedance_force_c = compute_impedance_force(
-            self._damping[in_contact],
-            self._stiffness,
-            self.gains.alpha,
-            selection,
-            rotation @ checked.velocity,
-            rotation @ dynamics.velocity,
-            compute_position_error(rotation, error_world),
-            checked.force_normal * self._normal_unit,
-            force_c,
-        )
-        inputs = LawInputs(
-            dynamics=dynamics,
-            rotation=rotation,
-            selection=selection,
-            acceleration_desired_c=acceleration_desired_c,
-            impedance_force_c=impedance_force_c,
-            force_c=force_c,
-            force_world=force_world,
-            frame_rate_velocity=frame_rate_velocity,
-        )
-        task_force_c = self.law.compute_task_force(inputs)
-        # Joint torque τ = J_cᵀ f = Jᵀ Rᵀ f (+ posture), then actuator
-        # saturation by priority (hic.control.saturation).
-        task_force_world = rotation.T @ task_force_c
-        tau_task = dynamics.jacobian.T @ task_force_world
-        if self.posture is not None:
-            tau_null = self.posture.compute_torque(dynamics)
-        else:
-            tau_null = self._zero_torque
-        tau_unsaturated = tau_task + tau_null
-        if not np.isfinite(tau_unsaturated).all():
-            raise NonFiniteResult("the joint torque")
-        parts: tuple[np.ndarray, ...]
-        if in_contact:
-            # Path and orientation rows first, then the posture (it holds the
-            # redundant joints against gravity), then the normal (force) row.
-            tau_normal = (dynamics.jacobian.T @ rotation[self.normal_row]) * task_force_c[
-                self.normal_row
-            ]
-            parts = (tau_task - tau_normal, tau_null, tau_normal)
-        else:
-            parts = (tau_task, tau_null)
-        limited = compute_saturated_torque(parts, self.effort_limit)
-        tau = limited.tau
-        # Commit the step: nothing above raised.
-        self.frame.commit(tangent)
-        first_contact = in_contact and not self.detector.in_contact
-        self.detector.commit()
-        self._commit_force_sample(force_measured, force_held)
-        if limited.saturated:
-            self.law.record_applied(dynamics.task_force(tau))
-        else:
-            self.law.record_applied(task_force_world)
+        output = self._step.step(q, v, force, reference)
         if (
-            first_contact
+            output.in_contact
             and self.environment_stiffness is not None
             and not self._stability_checked_at_contact
         ):
             self._stability_checked_at_contact = True
             from hic.control.stability import effective_normal_inertia
 
+            k = self.translation_dimension
             self._check_contact_stability(
-                effective_normal_inertia(dynamics.inertia, rotation[self.normal_row, :k]),
+                effective_normal_inertia(
+                    output.dynamics.inertia, output.rotation[self.normal_row, :k]
+                ),
                 "at first contact",
                 stacklevel=3,
             )
-        return ControlOutput(
-            tau=tau,
-            tau_unsaturated=tau_unsaturated,
-            tau_null=tau_null.copy(),
-            saturated=limited.saturated,
-            task_force_c=task_force_c,
-            rotation=rotation,
-            rotation_rate=rotation_rate,
-            in_contact=in_contact,
-            force_normal=force_normal,
-            selection=Selection(selection.position.copy(), selection.force.copy()),
-            error_world=error_world,
-            dynamics=dynamics,
-            disturbance_estimate=self.law.disturbance_estimate,
-            task_scale=limited.scales[2] if in_contact else limited.scales[0],
-            force_held=force_held,
-            contact_gated=decision.gated,
-        )
+        return output
 
 
 def _check_stiffness_estimate(
@@ -572,16 +422,46 @@ def _check_stiffness_estimate(
     return (stiffness, stiffness)
 
 
-def _read_only(selection: Selection) -> Selection:
-    """The cached S and S̃, protected against writes through the laws' inputs."""
-    for array in selection:
-        array.setflags(write=False)
-    return selection
+def _backend_argument(backend: object, fast: object) -> str:
+    """``backend`` checked, with the deprecated ``fast`` mapped onto it."""
+    if fast is not None:
+        if not isinstance(fast, bool):
+            raise InvalidInput("fast", "True or False (deprecated: use backend=)", repr(fast))
+        warnings.warn(
+            "HybridImpedanceController(fast=...) is deprecated: use backend='native' (fast=True) "
+            "or backend='python' (fast=False); the default backend='auto' runs the compiled step "
+            "wherever it can",
+            DeprecationWarning,
+            stacklevel=4,
+        )
+        if backend != "auto":
+            raise InvalidInput("fast", "no fast= together with backend=", f"backend={backend!r}")
+        return "native" if fast else "python"
+    if backend not in BACKENDS:
+        raise InvalidInput("backend", f"one of {list(BACKENDS)}", repr(backend))
+    return str(backend)
 
 
-def _planar_to_3d(velocity: np.ndarray) -> np.ndarray:
-    """A planar task velocity (ẋ, ẏ) as a 3-D point velocity (ẋ, ẏ, 0) [m/s]."""
-    return np.array([velocity[0], velocity[1], 0.0])
+def _choose_backend(backend: str, description: StepDescription) -> tuple[str, str]:
+    """The backend that runs the step and why."""
+    if backend == "python":
+        return "python", "backend='python' asked for the readable step"
+    from hic.control.backends.native import unsupported_reason
+
+    reason = unsupported_reason(description)
+    if reason is None:
+        why = "asked for" if backend == "native" else "the compiled step supports this controller"
+        return "native", f"backend={backend!r}: {why}"
+    if backend == "native":
+        raise InvalidInput("backend", "a controller the compiled step supports", reason)
+    return "python", f"the compiled step cannot run it: {reason}"
+
+
+def _native_step(description: StepDescription) -> StepBackend:
+    """The compiled step (imported here: ``hic._core`` loads on first use)."""
+    from hic.control.backends.native import NativeStep
+
+    return NativeStep(description)
 
 
 __all__ = ["TANGENTIAL_FORCE_FEEDBACK", "ControlOutput", "HybridImpedanceController"]

@@ -36,7 +36,7 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from hic import __version__
+from hic._version import __version__
 from hic.apps.cli.arguments import (
     add_output_arguments,
     add_sensor_arguments,
