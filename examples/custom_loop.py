@@ -42,8 +42,8 @@ def main() -> None:
         hic.ImpedanceGains(alpha=0.8, damping_position=40.0, damping_force=100.0, stiffness=400.0),
         law=args.law,  # "model_based" (Eq. 14) or "dob" (Eqs. 15-19)
         control_period=1.0 / 500.0,  # [s]
-        fast=True,  # the compiled step: the readable one's torques, about 25x faster
-    )
+    )  # runs the compiled step (controller.backend == "native"): the readable one's torques
+
     start, end = np.array([0.38, -0.03]), np.array([0.37, 0.23])  # [m]
     trajectory = hic.LineTrajectory(
         start, end, 2.0, start_time=0.2, force_normal=args.force_desired

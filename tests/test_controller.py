@@ -147,14 +147,17 @@ def test_dob_estimate_converges_to_the_true_disturbance(planar):
     np.testing.assert_allclose(output.error_world, 0.0, atol=1e-6)
 
 
-def test_reset_clears_dob_state(planar):
-    controller = HybridImpedanceController(planar, PAPER_PLANE, law="dob")
+@pytest.mark.parametrize("backend", ["native", "python"])
+def test_reset_clears_dob_state(planar, backend):
+    controller = HybridImpedanceController(planar, PAPER_PLANE, law="dob", backend=backend)
     position = planar.frame_position(Q_PLANAR)[:2]
     for scale in (0.0, 1.0):
         controller.compute(Q_PLANAR, scale * np.ones(2), np.zeros(2), _hold(position))
-    assert np.any(controller.law.disturbance_estimate != 0.0)
+    assert np.any(controller.state.disturbance_estimate != 0.0)
+    assert controller.state.tangent is not None
     controller.reset()
-    np.testing.assert_array_equal(controller.law.disturbance_estimate, 0.0)
+    np.testing.assert_array_equal(controller.state.disturbance_estimate, 0.0)
+    assert controller.state.tangent is None
 
 
 @pytest.mark.parametrize(
@@ -210,13 +213,16 @@ def test_bad_construction_arguments(planar):
         HybridImpedanceController(planar, PAPER_PLANE, law="dob", control_period=1e-2)
 
 
-def test_zero_surface_gradient_raises_before_torque(planar):
+@pytest.mark.parametrize("backend", ["native", "python"])
+def test_zero_surface_gradient_raises_before_torque(planar, backend):
     position = planar.frame_position(Q_PLANAR)
-    controller = HybridImpedanceController(planar, Sphere(position, 0.1), law="dob")
+    controller = HybridImpedanceController(
+        planar, Sphere(position, 0.1), law="dob", backend=backend
+    )
     with pytest.raises(DegenerateSurface, match="gradient"):
         controller.compute(Q_PLANAR, np.zeros(2), np.zeros(2), _hold(position[:2]))
     # The failed call left the observer untouched.
-    np.testing.assert_array_equal(controller.law.disturbance_estimate, 0.0)
+    np.testing.assert_array_equal(controller.state.disturbance_estimate, 0.0)
 
 
 def test_non_finite_desired_rotation_is_named():
@@ -266,26 +272,23 @@ def test_non_rotation_desired_orientation_is_rejected():
 
 
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+@pytest.mark.parametrize("backend", ["native", "python"])
 @pytest.mark.parametrize("law", ["model_based", "dob"])
-def test_overflow_raises_and_leaves_the_law_state_untouched(planar, law):
-    controller = HybridImpedanceController(planar, PAPER_PLANE, law=law)
+def test_overflow_raises_and_leaves_the_law_state_untouched(planar, law, backend):
+    controller = HybridImpedanceController(planar, PAPER_PLANE, law=law, backend=backend)
     position = planar.frame_position(Q_PLANAR)[:2]
     for _ in range(3):
         controller.compute(Q_PLANAR, np.full(2, 0.1), np.zeros(2), _hold(position))
-    normal = PAPER_PLANE.normal(np.zeros(3))
-    held_before = controller.frame.propose(normal, np.zeros(2)).rotation
-    before = controller.law.disturbance_estimate
+    before = controller.state
     moving = TaskReference(position, np.array([-0.1, 0.5]), np.zeros(2))  # would flip t̂
     with pytest.raises(NonFiniteResult, match="not finite"):
         controller.compute(Q_PLANAR, np.full(2, 1e306), np.zeros(2), moving)
-    np.testing.assert_array_equal(
-        controller.frame.propose(normal, np.zeros(2)).rotation, held_before
-    )
-    after = controller.law.disturbance_estimate
-    if before is None:
-        assert after is None
+    after = controller.state
+    np.testing.assert_array_equal(after.tangent, before.tangent)
+    if before.disturbance_estimate is None:
+        assert after.disturbance_estimate is None
     else:
-        np.testing.assert_array_equal(after, before)
+        np.testing.assert_array_equal(after.disturbance_estimate, before.disturbance_estimate)
 
 
 @pytest.mark.parametrize(

@@ -63,7 +63,7 @@ def test_run_case_builds_its_parts_from_the_config(monkeypatch, law):
     assert controller.gains == CONFIG.gains()
     assert controller.law.name == law
     if law == "dob":
-        assert controller.law.qfilter.cutoff_hz == CONFIG.q_cutoff_hz
+        assert controller.law.params.cutoff_hz == CONFIG.q_cutoff_hz
     assert controller.control_period == pytest.approx(CONFIG.control_period)
     assert plant.control_period == pytest.approx(CONFIG.control_period)
     assert plant.substeps == CONFIG.substeps
