@@ -27,8 +27,8 @@ from hic.exceptions import (
     ResourceLimitExceeded,
     StartStateWarning,
 )
-from hic.model.description_checks import sample_configuration
 from hic.model.inverse_kinematics import solve_position_ik
+from hic.model.joint_limits import sample_configuration
 from hic.model.loading import load_robot
 from hic.model.surfaces import Plane, Sphere
 from hic.sim.environment import SpringEnvironment

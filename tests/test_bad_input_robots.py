@@ -27,8 +27,8 @@ from hic.exceptions import (
     RobotDescriptionError,
     RobotNotFound,
 )
-from hic.model.description_checks import INERTIA_RTOL, inertia_problem
 from hic.model.loading import EXAMPLE_ROBOT_DATA_REFUSED, available_robots, load_robot
+from hic.model.physical_checks import INERTIA_RTOL, inertia_problem
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Plane
 

@@ -16,12 +16,12 @@ from hic.exceptions import (
     OutsideJointLimits,
     WorkspaceError,
 )
-from hic.model.description_checks import JointLimits, joint_limits, sample_configuration
-from hic.model.inverse_kinematics import (
-    DEFAULT_RESTARTS,
+from hic.model.inverse_kinematics import DEFAULT_RESTARTS, solve_pose_ik, solve_position_ik
+from hic.model.joint_limits import (
+    JointLimits,
+    joint_limits,
     project_to_limits,
-    solve_pose_ik,
-    solve_position_ik,
+    sample_configuration,
     wrap_to_limits,
 )
 from hic.model.loading import load_robot

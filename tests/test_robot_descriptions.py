@@ -16,8 +16,8 @@ import pytest
 
 import hic
 import hic.exceptions
-from hic.model.description_checks import validate_urdf
 from hic.model.loading import EXAMPLE_ROBOT_DATA_FRAMES, SHIPPED_ROBOTS, shipped_urdf_path
+from hic.model.urdf_checks import validate_urdf
 
 
 @pytest.mark.parametrize("name", sorted(SHIPPED_ROBOTS))

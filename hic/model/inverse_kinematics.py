@@ -2,7 +2,7 @@
 
 Not used in the control step. Both solvers run a damped-least-squares
 (Levenberg-Marquardt) iteration projected onto the joint limits, as
-:func:`hic.model.description_checks.joint_limits` reads them from the Pinocchio model:
+:func:`hic.model.joint_limits.joint_limits` reads them from the Pinocchio model:
 
 * a bounded revolute or prismatic coordinate is clamped into its limits at
   every iteration. It is never *wrapped* by ±2π while iterating: the
@@ -12,7 +12,7 @@ Not used in the control step. Both solvers run a damped-least-squares
 * a continuous joint, Pinocchio's (cos θ, sin θ) coordinates (nq = 2), has
   no limit (Pinocchio's ±1.01 bounds on those coordinates are ignored);
   neither has a one-angle revolute joint whose limits are infinite or beyond
-  ±:data:`~hic.model.description_checks.UNBOUNDED_ANGLE`; its angle is returned as the
+  ±:data:`~hic.model.joint_limits.UNBOUNDED_ANGLE`; its angle is returned as the
   equivalent closest to the start (no full turns wound up by the iteration);
 * a start ``q_initial`` outside the limits is first projected onto them:
   an angle is replaced by its equivalent inside the limits if there is one
@@ -20,7 +20,8 @@ Not used in the control step. Both solvers run a damped-least-squares
   else clamped to the limit nearer on the circle.
 
 A joint at a limit that the step pushes further out is taken out of the
-step (its Jacobian column is zeroed), so that the others keep converging.
+step (its Jacobian column is zeroed, :mod:`hic.model.ik_iteration`), so that
+the others keep converging.
 The first attempt starts from ``q_initial`` (which selects the IK branch);
 if it fails, the unconstrained iteration of earlier versions is tried from
 the same start and kept if its result lies within the limits; then
@@ -44,23 +45,23 @@ import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_vector, check_count, check_positive, check_rotation
+from hic._validation import as_vector, check_rotation
 from hic.exceptions import InvalidInput, InverseKinematicsFailed, OutsideJointLimits
-from hic.model.description_checks import (
-    CONTINUOUS_JOINTS,
+from hic.model.ik_iteration import (
+    DEFAULT_RESTARTS,
+    IterationSettings,
+    damped_least_squares,
+)
+from hic.model.joint_limits import (
+    TWO_PI,
     JointLimits,
     joint_limits,
+    project_to_limits,
     sample_configuration,
+    wrap_to_limits,
 )
+from hic.model.joint_types import CONTINUOUS_JOINTS
 from hic.model.robot import RobotModel
-
-TWO_PI = 2.0 * math.pi
-
-LIMIT_ATOL = 1e-12
-"""How close to a limit [rad or m] a coordinate counts as being at it."""
-
-DEFAULT_RESTARTS = 20
-"""Random restarts when no ``q_initial`` is given (``restarts=None``)."""
 
 RESTART_MAX_STEP = 0.3
 """Largest joint step of an iteration from a random restart [rad or m].
@@ -70,9 +71,6 @@ joint onto its limit; capping it makes the restarts converge far more often
 (the first attempt, from ``q_initial``, is not capped: it follows the
 iteration of earlier versions).
 """
-
-STALL_ITERATIONS = 30
-"""An attempt stops early when its residual has not dropped by 0.1 % for this many iterations."""
 
 
 def solve_position_ik(
@@ -127,7 +125,7 @@ def solve_position_ik(
         slice(0, k),
         target,
         q_initial,
-        _Settings(tolerance, max_iterations, damping, restarts, seed, q_initial is None),
+        IterationSettings(tolerance, max_iterations, damping, restarts, seed, q_initial is None),
     )
 
 
@@ -186,7 +184,7 @@ def solve_pose_ik(
         slice(0, 6),
         target,
         q_initial,
-        _Settings(tolerance, max_iterations, damping, restarts, seed, q_initial is None),
+        IterationSettings(tolerance, max_iterations, damping, restarts, seed, q_initial is None),
     )
 
 
@@ -196,71 +194,13 @@ def _check_robot(robot: object) -> None:
         raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
 
 
-class _Settings:
-    """The checked numerical settings of one IK call."""
-
-    def __init__(
-        self,
-        tolerance: float,
-        max_iterations: int,
-        damping: float,
-        restarts: int | None,
-        seed: int,
-        no_start: bool,
-    ) -> None:
-        self.iterations = check_count("max_iterations", max_iterations)
-        self.tolerance = check_positive("tolerance", tolerance)
-        self.damping = check_positive("damping", damping)
-        if restarts is None:
-            self.restarts = DEFAULT_RESTARTS if no_start else 0
-        else:
-            self.restarts = check_count("restarts", restarts, minimum=0)
-        self.seed = check_count("seed", seed, minimum=0)
-
-
-def wrap_to_limits(q: np.ndarray, limits: JointLimits) -> np.ndarray:
-    """Bounded angles outside their limits replaced by an equivalent inside, shape (nq,).
-
-    Each such angle becomes the equivalent θ ± 2π k inside its limits closest
-    to it; angles with no equivalent inside, and every other coordinate, are
-    left as they are. Used on a start configuration, never while iterating.
-    """
-    result = q.copy()
-    for index in np.flatnonzero(limits.angle):
-        theta, low, high = result[index], limits.lower[index], limits.upper[index]
-        if low <= theta <= high:
-            continue
-        k_low = math.ceil((low - theta) / TWO_PI) if math.isfinite(low) else -math.inf
-        k_high = math.floor((high - theta) / TWO_PI) if math.isfinite(high) else math.inf
-        if k_low <= k_high:
-            result[index] = theta + TWO_PI * min(max(0.0, k_low), k_high)
-    return result
-
-
-def project_to_limits(q: np.ndarray, limits: JointLimits) -> np.ndarray:
-    """A start configuration moved into the joint limits, shape (nq,).
-
-    Angles are wrapped (:func:`wrap_to_limits`) where possible, else set to
-    the limit nearer on the circle; other coordinates are clamped.
-    """
-    result = wrap_to_limits(q, limits)
-    for index in np.flatnonzero(limits.angle):
-        theta, low, high = result[index], limits.lower[index], limits.upper[index]
-        if low <= theta <= high:
-            continue
-        to_low = (low - theta) % TWO_PI  # turning up to reach the lower limit
-        to_high = (theta - high) % TWO_PI  # turning down to reach the upper limit
-        result[index] = low if to_low < to_high else high
-    return np.clip(result, limits.lower, limits.upper)
-
-
 def _solve(
     robot: RobotModel,
     error_of: Callable[[pin.SE3], np.ndarray],
     rows: slice,
     target: np.ndarray,
     q_initial: npt.ArrayLike | None,
-    settings: _Settings,
+    settings: IterationSettings,
 ) -> np.ndarray:
     """The attempts of the module docstring, in order."""
     model = robot.model
@@ -271,7 +211,7 @@ def _solve(
     def attempt(
         q: np.ndarray, bounded: bool, max_step: float = math.inf
     ) -> tuple[np.ndarray, float]:
-        q, residual = _damped_least_squares(
+        q, residual = damped_least_squares(
             model,
             data,
             robot.frame_id,
@@ -354,72 +294,6 @@ def _unwind(q: np.ndarray, start: np.ndarray, limits: JointLimits) -> np.ndarray
 
 def _within(q: np.ndarray, limits: JointLimits) -> bool:
     return bool(np.all((q >= limits.lower) & (q <= limits.upper)))
-
-
-def _damped_least_squares(
-    model: pin.Model,
-    data: pin.Data,
-    frame_id: int,
-    error_of: Callable[[pin.SE3], np.ndarray],
-    rows: slice,
-    q: np.ndarray,
-    settings: _Settings,
-    limits: JointLimits | None,
-    max_step: float = math.inf,
-) -> tuple[np.ndarray, float]:
-    """Levenberg-Marquardt on the end-effector frame: ``error_of(placement)`` → 0.
-
-    ``rows`` selects the rows of the ``LOCAL_WORLD_ALIGNED`` frame Jacobian
-    that match the error (linear, then angular). With ``limits``, every
-    iterate is clamped into them and joints blocked at a limit leave the
-    step; without, this is the unconstrained iteration of earlier versions.
-
-    Returns:
-        The last configuration and its residual (the error's norm).
-    """
-    size = rows.stop - rows.start
-    regulariser = settings.damping * np.eye(size)
-    best, stalled = math.inf, 0
-    for _ in range(settings.iterations):
-        pin.forwardKinematics(model, data, q)
-        error = error_of(pin.updateFramePlacement(model, data, frame_id))
-        residual = float(np.linalg.norm(error))
-        if residual < settings.tolerance:
-            return q, residual
-        if residual < 0.999 * best:
-            best, stalled = residual, 0
-        elif limits is not None:  # the unconstrained iteration runs as it always did
-            stalled += 1
-            if stalled >= STALL_ITERATIONS:
-                break
-        jacobian = pin.computeFrameJacobian(model, data, q, frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
-        step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + regulariser, error)
-        if limits is None:
-            q = pin.integrate(model, q, step)
-            continue
-        blocked = _blocked_joints(q, step, limits)
-        if blocked.any():
-            jacobian = jacobian.copy()
-            jacobian[:, blocked] = 0.0
-            step = jacobian.T @ np.linalg.solve(jacobian @ jacobian.T + regulariser, error)
-        largest = float(np.abs(step).max())
-        if largest > max_step:
-            step = step * (max_step / largest)
-        q = np.clip(pin.integrate(model, q, step), limits.lower, limits.upper)
-    pin.forwardKinematics(model, data, q)
-    residual = float(np.linalg.norm(error_of(pin.updateFramePlacement(model, data, frame_id))))
-    return q, residual
-
-
-def _blocked_joints(q: np.ndarray, step: np.ndarray, limits: JointLimits) -> np.ndarray:
-    """Velocity mask of the bounded one-coordinate joints at a limit that ``step`` pushes out."""
-    blocked = np.zeros(step.shape[0], dtype=bool)
-    q_at, push = q[limits.q_index], step[limits.v_index]
-    outwards = ((q_at <= limits.lower[limits.q_index] + LIMIT_ATOL) & (push < 0.0)) | (
-        (q_at >= limits.upper[limits.q_index] - LIMIT_ATOL) & (push > 0.0)
-    )
-    blocked[limits.v_index[outwards]] = True
-    return blocked
 
 
 __all__ = [

@@ -14,8 +14,9 @@ from pathlib import Path
 import numpy.typing as npt
 
 from hic.exceptions import InvalidInput, RobotDescriptionError, RobotNotFound
-from hic.model.description_checks import FLOATING_JOINTS, find_model_problem
+from hic.model.joint_types import FLOATING_JOINTS
 from hic.model.meshless_loading import load_example_robot_data as _load_example_robot_data
+from hic.model.physical_checks import find_model_problem
 from hic.model.robot import RobotModel
 from hic.model.task_space import TaskAxes
 

@@ -34,14 +34,10 @@ from hic.exceptions import (
     SingularConfiguration,
 )
 from hic.model._linalg import inverse_symmetric, inverse_symmetric_clamped
-from hic.model.description_checks import (
-    find_model_problem,
-    generic_configurations,
-    missing_meshes,
-    urdf_without_meshes,
-    validate_urdf,
-)
+from hic.model.joint_limits import generic_configurations
+from hic.model.physical_checks import find_model_problem
 from hic.model.task_space import TASK_ROWS, TaskAxes, TaskDynamics
+from hic.model.urdf_checks import missing_meshes, urdf_without_meshes, validate_urdf
 
 DEFAULT_MAX_TASK_INERTIA = 100.0
 """Default cap on the eigenvalues of W = (J M⁻¹ Jᵀ)⁻¹ [kg, or kg m² on rotational axes].
