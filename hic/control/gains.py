@@ -10,7 +10,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from hic._validation import as_positive_diagonal, check_positive
+from hic._validation import as_positive_diagonal, check_non_negative, check_positive
+from hic.control.stability.design import _design
 from hic.exceptions import InvalidGains
 
 Gain = float | tuple[float, ...]
@@ -69,8 +70,6 @@ class ImpedanceGains:
     contact_threshold: float = 0.0
 
     def __post_init__(self) -> None:
-        from hic._validation import check_non_negative
-
         object.__setattr__(self, "alpha", check_positive("alpha", self.alpha, InvalidGains))
         for name in ("damping_position", "damping_force", "stiffness"):
             object.__setattr__(self, name, _normalise_gain(name, getattr(self, name)))
@@ -162,10 +161,6 @@ def force_damping_for_ratio(
         UnstableContact: If no B_fd gives a stable contact (the message says
             which α or T would).
     """
-    from hic.control.stability import (
-        _design,  # hic.control.stability builds on hic.control.qfilter, not on gains
-    )
-
     return _design(
         damping_ratio,
         alpha,
