@@ -174,7 +174,7 @@ def test_ur5_with_a_translational_task_and_a_posture_meets_the_bounds(law_index)
 
 def test_pose_path_whose_orientation_cannot_be_held_is_reported_before_the_run():
     """Reachable in position, but not with the start orientation held (a pose task)."""
-    from hic.apps.scenarios import _UR5_PLANE, _line_on_plane
+    from hic.apps.scenarios.catalog import _UR5_PLANE, _line_on_plane
 
     far_line = _line_on_plane(
         _UR5_PLANE, (0.40, 0.05, 0.25), (0.80, 0.35, 0.25), 0.003, 2.5, 1.7, 20.0
