@@ -1,12 +1,12 @@
-"""Robot model: task-space kinematics and dynamics from Pinocchio, Eq. (9).
+"""Robot model: a Pinocchio model, an end-effector frame and task axes.
 
-A :class:`RobotModel` wraps a Pinocchio model, an end-effector frame and a
-choice of task axes. One call of :meth:`RobotModel.compute_task_dynamics` per
-control step runs a single Pinocchio pass (``computeAllTerms``) plus the
-inverse inertia, and returns every task-space quantity the laws need as a
-:class:`TaskDynamics`. Nothing is derived by hand: positions, Jacobians,
-``J̇ q̇``, the joint-space inertia and the nonlinear effects all come from
-Pinocchio.
+A :class:`RobotModel` is checked when it is built (the model:
+:mod:`hic.model.physical_checks`; the task: :mod:`hic.model.task_rank`),
+reads a URDF (:mod:`hic.model.urdf_model`) and gives the task-space state.
+One call of :meth:`RobotModel.compute_task_dynamics` per control step runs a
+single Pinocchio pass (``computeAllTerms``) plus the inverse inertia, and
+returns every task-space quantity the laws need as a :class:`TaskDynamics`
+(Eq. (9), :mod:`hic.model.operational_space`).
 
 Frames: everything is expressed in the world (reference) frame Σ^0 of the
 paper; Jacobians use Pinocchio's ``LOCAL_WORLD_ALIGNED`` convention (velocity
@@ -15,7 +15,6 @@ of the frame origin and angular velocity, both in world coordinates).
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import NamedTuple
@@ -25,19 +24,12 @@ import numpy.typing as npt
 import pinocchio as pin
 
 from hic._validation import as_vector, check_positive
-from hic.exceptions import (
-    FrameNotFound,
-    InvalidInput,
-    InvalidParameter,
-    MissingMeshWarning,
-    RobotDescriptionError,
-    SingularConfiguration,
-)
-from hic.model._linalg import inverse_symmetric, inverse_symmetric_clamped
-from hic.model.joint_limits import generic_configurations
+from hic.exceptions import FrameNotFound, InvalidInput, InvalidParameter
+from hic.model.operational_space import compute_task_dynamics
 from hic.model.physical_checks import find_model_problem
+from hic.model.task_rank import TASK_COORDINATE_NAMES, TASK_RANK_RTOL, check_task_rank
 from hic.model.task_space import TASK_ROWS, TaskAxes, TaskDynamics
-from hic.model.urdf_checks import missing_meshes, urdf_without_meshes, validate_urdf
+from hic.model.urdf_model import read_urdf
 
 DEFAULT_MAX_TASK_INERTIA = 100.0
 """Default cap on the eigenvalues of W = (J M⁻¹ Jᵀ)⁻¹ [kg, or kg m² on rotational axes].
@@ -47,16 +39,6 @@ from singularities (the 2-link arm: 1–4 kg along the study's path; the UR5
 and the Panda: 2–10 kg translational), so the cap is inactive there and
 bounds the torque near singular poses (see :meth:`RobotModel._compute_task_dynamics`).
 """
-
-TASK_RANK_RTOL = 1e-8
-"""Singular values of the task Jacobian below this fraction of the largest count as zero."""
-
-TASK_COORDINATE_NAMES: dict[TaskAxes, tuple[str, ...]] = {
-    TaskAxes.XY: ("x", "y"),
-    TaskAxes.XYZ: ("x", "y", "z"),
-    TaskAxes.POSE: ("x", "y", "z", "rotation about x", "rotation about y", "rotation about z"),
-}
-"""Names of the task coordinates, for messages."""
 
 
 class JointState(NamedTuple):
@@ -92,7 +74,7 @@ class RobotModel:
             (the singularity regularisation); ``math.inf`` disables it, and a
             singular pose then raises :class:`~hic.exceptions.SingularConfiguration`.
 
-    The model is checked when the robot is built (see :mod:`hic.model.description_checks` for the
+    The model is checked when the robot is built (see :mod:`hic.model.physical_checks` for the
     policy): fixed base with revolute and prismatic joints, physical masses
     and inertias, effort limits > 0, finite placements, and a joint-space
     inertia M(q) that is positive definite at a generic configuration. The
@@ -154,39 +136,19 @@ class RobotModel:
         self._check_task_axes()
 
     def _check_task_axes(self) -> None:
-        """Refuse a task with m > nv or a task direction the joints cannot move.
-
-        The rank of the task Jacobian is taken at seeded generic
-        configurations (the neutral pose is often singular: a stretched arm),
-        the largest over them.
+        """Refuse a task that does not fit the robot (:func:`~hic.model.task_rank.check_task_rank`).
 
         Raises:
             InvalidInput: Naming ``task_axes``.
         """
-        m, nv, axes = self.task_dimension, self.nv, self.task_axes
-        if m > nv:
-            raise InvalidInput(
-                "task_axes",
-                f"at most nv = {nv} task coordinates for {self.name!r} (m <= nv)",
-                f"{axes.value!r} (m = {m})",
-            )
-        best_rank, lost = -1, np.zeros((m, 0))
-        for q in generic_configurations(self._model):
-            jacobian = pin.computeFrameJacobian(
-                self._model, self._data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
-            )[self._rows]
-            left, singular, _ = np.linalg.svd(jacobian)
-            rank = int(np.count_nonzero(singular > TASK_RANK_RTOL * max(singular.max(), 1e-300)))
-            if rank > best_rank:
-                best_rank, lost = rank, left[:, rank:]
-        if best_rank < m:
-            raise InvalidInput(
-                "task_axes",
-                f"task coordinates that the joints of {self.name!r} can move at frame "
-                f"{self.end_effector_frame!r} (a task Jacobian of rank m = {m})",
-                f"{axes.value!r}, rank {best_rank}: the joints cannot move it along "
-                f"{_describe_directions(lost, TASK_COORDINATE_NAMES[axes])}",
-            )
+        check_task_rank(
+            self._model,
+            self._data,
+            self.frame_id,
+            self.task_axes,
+            self.name,
+            self.end_effector_frame,
+        )
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -204,7 +166,7 @@ class RobotModel:
 
         The file is first validated with yourdfpy (unless ``check_urdf`` is
         False), then parsed by Pinocchio, whose model is always checked
-        (:func:`hic.model.description_checks.find_model_problem`).
+        (:func:`hic.model.physical_checks.find_model_problem`).
 
         Args:
             urdf_path: Path to the URDF file.
@@ -225,7 +187,7 @@ class RobotModel:
 
         Raises:
             RobotDescriptionError: If the file is missing or invalid, or breaks
-                a physical check of :mod:`hic.model.description_checks` (the message names the
+                a physical check of :mod:`hic.model.physical_checks` (the message names the
                 link or joint).
             FrameNotFound: If the frame is not in the model.
             InvalidInput: If the task does not fit the robot (see the class).
@@ -234,31 +196,15 @@ class RobotModel:
             MissingMeshWarning: Naming the visual mesh files that are not
                 found; the visual model then lacks them.
         """
-        if not isinstance(urdf_path, (str, Path)):
-            raise InvalidInput("urdf_path", "a path (str or pathlib.Path)", repr(urdf_path))
-        path = Path(urdf_path)
-        if not path.is_file():
-            raise RobotDescriptionError(str(path), "file not found")
-        if not isinstance(check_urdf, bool):
-            raise InvalidInput("check_urdf", "True or False", repr(check_urdf))
-        if check_urdf:
-            validate_urdf(path)
-        try:
-            model = pin.buildModelFromUrdf(str(path))
-        except (RuntimeError, ValueError) as err:
-            raise RobotDescriptionError(str(path), f"Pinocchio cannot parse it: {err}") from err
-        problem = find_model_problem(model)
-        if problem is not None:
-            raise RobotDescriptionError(str(path), problem.reason)
-        visual_model = _load_visual_model(model, path)
+        urdf = read_urdf(urdf_path, check_urdf, stacklevel=2)
         return cls(
-            model,
+            urdf.model,
             end_effector_frame,
             task_axes,
             gravity=gravity,
-            urdf_path=path,
+            urdf_path=urdf.path,
             name=name,
-            visual_model=visual_model,
+            visual_model=urdf.visual_model,
         )
 
     # --------------------------------------------------------------- properties
@@ -392,62 +338,25 @@ class RobotModel:
     def _compute_task_dynamics(self, q: np.ndarray, v: np.ndarray) -> TaskDynamics:
         """Task dynamics at an already validated ``(q, v)``: the control step's path.
 
-        Implements the operational-space model of Eq. (9) in the world frame:
-        ``W = (J M⁻¹ Jᵀ)⁻¹`` and ``η = W (J M⁻¹ h − J̇ q̇)`` with ``h`` the
-        nonlinear effects, so that ``Jᵀ f = M q̈ + h`` gives
-        ``f = W ẍ + η``. The constraint-frame quantities of Eq. (9) follow
-        as ``W_c = R W Rᵀ`` and ``η_c = R η``.
+        See :func:`hic.model.operational_space.compute_task_dynamics` (Eq. (9)).
 
         Args:
             q: Joint configuration, shape (nq,), float64, finite.
             v: Joint velocity, shape (nv,), float64, finite.
 
-        Returns:
-            The task dynamics.
-
         Raises:
             SingularConfiguration: If J M⁻¹ Jᵀ is numerically singular and
                 the cap is off (``max_task_inertia = inf``).
         """
-        model, data, frame_id = self._model, self._data, self.frame_id
-        pin.computeAllTerms(model, data, q, v)
-        pin.updateFramePlacement(model, data, frame_id)
-        rows = self._rows
-        jacobian = pin.getFrameJacobian(model, data, frame_id, pin.LOCAL_WORLD_ALIGNED)[rows]
-        drift = pin.getFrameClassicalAcceleration(
-            model, data, frame_id, pin.LOCAL_WORLD_ALIGNED
-        ).vector[rows]
-        mass_matrix = data.M.copy()  # Pinocchio fills the upper triangle only
-        mass_matrix[self._lower] = mass_matrix.T[self._lower]
-        # M⁻¹ from the sparse Cholesky factor of the M just computed: no second pass.
-        pin.cholesky.decompose(model, data)
-        mass_inv = pin.cholesky.computeMinv(model, data)
-        minv_jt = mass_inv @ jacobian.T
-        inverse_inertia = jacobian @ minv_jt
-        regularized = False
-        if self.max_task_inertia == np.inf:
-            inertia = inverse_symmetric(inverse_inertia)
-            if inertia is None:
-                raise SingularConfiguration(q.tolist(), "J M⁻¹ Jᵀ is not invertible")
-        else:
-            inertia, regularized = inverse_symmetric_clamped(inverse_inertia, self.max_task_inertia)
-        nle = data.nle.copy()
-        bias_force = inertia @ (minv_jt.T @ nle - drift)
-        placement = data.oMf[frame_id]
-        return TaskDynamics(
-            q=q.copy(),
-            v=v.copy(),
-            position=placement.translation.copy(),
-            rotation=placement.rotation.copy(),
-            velocity=jacobian @ v,
-            jacobian=jacobian,
-            jacobian_dot_v=drift,
-            mass_matrix=mass_matrix,
-            nonlinear_effects=nle,
-            inertia=inertia,
-            bias_force=bias_force,
-            mass_matrix_inv_jacobian_t=minv_jt,
-            inertia_regularized=regularized,
+        return compute_task_dynamics(
+            self._model,
+            self._data,
+            self.frame_id,
+            self._rows,
+            self._lower,
+            self.max_task_inertia,
+            q,
+            v,
         )
 
     def frame_position(self, q: npt.ArrayLike) -> np.ndarray:
@@ -473,50 +382,6 @@ class RobotModel:
             f"RobotModel(name={self.name!r}, nv={self.nv}, "
             f"end_effector_frame={self.end_effector_frame!r}, task_axes={self.task_axes.value!r})"
         )
-
-
-def _load_visual_model(model: pin.Model, path: Path) -> pin.GeometryModel | None:
-    """The URDF's visual geometry; missing meshes are left out with a :class:`MissingMeshWarning`.
-
-    ``package://`` paths are searched from the URDF's directory and its two
-    parents (a package laid out as ``<package>/urdf/<robot>.urdf``).
-    """
-    package_dirs = [str(directory) for directory in (path.parent, *path.parent.parents[:2])]
-    missing = missing_meshes(path, package_dirs)
-    try:
-        if not missing:
-            return pin.buildGeomFromUrdf(
-                model, str(path), pin.GeometryType.VISUAL, package_dirs=package_dirs
-            )
-        warnings.warn(
-            f"URDF {str(path)!r}: visual mesh file(s) not found, the robot is shown without "
-            f"them: {', '.join(missing)} (searched {', '.join(package_dirs)})",
-            MissingMeshWarning,
-            stacklevel=3,
-        )
-        return pin.buildGeomFromUrdfString(
-            model,
-            urdf_without_meshes(path, missing),
-            pin.GeometryType.VISUAL,
-            package_dirs=package_dirs,
-        )
-    except (RuntimeError, ValueError) as err:  # a mesh Pinocchio cannot read
-        warnings.warn(
-            f"URDF {str(path)!r}: no visual model ({err})", MissingMeshWarning, stacklevel=3
-        )
-        return None
-
-
-def _describe_directions(directions: np.ndarray, names: tuple[str, ...]) -> str:
-    """Unit task directions (columns) in words: a coordinate's name, or the rounded vector."""
-    words = []
-    for direction in directions.T:
-        index = int(np.argmax(np.abs(direction)))
-        if abs(direction[index]) > 0.999:
-            words.append(names[index])
-        else:
-            words.append(str(np.round(direction, 3).tolist()))
-    return ", ".join(words)
 
 
 __all__ = [
