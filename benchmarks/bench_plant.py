@@ -104,7 +104,7 @@ def _timers(robot, surface, point, guess, in_contact: bool) -> dict[str, Callabl
     euler = hic.Plant(robot, environment, q, substeps=100, integrator="euler", check_start=False)
     rk4 = hic.Plant(robot, environment, q, substeps=25, integrator="rk4", check_start=False)
     numpy_rk4 = hic.Plant(
-        robot, environment, q, substeps=25, integrator="rk4", check_start=False, compiled=False
+        robot, environment, q, substeps=25, integrator="rk4", check_start=False, backend="python"
     )
     if in_contact:
         assert rk4.state.force_normal > 0.0

@@ -29,6 +29,7 @@ import pinocchio as pin
 from hic.apps.bench.recording import StepInput
 from hic.control.controller import HybridImpedanceController
 from hic.model.robot import RobotModel
+from hic.sim.base import SimulatedPlant
 
 CLOCKS: dict[str, Callable[[], float]] = {"cpu": time.thread_time, "wall": time.perf_counter}
 """The clocks a block can be timed with [s].
@@ -203,29 +204,29 @@ def aba_block(robot: RobotModel, window: Sequence[StepInput]) -> Block:
     return Block(run, len(states))
 
 
-def plant_block(make_plant: Callable[[], object], window: Sequence[StepInput]) -> Block:
+def plant_block(make_plant: Callable[[], SimulatedPlant], window: Sequence[StepInput]) -> Block:
     """``plant.step(τ)`` of a plant started at the window's first state, with the run's torques.
 
     Hic's plant is deterministic, so from the recorded state and with the
     recorded torques it retraces the recorded run: in contact throughout.
     A new plant is built (untimed) before each block. The calls counted are
-    the dynamics evaluations: periods × ``plant.substeps`` × 4 stages for
-    RK4 (× 1 for Euler), so the figure compares with :func:`aba_block`.
+    the dynamics evaluations (``plant.evaluations_per_period`` each: the
+    substeps × 4 stages for RK4, × 1 for Euler), so the figure compares with
+    :func:`aba_block`.
     """
     torques = [tick.tau for tick in window]
-    plants: list[object] = [make_plant()]
-    substeps = int(getattr(plants[0], "substeps", 1))
-    substeps *= 4 if getattr(plants[0], "integrator", "euler") == "rk4" else 1
+    plants: list[SimulatedPlant] = [make_plant()]
+    evaluations = plants[0].evaluations_per_period
 
     def setup() -> None:
         plants[0] = make_plant()
 
     def run() -> None:
-        step = plants[0].step  # type: ignore[attr-defined]
+        step = plants[0].step
         for tau in torques:
             step(tau)
 
-    return Block(run, len(torques) * substeps, setup)
+    return Block(run, len(torques) * evaluations, setup)
 
 
 __all__ = [
