@@ -25,9 +25,9 @@ rad/s for revolute joints (m and m/s for prismatic ones); ``error_world``
 is [m] for its first k (translational) columns and [rad] for a pose task's
 last three.
 
-Writes are atomic: the file is written next to its target and then renamed
-over it, so a reader never sees half a log and a failed write leaves any
-previous file intact.
+Writes are atomic (:func:`hic.logs.files.atomic_write`): the file is
+written next to its target and then renamed over it, so a reader never sees
+half a log and a failed write leaves any previous file intact.
 """
 
 from __future__ import annotations
@@ -35,7 +35,6 @@ from __future__ import annotations
 import csv
 import json
 import os
-import secrets
 import zipfile
 from collections.abc import Callable
 from pathlib import Path
@@ -44,12 +43,10 @@ from typing import IO, Any
 import numpy as np
 
 from hic.exceptions import InvalidInput
+from hic.logs.files import FORMAT, META_KEY, VERSION, atomic_write, header
 from hic.logs.log import ARRAY_FIELDS, OPTIONAL_FIELDS, SimulationLog, check_record_every
+from hic.logs.stream import read_npz_mapped
 
-FORMAT = "hic.SimulationLog"
-"""Name recorded in every file written by :func:`save_log`."""
-VERSION = 1
-"""Version of the file layout."""
 SUFFIXES = (".npz", ".csv")
 """The file types of :func:`save_log` and :func:`load_log`."""
 
@@ -74,7 +71,6 @@ _UNITS = {
     "force_true": "N",
     "force_held": "1",
 }
-META_KEY = "__hic_log__"
 _CSV_PREFIX = "# hic-log "
 
 
@@ -123,43 +119,6 @@ def _column_names(name: str, tail: tuple[int, ...], k: int) -> list[str]:
         unit = _UNITS.get(name) or ("m" if index[0] < k else "rad")  # error_world
         names.append(f"{name}_{'_'.join(map(str, index))} [{unit}]")
     return names
-
-
-def atomic_write(target: Path, write: Callable[[IO[Any]], None], binary: bool) -> None:
-    """Write through ``write`` to a temporary file next to ``target``, then rename it.
-
-    The temporary file is created with mode 0o666 minus the umask, as
-    ``open`` would, so the log gets the permissions of any new file.
-    """
-    target.parent.mkdir(parents=True, exist_ok=True)
-    temporary = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
-    handle = os.open(temporary, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
-    try:
-        f: IO[Any]
-        if binary:
-            f = os.fdopen(handle, "wb")
-        else:
-            f = os.fdopen(handle, "w", newline="", encoding="utf-8")
-        with f:
-            write(f)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(temporary, target)
-    except BaseException:
-        temporary.unlink(missing_ok=True)
-        raise
-
-
-def header(control_period: float, record_every: int) -> dict[str, Any]:
-    """The start of a file's header: format, version, control period, decimation."""
-    meta: dict[str, Any] = {
-        "format": FORMAT,
-        "version": VERSION,
-        "control_period": float(control_period),
-    }
-    if record_every != 1:  # absent in the logs of every tick, as before it existed
-        meta["record_every"] = int(record_every)
-    return meta
 
 
 def save_log(log: SimulationLog, path: str | os.PathLike[str]) -> Path:
@@ -286,8 +245,6 @@ def _read_npz(path: Path, mmap: bool = False) -> tuple[dict, dict[str, np.ndarra
         if not mmap:
             arrays = {name: archive[name] for name in meta["fields"]}
     if mmap:
-        from hic.logs.stream import read_npz_mapped
-
         arrays = read_npz_mapped(path, list(meta["fields"]))
     for name, spec in meta["fields"].items():
         if arrays[name].shape[1:] != tuple(spec["shape"]) or len(arrays[name]) != meta["ticks"]:

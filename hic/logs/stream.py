@@ -6,7 +6,7 @@ log_to=PATH)``) keeps only one chunk of rows in memory
 files in a hidden directory next to ``PATH`` (``.NAME.parts-…``); closing
 the recorder writes ``PATH`` as the same ``.npz`` that :func:`hic.save_log`
 writes (the ``.npy`` entries of an uncompressed zip, no pickling, the
-header of :mod:`hic.logs.io`), atomically, copying each column in 1 MiB
+header of :mod:`hic.logs.files`), atomically, copying each column in 1 MiB
 pieces, then removes the directory.
 
 Why this layout: ``.npz`` is bit-exact and already what :func:`hic.load_log`
@@ -38,7 +38,7 @@ from typing import IO, Any
 import numpy as np
 
 from hic.exceptions import InvalidInput
-from hic.logs.io import META_KEY, atomic_write
+from hic.logs.files import META_KEY, atomic_write
 
 CHUNK_ROWS = 4096
 """Rows a streaming recorder holds in memory before writing them out."""
@@ -90,7 +90,7 @@ class ColumnFiles:
         """Write the ``.npz`` of the columns in ``keep`` (atomically) and remove the parts.
 
         Args:
-            meta: The :mod:`hic.logs.io` header, without its ``fields`` and ``ticks``.
+            meta: The :mod:`hic.logs.files` header, without its ``fields`` and ``ticks``.
             keep: The columns to write, in order.
 
         Returns:
