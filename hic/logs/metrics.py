@@ -23,7 +23,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from hic.exceptions import InvalidParameter
-from hic.sim.loop import SimulationLog
+from hic.logs.log import SimulationLog
 
 STEADY_WINDOW_S = 0.5
 """Length of the final window for the steady-state force error [s]."""

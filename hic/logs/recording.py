@@ -23,16 +23,16 @@ from __future__ import annotations
 import os
 from pathlib import Path
 from types import TracebackType
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
 from hic._validation import describe
-from hic.control.controller import HybridImpedanceController
 from hic.control.output import ControlOutput
 from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput, InvalidParameter
-from hic.logs.io import header, load_log
+from hic.logs.files import header
+from hic.logs.io import load_log
 from hic.logs.log import SimulationLog, check_record_every
 from hic.logs.stream import CHUNK_ROWS, ColumnFiles
 
@@ -62,6 +62,27 @@ _FLAGS = ("in_contact", "saturated", "force_held")
 _TRUE = ("force_normal_true", "force_true")
 
 
+@runtime_checkable
+class RecordedController(Protocol):
+    """What a :class:`LogRecorder` reads of the controller whose steps it records.
+
+    :class:`hic.HybridImpedanceController` has these; the recorder needs
+    nothing else of it (and so does not import it).
+    """
+
+    @property
+    def translation_dimension(self) -> int:
+        """k, the translational task coordinates (2 or 3)."""
+
+    @property
+    def normal_row(self) -> int:
+        """Row of the constraint rotation R that is the surface normal."""
+
+    @property
+    def control_period(self) -> float:
+        """Control sample period [s]."""
+
+
 class LogRecorder:
     """Builds a :class:`SimulationLog` from the steps of any control loop.
 
@@ -74,7 +95,8 @@ class LogRecorder:
 
     Args:
         controller: The controller whose steps are recorded (for the normal
-            row and the control period).
+            row and the control period): a :class:`hic.HybridImpedanceController`,
+            or any :class:`RecordedController`.
         every: Keep one step in ``every`` (steps 0, every, 2 every, …);
             the log's ``record_every``.
         capacity: Rows to allocate at once (the steps recorded, i.e. the
@@ -93,13 +115,13 @@ class LogRecorder:
 
     def __init__(
         self,
-        controller: HybridImpedanceController,
+        controller: RecordedController,
         *,
         every: int = 1,
         capacity: int | None = None,
         stream_to: str | os.PathLike[str] | None = None,
     ) -> None:
-        if not isinstance(controller, HybridImpedanceController):
+        if not isinstance(controller, RecordedController):
             raise InvalidInput(
                 "controller", "a hic.HybridImpedanceController", type(controller).__name__
             )
@@ -369,4 +391,4 @@ class LogRecorder:
             self.discard()
 
 
-__all__ = ["INITIAL_CAPACITY", "MAX_INITIAL_CAPACITY", "LogRecorder"]
+__all__ = ["INITIAL_CAPACITY", "MAX_INITIAL_CAPACITY", "LogRecorder", "RecordedController"]
