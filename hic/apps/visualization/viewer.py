@@ -6,37 +6,26 @@ import math
 import os
 import threading
 import time
-import warnings
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-import pinocchio as pin
 
 from hic._validation import as_vector, check_positive
+from hic.apps.visualization._camera import aim_camera, frame_view
+from hic.apps.visualization._playback import build_animation, log_frame_indices, log_state
 from hic.apps.visualization._scene import (
-    _AXIS_COLORS,
-    _FORCE_COLOR,
-    _PATH_COLOR,
     _as_points,
     _embed,
-    _Frame,
-    _frame_indices,
-    _rotation_y_to,
-    _transform,
     draw_surface,
-    frame_scene,
-    surface_points_near,
 )
+from hic.apps.visualization._scene_objects import SceneObjects
 from hic.apps.visualization._server import _import_meshcat, _OfflineWindow, _ServerWindow
-from hic.exceptions import InvalidInput, InvalidShape
+from hic.exceptions import InvalidInput
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
 from hic.sim.loop import SimulationLog, Tick
-
-_COLLAPSED = 1e-6
-"""Scale of the force arrow's parts out of contact."""
 
 
 class Viewer:
@@ -87,15 +76,11 @@ class Viewer:
         if not isinstance(host, str):
             raise InvalidInput("host", "an IP address or host name (str)", repr(host))
         self.robot, self.surface = robot, surface
-        self.force_scale = check_positive("force_scale", force_scale)
+        force_scale = check_positive("force_scale", force_scale)
         self.frame_length = check_positive("frame_length", frame_length)
         self.live_fps = check_positive("live_fps", live_fps)
         self.realtime = bool(realtime)
         self._k = robot.task_axes.translation_dimension
-        self._model = robot.model
-        self._data = self._model.createData()
-        self._visual = robot.visual_model
-        self._visual_data: Any = None if self._visual is None else self._visual.createData()
         self._shown: dict[str, bool] = {}
         self._center, self._radius = np.zeros(3), 0.5
         self._camera_target, self._camera_position = np.zeros(3), np.zeros(3)
@@ -113,7 +98,10 @@ class Viewer:
         try:
             self._vis = meshcat.Visualizer(window=self._window)
             self._root = self._vis["hic"]
-            self._build()
+            self._objects = SceneObjects(
+                robot, self._vis, self._root, self._mg, force_scale, self.frame_length
+            )
+            self._objects.build()
             self.display(robot.neutral_configuration())
             self._layout()
         except BaseException:
@@ -136,6 +124,15 @@ class Viewer:
     def server_pid(self) -> int | None:
         """Process id of the MeshCat server subprocess, None without a server."""
         return self._window.process.pid if isinstance(self._window, _ServerWindow) else None
+
+    @property
+    def force_scale(self) -> float:
+        """Arrow length per contact force [m/N]; may be changed."""
+        return self._objects.force_scale
+
+    @force_scale.setter
+    def force_scale(self, value: float) -> None:
+        self._objects.force_scale = value
 
     @property
     def meshcat(self) -> Any:
@@ -172,14 +169,10 @@ class Viewer:
         :meth:`record` and :meth:`replay`); this overrides it until the next
         of these. Sent live to an open page and kept in :meth:`save_html`.
 
-        MeshCat's viewer (0.3.2) always aims its camera at the origin of the
-        three.js scene: a transform of ``/Cameras/default`` moves the point
-        the mouse orbits but not the one the camera faces (meshcat-python
-        issue 133). So the drawn world is moved instead: the ``/meshcat``
-        tree (:attr:`meshcat`, the robot and everything drawn through it),
-        the grid and the axes are translated by −``target``, and the camera
-        is placed at ``position`` − ``target``. Objects drawn through
-        :attr:`meshcat` in world coordinates stay in place relative to the robot.
+        MeshCat's camera always faces the origin of its scene, so the drawn
+        world is moved instead (``hic.apps.visualization._camera.aim_camera``):
+        objects drawn through :attr:`meshcat` in world coordinates stay in
+        place relative to the robot.
 
         Args:
             target: Point looked at, world frame, shape (3,) [m].
@@ -195,13 +188,7 @@ class Viewer:
         offset = eye - center
         if float(np.linalg.norm(offset)) < 1e-9:
             raise InvalidInput("position", "a point other than target", str(eye.tolist()))
-        shift = _transform(None, -center)
-        for node in (self._vis, self._vis["/Grid"], self._vis["/Axes"]):
-            node.set_transform(shift)
-        # The camera lives in MeshCat's y-up frame: world (x, y, z) is (x, z, -y) there.
-        self._vis["/Cameras/default/rotated/<object>"].set_property(
-            "position", [float(offset[0]), float(offset[2]), float(-offset[1])]
-        )
+        aim_camera(self._vis, center, eye)
         self._camera_target, self._camera_position = center.copy(), eye.copy()
 
     def show_path(self, points: npt.ArrayLike) -> None:
@@ -212,7 +199,7 @@ class Viewer:
                 or (N, 3) [m].
         """
         self._path = _as_points("points", points)
-        self._draw_path(self._path)
+        self._objects.draw_path(self._path)
         self._layout()
 
     def display(
@@ -240,7 +227,7 @@ class Viewer:
             InvalidShape: On a wrong shape.
             NonFiniteInput: On NaN or Inf.
         """
-        frame = self._compute_frame(q, rotation, force, in_contact, desired)
+        frame = self._objects.compute_frame(q, rotation, force, in_contact, desired)
         for path, matrix in frame.transforms.items():
             scale = frame.scales.get(path)
             self._root[path].set_transform(
@@ -281,7 +268,7 @@ class Viewer:
         if self._path is None:
             self._trail.append(_embed(np.asarray(tick.reference.position, dtype=float)))
             if now >= self._trail_next and len(self._trail) > 1:
-                self._draw_path(np.array(self._trail))
+                self._objects.draw_path(np.array(self._trail))
                 self._trail_next = now + 0.5
 
     __call__ = on_tick
@@ -303,18 +290,18 @@ class Viewer:
         """
         if isinstance(speed, bool) or not (isinstance(speed, (int, float)) and speed > 0.0):
             raise InvalidInput("speed", "a number > 0 (math.inf: no waiting)", repr(speed))
-        indices = self._indices(log, self.live_fps if fps is None else fps)
+        indices = log_frame_indices(log, self.robot.nq, self.live_fps if fps is None else fps)
         if self._animated:  # a playing animation would override the frames drawn here
             self._vis.set_animation(self._animation.Animation(), play=False)
             self._animated = False
-        self.display(**self._row(log, indices[0]))
+        self.display(**log_state(log, indices[0]))
         self.show_path(log.position_desired)  # framed at the first state
         wall_start, time_start = time.monotonic(), float(log.time[indices[0]])
         for index in indices:
             if math.isfinite(speed):
                 late = (float(log.time[index]) - time_start) / speed
                 time.sleep(max(0.0, late - (time.monotonic() - wall_start)))
-            self.display(**self._row(log, index))
+            self.display(**log_state(log, index))
         return len(indices)
 
     def record(self, log: SimulationLog, *, fps: float = 30.0, play: bool = True) -> int:
@@ -334,20 +321,10 @@ class Viewer:
         Raises:
             InvalidInput: If ``log`` is not a run of this robot or ``fps`` is not > 0.
         """
-        indices = self._indices(log, fps)
-        self.display(**self._row(log, indices[0]))
+        indices = log_frame_indices(log, self.robot.nq, fps)
+        self.display(**log_state(log, indices[0]))
         self.show_path(log.position_desired)  # framed at the first state
-        animation = self._animation.Animation(default_framerate=fps)
-        for number, index in enumerate(indices):
-            state = self._compute_frame(**self._row(log, index))
-            with animation.at_frame(self._root, number) as target:
-                for path, matrix in state.transforms.items():
-                    target[path].set_transform(matrix)
-                for path, scale in state.scales.items():
-                    target[path].set_property("scale", "vector3", scale)
-                for path, flag in state.visible.items():
-                    if path != "force":  # see below
-                        target[path].set_property("visible", "boolean", flag)
+        animation = build_animation(self._animation, self._objects, log, indices, fps)
         # Three.js's boolean track on the arrow's group does not always apply
         # (Panda recordings kept it hidden through contact): in a recording the
         # arrow stays visible and collapses to a point out of contact instead.
@@ -383,155 +360,16 @@ class Viewer:
         return target
 
     # ---------------------------------------------------------------- internals
-    def _indices(self, log: SimulationLog, fps: float) -> np.ndarray:
-        if not isinstance(log, SimulationLog):
-            raise InvalidInput("log", "a hic.SimulationLog", type(log).__name__)
-        if log.q.ndim != 2 or log.q.shape[1] != self.robot.nq or len(log.time) == 0:
-            raise InvalidShape("log.q", f"shape (N, {self.robot.nq}), N >= 1", f"{log.q.shape}")
-        return _frame_indices(np.asarray(log.time, dtype=float), check_positive("fps", fps))
-
-    @staticmethod
-    def _row(log: SimulationLog, index: int) -> dict[str, Any]:
-        return {
-            "q": log.q[index],
-            "rotation": log.constraint_rotation[index],
-            "force": log.force[index],
-            "in_contact": bool(log.in_contact[index]),
-            "desired": log.position_desired[index],
-        }
-
-    def _material(self, color: int, opacity: float = 1.0) -> Any:
-        return self._mg.MeshPhongMaterial(color=color, opacity=opacity)
-
-    def _build(self) -> None:
-        """Create the robot and the marker objects (once)."""
-        mg, root, length = self._mg, self._root, self.frame_length
-        if self._visual is not None:
-            from pinocchio.visualize import MeshcatVisualizer
-
-            loader = MeshcatVisualizer(self._model, None, self._visual)
-            loader.initViewer(viewer=self._vis)
-            loader.loadViewerModel(rootNodeName="hic/robot")
-            self._geometry_paths = [
-                (index, f"robot/visuals/{geometry.name}", np.asarray(geometry.meshScale, float))
-                for index, geometry in enumerate(self._visual.geometryObjects)
-            ]
-        else:
-            warnings.warn(
-                f"robot {self.robot.name!r} has no visual model: its joints are drawn as spheres",
-                stacklevel=3,
-            )
-            self._geometry_paths = []
-            for joint in range(1, self._model.njoints):
-                path = f"robot/joints/{self._model.names[joint]}"
-                root[path].set_object(mg.Sphere(length / 5), self._material(0x999999))
-        root["robot/end_effector"].set_object(mg.Sphere(length / 20), self._material(0x333333))
-        for name, color in zip(("t1", "t2", "n"), _AXIS_COLORS, strict=True):
-            shaft = root[f"frame/{name}/shaft"]
-            shaft.set_object(mg.Cylinder(length, length / 30), self._material(color))
-            shaft.set_transform(_transform(None, (0.0, length / 2, 0.0)))
-        self._head_length = 0.3 * length
-        root["force/shaft"].set_object(mg.Cylinder(1.0, length / 25), self._material(_FORCE_COLOR))
-        head = mg.Cylinder(self._head_length, radiusTop=0.0, radiusBottom=length / 10)
-        root["force/head"].set_object(head, self._material(_FORCE_COLOR))
-        root["desired"].set_object(mg.Sphere(length / 12), self._material(_PATH_COLOR, 0.8))
-        # MeshCat's world axes would read as a second constraint frame: hidden.
-        self._vis["/Axes"].set_property("visible", False)
-
-    def _compute_frame(
-        self,
-        q: npt.ArrayLike,
-        rotation: npt.ArrayLike | None,
-        force: npt.ArrayLike | None,
-        in_contact: bool,
-        desired: npt.ArrayLike | None,
-    ) -> _Frame:
-        k, model, data = self._k, self._model, self._data
-        frame = _Frame()
-        pin.forwardKinematics(model, data, as_vector("q", q, self.robot.nq))
-        pin.updateFramePlacement(model, data, self.robot.frame_id)
-        end_effector = data.oMf[self.robot.frame_id].translation.copy()
-        if self._visual is not None:
-            pin.updateGeometryPlacements(model, data, self._visual, self._visual_data)
-            for index, path, scale in self._geometry_paths:
-                frame.transforms[path] = self._visual_data.oMg[index].homogeneous
-                if not np.allclose(scale, 1.0):
-                    frame.scales[path] = scale.tolist()
-        else:
-            for joint in range(1, model.njoints):
-                frame.transforms[f"robot/joints/{model.names[joint]}"] = data.oMi[joint].homogeneous
-        frame.transforms["robot/end_effector"] = _transform(None, end_effector)
-        frame.visible["frame"] = rotation is not None
-        if rotation is not None:
-            matrix = np.asarray(rotation, dtype=float)
-            if matrix.shape == (6, 6) and k == 3:  # ControlOutput.rotation of a pose task
-                matrix = matrix[:3, :3]
-            if matrix.shape != (k, k) or not np.all(np.isfinite(matrix)):
-                raise InvalidShape(
-                    "rotation",
-                    f"a finite ({k}, {k}) matrix (or (6, 6) for pose)",
-                    f"{matrix.shape}",
-                )
-            rows = [_embed(row) for row in matrix]
-            axes = rows if k == 3 else [rows[0], np.array([0.0, 0.0, 1.0]), rows[1]]
-            for name, axis in zip(("t1", "t2", "n"), axes, strict=True):
-                unit = axis / max(float(np.linalg.norm(axis)), 1e-12)
-                frame.transforms[f"frame/{name}"] = _transform(_rotation_y_to(unit), end_effector)
-        vector = None if force is None else _embed(as_vector("force", force, k))
-        norm = 0.0 if vector is None else float(np.linalg.norm(vector))
-        frame.visible["force"] = shown = bool(in_contact) and norm > 1e-9
-        if not shown:  # collapsed at the end effector (recordings animate this)
-            frame.transforms["force"] = _transform(None, end_effector)
-            frame.transforms["force/shaft"] = frame.transforms["force/head"] = np.eye(4)
-            frame.scales["force/shaft"] = frame.scales["force/head"] = [_COLLAPSED] * 3
-        elif vector is not None:
-            length = self.force_scale * norm
-            head = min(self._head_length, length)
-            shaft = max(length - head, 1e-6)
-            frame.transforms["force"] = _transform(_rotation_y_to(vector / norm), end_effector)
-            frame.transforms["force/shaft"] = _transform(None, (0.0, shaft / 2, 0.0))
-            frame.scales["force/shaft"] = [1.0, shaft, 1.0]
-            frame.transforms["force/head"] = _transform(None, (0.0, shaft + head / 2, 0.0))
-            frame.scales["force/head"] = [head / self._head_length] * 3
-        frame.visible["desired"] = desired is not None
-        if desired is not None:
-            frame.transforms["desired"] = _transform(None, _embed(as_vector("desired", desired, k)))
-        return frame
-
-    def _draw_path(self, points: np.ndarray) -> None:
-        mg = self._mg
-        geometry = mg.PointsGeometry(points.T.astype(np.float32))
-        self._root["path"].set_object(mg.Line(geometry, mg.LineBasicMaterial(color=_PATH_COLOR)))
-
     def _layout(self) -> None:
-        """Frame the camera on the robot, the path and the surface near them; draw the surface.
-
-        The robot is taken at the configuration last drawn (every frame of the
-        model, so tools and fingers count), the path if one is shown, and the
-        point of the surface nearest to them.
-        """
-        model, data = self._model, self._data
-        pin.updateFramePlacements(model, data)  # at the configuration last drawn
-        points = [np.asarray(placement.translation) for placement in data.oMi]
-        points.extend(np.asarray(placement.translation) for placement in data.oMf)
-        if self._path is not None:
-            points.extend(self._path)
-        cloud = np.array(points)
-        view = np.array([0.0, -0.35, 1.0]) if self._k == 2 else np.array([1.0, -1.3, 0.8])
-        if self.surface is not None:
-            center, radius, _ = frame_scene(cloud, view)
-            cloud = np.vstack([cloud, surface_points_near(self.surface, center, radius)])
-        self._center, self._radius, eye = frame_scene(cloud, view)
+        """Frame the camera on the robot (as last drawn), the path and the surface; draw it."""
+        objects = self._objects
+        self._center, self._radius, eye = frame_view(
+            objects.model, objects.data, self._path, self.surface, self._k == 2
+        )
         self.look_at(self._center, eye)
         if self.surface is not None:
-            draw_surface(
-                self._root["surface"],
-                self._mg,
-                self.surface,
-                self._center,
-                self._radius,
-                self._k == 2,
-            )
+            node, planar = self._root["surface"], self._k == 2
+            draw_surface(node, self._mg, self.surface, self._center, self._radius, planar)
 
 
 def export_html(
