@@ -1,4 +1,4 @@
-// See plant.hpp. The RK4 stage, operation for operation as hic/_integrators.py
+// See plant.hpp. The RK4 stage, operation for operation as hic.sim.integrators
 // (rk4_steps, make_contact_function) and hic.sim.environment.compute_friction_force
 // compute it; only the order of a few sums differs (J[:3] v and J[:3]ᵀ f as
 // running sums over the joints, the RK4 weights accumulated stage by stage),
@@ -41,9 +41,6 @@ namespace hic::plant {
 namespace {
 
 constexpr double NAN_VALUE = std::numeric_limits<double>::quiet_NaN();
-// hic.model.surfaces._GRADIENT_EPS: below this distance to a sphere's centre or a
-// cylinder's axis the normal is undefined.
-constexpr double GRADIENT_EPS = 1e-12;
 
 // Python's min(a, b): the first argument unless the second is strictly smaller.
 double py_min(double a, double b) { return b < a ? b : a; }
@@ -77,39 +74,15 @@ struct Rk4::State {
   // again.
   double stage_torque(bool jacobian_ready) {
     const Eigen::Vector3d& p = data.oMf[frame].translation();
-    const double px = p[0], py = p[1], pz = p[2];
     const Environment& e = environment;
     double depth_here = -1.0;
-    double nx = 0.0, ny = 0.0, nz = 0.0;
-    if (e.kind == PLANE) {  // Plane.signed_distance, (a·x + b)/‖a‖, n̂ = a/‖a‖
-      nx = e.vector[0];
-      ny = e.vector[1];
-      nz = e.vector[2];
-      depth_here = nx * px + ny * py + nz * pz + e.scalar;
-    } else if (e.kind == SPHERE) {  // ρ − ‖x − c‖, n̂ = −(x − c)/‖x − c‖
-      const double ox = px - e.vector[0], oy = py - e.vector[1], oz = pz - e.vector[2];
-      const double distance = std::sqrt(ox * ox + oy * oy + oz * oz);
-      depth_here = e.scalar - distance;
-      if (depth_here > 0.0) {
-        if (distance < GRADIENT_EPS) return NAN_VALUE;
-        nx = -ox / distance;
-        ny = -oy / distance;
-        nz = -oz / distance;
-      }
-    } else if (e.kind == CYLINDER) {  // ρ − ‖radial offset‖, n̂ = −radial/‖radial‖
-      const double ox = px - e.vector[0], oy = py - e.vector[1], oz = pz - e.vector[2];
-      const double ax = e.axis[0], ay = e.axis[1], az = e.axis[2];
-      const double along = ox * ax + oy * ay + oz * az;
-      const double rx = ox - along * ax, ry = oy - along * ay, rz = oz - along * az;
-      const double distance = std::sqrt(rx * rx + ry * ry + rz * rz);
-      depth_here = e.scalar - distance;
-      if (depth_here > 0.0) {
-        if (distance < GRADIENT_EPS) return NAN_VALUE;
-        nx = -rx / distance;
-        ny = -ry / distance;
-        nz = -rz / distance;
-      }
+    double n[3] = {0.0, 0.0, 0.0};
+    if (e.surface.kind != hic::surfaces::NONE) {  // the control step's δ and n̂
+      const double x[3] = {p[0], p[1], p[2]};
+      const bool ok = hic::surfaces::distance_and_normal(e.surface, x, &depth_here, n);
+      if (depth_here > 0.0 && !ok) return NAN_VALUE;  // no normal at a centre or on an axis
     }
+    const double nx = n[0], ny = n[1], nz = n[2];
     if (!(depth_here > 0.0)) {  // off contact (or δ NaN): τ − D v_s
       force_normal = 0.0;
       depth = std::isnan(depth_here) ? depth_here : 0.0;
@@ -227,7 +200,8 @@ Rk4::Rk4(const std::vector<std::string>& kinds, const std::vector<int>& parents,
     throw std::invalid_argument("PlantRk4: the joints must be vector spaces (nq == nv)");
   s.data = pin::Data(s.model);
   const int nv = s.nv = s.model.nv;
-  if (environment.kind < NO_SURFACE || environment.kind > CYLINDER)
+  if (environment.surface.kind < hic::surfaces::NONE ||
+      environment.surface.kind > hic::surfaces::CYLINDER)
     throw std::invalid_argument("PlantRk4: unknown surface kind");
   s.environment = environment;
   s.damped = !damping.empty();

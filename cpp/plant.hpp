@@ -9,7 +9,7 @@
 //   in contact) or forwardKinematics (off contact), updateFramePlacement,
 //   the stage torque τ − J[:3]ᵀ f − D v
 //
-// with the arithmetic of the NumPy stage of hic/_integrators.py (rk4_steps
+// with the arithmetic of the NumPy stage of hic.sim.integrators (rk4_steps
 // and make_contact_function), so that the two agree to round-off.
 // Vector-space joints only (q + dt v is the integration).
 //
@@ -22,17 +22,9 @@
 #include <string>
 #include <vector>
 
-namespace nanobind {
-class module_;
-}
+#include "surfaces.hpp"
 
 namespace hic::plant {
-
-// Surface kinds of Environment::kind.
-constexpr int NO_SURFACE = 0;
-constexpr int PLANE = 1;
-constexpr int SPHERE = 2;
-constexpr int CYLINDER = 3;
 
 // Statuses of Rk4::load and Rk4::steps.
 constexpr int STATUS_OK = 0;
@@ -43,20 +35,13 @@ constexpr int STATUS_OK = 0;
 // that error were not raised.
 constexpr int STATUS_DEGENERATE = 1;
 
-// The spring environment of hic/environment.py on a closed-form surface
-// (hic/surfaces.py), or no surface (free space).
+// The spring environment of hic.sim.environment on a closed-form surface
+// (surfaces.hpp, the control step's), or no surface (free space).
 struct Environment {
-  int kind = NO_SURFACE;
+  hic::surfaces::Surface surface;
   double stiffness = 0.0;  // k_e [N/m]
   double friction = 0.0;   // μ
   double slope = 0.0;      // c [N s/m], the regularised Coulomb law's
-  // Plane: the unit normal a/‖a‖; sphere: the centre; cylinder: a point of
-  // the axis.
-  double vector[3] = {0.0, 0.0, 0.0};
-  // Plane: b/‖a‖; sphere and cylinder: the radius [m].
-  double scalar = 0.0;
-  // Cylinder: the unit axis.
-  double axis[3] = {0.0, 0.0, 0.0};
 };
 
 class Rk4 {
@@ -104,5 +89,3 @@ class Rk4 {
 
 }  // namespace hic::plant
 
-// Adds hic._core.PlantRk4 (plant_bindings.cpp) to the module.
-void bind_plant(nanobind::module_& mod);

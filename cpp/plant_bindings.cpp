@@ -1,6 +1,6 @@
 // hic._core.PlantRk4: hic::plant::Rk4 (plant.hpp) for Python.
 //
-// hic/_compiled_rk4.py (CompiledRk4) drives it: load(q, v), steps(tau, dt,
+// hic/sim/compiled_rk4.py (CompiledRk4) drives it: load(q, v), steps(tau, dt,
 // steps), then reads the state and the contact through read-only views of
 // the object's own storage (live until its next call), copying what it keeps.
 
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "bindings.hpp"
 #include "plant.hpp"
 
 namespace nb = nanobind;
@@ -37,32 +38,10 @@ void check_size(const Vector& array, int size, const char* name) {
                                 std::to_string(size) + " entries");
 }
 
-hic::plant::Environment environment(int kind, double stiffness, double friction, double slope,
-                                    const std::vector<double>& vector, double scalar,
-                                    const std::vector<double>& axis) {
-  if (vector.size() != 3 || axis.size() != 3)
-    throw std::invalid_argument("PlantRk4: the surface's vector and axis have 3 entries");
-  hic::plant::Environment e;
-  e.kind = kind;
-  e.stiffness = stiffness;
-  e.friction = friction;
-  e.slope = slope;
-  e.scalar = scalar;
-  for (int i = 0; i < 3; ++i) {
-    e.vector[i] = vector[i];
-    e.axis[i] = axis[i];
-  }
-  return e;
-}
-
 }  // namespace
 
 void bind_plant(nb::module_& mod) {
   namespace P = hic::plant;
-  mod.attr("PLANT_NO_SURFACE") = P::NO_SURFACE;
-  mod.attr("PLANT_PLANE") = P::PLANE;
-  mod.attr("PLANT_SPHERE") = P::SPHERE;
-  mod.attr("PLANT_CYLINDER") = P::CYLINDER;
   mod.attr("PLANT_STATUS_OK") = P::STATUS_OK;
   mod.attr("PLANT_STATUS_DEGENERATE") = P::STATUS_DEGENERATE;
   nb::class_<Rk4>(mod, "PlantRk4",
@@ -74,21 +53,23 @@ void bind_plant(nb::module_& mod) {
              const std::vector<double>& masses, const std::vector<double>& levers,
              const std::vector<double>& rotational_inertias,
              const std::vector<double>& armature, const std::vector<double>& gravity,
-             int frame_joint, const std::vector<double>& frame_placement, int surface,
-             double stiffness, double friction, double slope,
-             const std::vector<double>& vector, double scalar, const std::vector<double>& axis,
-             const std::vector<double>& damping) {
+             int frame_joint, const std::vector<double>& frame_placement,
+             const hic::surfaces::Surface& surface, double stiffness, double friction,
+             double slope, const std::vector<double>& damping) {
+            hic::plant::Environment environment;
+            environment.surface = surface;
+            environment.stiffness = stiffness;
+            environment.friction = friction;
+            environment.slope = slope;
             new (self) Rk4(kinds, parents, axes, placements, masses, levers,
                            rotational_inertias, armature, gravity, frame_joint, frame_placement,
-                           environment(surface, stiffness, friction, slope, vector, scalar, axis),
-                           damping);
+                           environment, damping);
           },
           nb::arg("kinds"), nb::arg("parents"), nb::arg("axes"), nb::arg("placements"),
           nb::arg("masses"), nb::arg("levers"), nb::arg("rotational_inertias"),
           nb::arg("armature"), nb::arg("gravity"), nb::arg("frame_joint"),
           nb::arg("frame_placement"), nb::arg("surface"), nb::arg("stiffness"),
-          nb::arg("friction"), nb::arg("slope"), nb::arg("vector"), nb::arg("scalar"),
-          nb::arg("axis"), nb::arg("damping"))
+          nb::arg("friction"), nb::arg("slope"), nb::arg("damping"))
       .def_prop_ro("nq", &Rk4::nq)
       .def_prop_ro("nv", &Rk4::nv)
       .def(

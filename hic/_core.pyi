@@ -1,21 +1,395 @@
-"""Type stubs of hic._core: the compiled control step and the plant's RK4 (cpp/)."""
+"""hic's compiled control step (Pinocchio and the step in C++) and plant."""
 
+import enum
 from collections.abc import Sequence
+from typing import Annotated
 
-import numpy as np
-import numpy.typing as npt
+import numpy
+from numpy.typing import NDArray
 
-STATUS_BAD_SHAPE: int
-COMPILER: str
-CONSTANTS: dict[str, float]
+from hic._core import testing as testing
 
-def log3(rotation: npt.NDArray[np.float64]) -> tuple[float, float, float]: ...
-def is_rotation(matrix: npt.NDArray[np.float64]) -> bool: ...
+COMPILER: str = ...
+
+NV_MAX: int = 32
+
+SURFACE_NONE: int = 0
+
+SURFACE_PLANE: int = 1
+
+SURFACE_SPHERE: int = 2
+
+SURFACE_CYLINDER: int = 3
+
+BEHIND_SURFACE_FACTOR: float = 0.4
+
+OFF_FACTOR: float = 0.2
+
+class Status(enum.Enum):
+    """What a compiled step returns (cpp/step_types.hpp)."""
+
+    OK = 0
+
+    BAD_INPUT = 1
+
+    DEGENERATE = 2
+
+    SINGULAR = 3
+
+    BAD_DISTURBANCE = 4
+
+    BAD_TORQUE = 5
+
+    BAD_ROTATION = 6
+
+    BAD_FORCE = 7
+
+    BAD_SHAPE = 8
+
+class Surface:
+    """A closed-form surface (cpp/surfaces.hpp): plane, sphere, cylinder."""
+
+    def __init__(self) -> None: ...
+    @property
+    def kind(self) -> int:
+        """SURFACE_NONE, _PLANE, _SPHERE or _CYLINDER."""
+
+    @kind.setter
+    def kind(self, arg: int, /) -> None: ...
+    @property
+    def offset(self) -> float:
+        """Plane: b of φ = a·x + b."""
+
+    @offset.setter
+    def offset(self, arg: float, /) -> None: ...
+    @property
+    def gradient_norm(self) -> float:
+        """Plane: ‖a‖."""
+
+    @gradient_norm.setter
+    def gradient_norm(self, arg: float, /) -> None: ...
+    @property
+    def radius(self) -> float:
+        """Sphere, cylinder: the radius [m]."""
+
+    @radius.setter
+    def radius(self, arg: float, /) -> None: ...
+    @property
+    def vector(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Plane: a; sphere: the centre; cylinder: a point."""
+
+    @property
+    def axis(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Plane: a/‖a‖; cylinder: the unit axis."""
+
+class ContactParams:
+    """hic.control.contact.ContactDetection in control ticks."""
+
+    def __init__(self) -> None: ...
+    @property
+    def on_threshold(self) -> float: ...
+    @on_threshold.setter
+    def on_threshold(self, arg: float, /) -> None: ...
+    @property
+    def off_threshold(self) -> float: ...
+    @off_threshold.setter
+    def off_threshold(self, arg: float, /) -> None: ...
+    @property
+    def noise_factor(self) -> float: ...
+    @noise_factor.setter
+    def noise_factor(self, arg: float, /) -> None: ...
+    @property
+    def has_noise_std(self) -> bool: ...
+    @has_noise_std.setter
+    def has_noise_std(self, arg: bool, /) -> None: ...
+    @property
+    def noise_std(self) -> float: ...
+    @noise_std.setter
+    def noise_std(self, arg: float, /) -> None: ...
+    @property
+    def dwell_ticks(self) -> int: ...
+    @dwell_ticks.setter
+    def dwell_ticks(self, arg: int, /) -> None: ...
+    @property
+    def smoothing(self) -> float: ...
+    @smoothing.setter
+    def smoothing(self, arg: float, /) -> None: ...
+    @property
+    def has_gate(self) -> bool: ...
+    @has_gate.setter
+    def has_gate(self, arg: bool, /) -> None: ...
+    @property
+    def gate(self) -> float: ...
+    @gate.setter
+    def gate(self, arg: float, /) -> None: ...
+    @property
+    def auto_tare(self) -> bool: ...
+    @auto_tare.setter
+    def auto_tare(self, arg: bool, /) -> None: ...
+    @property
+    def tare_max_samples(self) -> int: ...
+    @tare_max_samples.setter
+    def tare_max_samples(self, arg: int, /) -> None: ...
+    @property
+    def force_in_free_motion(self) -> bool: ...
+    @force_in_free_motion.setter
+    def force_in_free_motion(self, arg: bool, /) -> None: ...
+
+class Params:
+    """Every constant of one compiled step (a StepDescription)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def m(self) -> int: ...
+    @m.setter
+    def m(self, arg: int, /) -> None: ...
+    @property
+    def k(self) -> int: ...
+    @k.setter
+    def k(self, arg: int, /) -> None: ...
+    @property
+    def nv(self) -> int: ...
+    @nv.setter
+    def nv(self, arg: int, /) -> None: ...
+    @property
+    def nq(self) -> int: ...
+    @nq.setter
+    def nq(self, arg: int, /) -> None: ...
+    @property
+    def normal_row(self) -> int: ...
+    @normal_row.setter
+    def normal_row(self, arg: int, /) -> None: ...
+    @property
+    def pose(self) -> bool: ...
+    @pose.setter
+    def pose(self, arg: bool, /) -> None: ...
+    @property
+    def rotating_frame_terms(self) -> bool: ...
+    @rotating_frame_terms.setter
+    def rotating_frame_terms(self, arg: bool, /) -> None: ...
+    @property
+    def surface(self) -> Surface: ...
+    @surface.setter
+    def surface(self, arg: Surface, /) -> None: ...
+    @property
+    def dob(self) -> bool: ...
+    @dob.setter
+    def dob(self, arg: bool, /) -> None: ...
+    @property
+    def posture(self) -> bool: ...
+    @posture.setter
+    def posture(self, arg: bool, /) -> None: ...
+    @property
+    def max_task_inertia(self) -> float: ...
+    @max_task_inertia.setter
+    def max_task_inertia(self, arg: float, /) -> None: ...
+    @property
+    def alpha(self) -> float: ...
+    @alpha.setter
+    def alpha(self, arg: float, /) -> None: ...
+    @property
+    def min_tangential_speed(self) -> float: ...
+    @min_tangential_speed.setter
+    def min_tangential_speed(self, arg: float, /) -> None: ...
+    @property
+    def contact(self) -> ContactParams: ...
+    @contact.setter
+    def contact(self, arg: ContactParams, /) -> None: ...
+    @property
+    def control_period(self) -> float: ...
+    @control_period.setter
+    def control_period(self, arg: float, /) -> None: ...
+    @property
+    def normal_only_feedback(self) -> bool: ...
+    @normal_only_feedback.setter
+    def normal_only_feedback(self, arg: bool, /) -> None: ...
+    @property
+    def q_numerator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """b0, b1, b2 of the Q-filter."""
+
+    @property
+    def q_denominator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """1, a1, a2 of the Q-filter."""
+
+    @property
+    def damping_free(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """B_d out of contact (m used)."""
+
+    @property
+    def damping_contact(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """B_d in contact (m used)."""
+
+    @property
+    def stiffness(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """K_d (m used)."""
+
+    @property
+    def effort_limit(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Actuator limits (nv used)."""
+
+    @property
+    def posture_configuration(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """q_0 (nv used)."""
+
+    @property
+    def posture_stiffness(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """K_q (nv used)."""
+
+    @property
+    def posture_damping(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """D_q (nv used)."""
+
+class DetectorState:
+    """The contact detector's memory."""
+
+    def __init__(self) -> None: ...
+    @property
+    def in_contact(self) -> bool: ...
+    @in_contact.setter
+    def in_contact(self, arg: bool, /) -> None: ...
+    @property
+    def candidate_ticks(self) -> int: ...
+    @candidate_ticks.setter
+    def candidate_ticks(self, arg: int, /) -> None: ...
+    @property
+    def filtered(self) -> float: ...
+    @filtered.setter
+    def filtered(self, arg: float, /) -> None: ...
+    @property
+    def variance(self) -> float: ...
+    @variance.setter
+    def variance(self, arg: float, /) -> None: ...
+    @property
+    def samples(self) -> int: ...
+    @samples.setter
+    def samples(self, arg: int, /) -> None: ...
+    @property
+    def tared(self) -> bool: ...
+    @tared.setter
+    def tared(self, arg: bool, /) -> None: ...
+    @property
+    def bias(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """The running bias (k used) [N]."""
+
+    @property
+    def fixed_bias(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """The tare's bias (k used) [N]."""
+
+    def snapshot(self) -> bytes:
+        """The state's bytes."""
+
+    def restore(self, data: bytes) -> None:
+        """Set the state from snapshot()'s bytes."""
+
+    def __getstate__(self) -> bytes: ...
+    def __setstate__(self, arg: bytes, /) -> None: ...
+
+class State:
+    """What a compiled step remembers between ticks."""
+
+    def __init__(self) -> None: ...
+    @property
+    def has_tangent(self) -> bool: ...
+    @has_tangent.setter
+    def has_tangent(self, arg: bool, /) -> None: ...
+    @property
+    def detector(self) -> DetectorState: ...
+    @detector.setter
+    def detector(self, arg: DetectorState, /) -> None: ...
+    @property
+    def has_previous(self) -> bool: ...
+    @has_previous.setter
+    def has_previous(self, arg: bool, /) -> None: ...
+    @property
+    def has_applied(self) -> bool: ...
+    @has_applied.setter
+    def has_applied(self, arg: bool, /) -> None: ...
+    def reset(self) -> None:
+        """Forget everything."""
+
+    @property
+    def tangent(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """The held tangent (k used)."""
+
+    @property
+    def previous_velocity(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """DOB: ẋ of the last step."""
+
+    @property
+    def applied(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """DOB: the task force applied last step [N]."""
+
+    @property
+    def estimate(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """DOB: Q f_dist [N] (m used)."""
+
+    @property
+    def z1(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """DOB: the Q-filter's state."""
+
+    @property
+    def z2(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """DOB: the Q-filter's state."""
+
+    @property
+    def force_last(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """The last force the step used (k) [N]."""
+
+    def snapshot(self) -> bytes:
+        """The state's bytes."""
+
+    def restore(self, data: bytes) -> None:
+        """Set the state from snapshot()'s bytes."""
+
+    def __getstate__(self) -> bytes: ...
+    def __setstate__(self, arg: bytes, /) -> None: ...
+
+class Output:
+    """The results of one compiled step, one buffer."""
+
+    @property
+    def buffer(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,), writable=False)]:
+        """Every array result, row-major, at the offsets of `fields`."""
+
+    @property
+    def fields(self) -> dict:
+        """name: (offset, shape) of each array in `buffer`."""
+
+    @property
+    def in_contact(self) -> bool: ...
+    @property
+    def saturated(self) -> bool: ...
+    @property
+    def contact_gated(self) -> bool: ...
+    @property
+    def first_contact(self) -> bool: ...
+    @property
+    def inertia_regularized(self) -> bool: ...
+    @property
+    def task_scale(self) -> float: ...
+    @property
+    def force_normal(self) -> float: ...
+
+def log3(
+    rotation: Annotated[
+        NDArray[numpy.float64], dict(shape=(3, 3), order="C", device="cpu", writable=False)
+    ],
+) -> tuple:
+    """The step's log3 of a rotation (3x3, C order)."""
+
+def is_rotation(
+    matrix: Annotated[
+        NDArray[numpy.float64], dict(shape=(3, 3), order="C", device="cpu", writable=False)
+    ],
+) -> bool:
+    """The step's check of a reference rotation."""
 
 class Step:
+    """One controller's compiled step: its model, params, state, output."""
+
     def __init__(
         self,
-        mem: npt.NDArray[np.float64],
+        params: Params,
         kinds: Sequence[str],
         parents: Sequence[int],
         axes: Sequence[float],
@@ -27,36 +401,93 @@ class Step:
         gravity: Sequence[float],
         frame_joint: int,
         frame_placement: Sequence[float],
-        posture: bool,
     ) -> None: ...
     @property
     def nq(self) -> int: ...
     @property
     def nv(self) -> int: ...
+    @property
+    def params(self) -> Params:
+        """The step's constants (read them only)."""
+
+    @property
+    def state(self) -> State:
+        """The step's live state."""
+
+    @property
+    def output(self) -> Output:
+        """The last step's results (live)."""
+
     def call(
         self,
-        q: npt.NDArray[np.float64],
-        v: npt.NDArray[np.float64],
-        force: npt.NDArray[np.float64],
-        position_desired: npt.NDArray[np.float64],
-        velocity_desired: npt.NDArray[np.float64],
-        acceleration_desired: npt.NDArray[np.float64],
+        q: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        v: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        force: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        position_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        velocity_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        acceleration_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
         force_desired: float,
-        rotation_desired: npt.NDArray[np.float64],
-    ) -> tuple[int, bool, bool, float, bool, bool, float, bool]: ...
-    def terms(
-        self, q: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
-    ) -> tuple[npt.NDArray[np.float64], ...]: ...
+        rotation_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(3, 3), order="C", device="cpu", writable=False)
+        ],
+    ) -> tuple:
+        """One step; checks the force and R_d itself."""
 
-PLANT_NO_SURFACE: int
-PLANT_PLANE: int
-PLANT_SPHERE: int
-PLANT_CYLINDER: int
-PLANT_STATUS_OK: int
-PLANT_STATUS_DEGENERATE: int
+    def call_trusted(
+        self,
+        q: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        v: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        force: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        position_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        velocity_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        acceleration_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        force_desired: float,
+        rotation_desired: Annotated[
+            NDArray[numpy.float64], dict(shape=(3, 3), order="C", device="cpu", writable=False)
+        ],
+    ) -> tuple:
+        """One step on a force and R_d the caller validated."""
+
+    def terms(
+        self,
+        q: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        v: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+    ) -> tuple: ...
+
+PLANT_STATUS_OK: int = 0
+
+PLANT_STATUS_DEGENERATE: int = 1
 
 class PlantRk4:
-    """The plant's RK4 steps in C++ (cpp/plant.hpp); hic._compiled_rk4 drives it."""
+    """The plant's RK4 steps (aba, kinematics, spring contact) in C++ (cpp/plant.hpp)."""
 
     def __init__(
         self,
@@ -71,36 +502,52 @@ class PlantRk4:
         gravity: Sequence[float],
         frame_joint: int,
         frame_placement: Sequence[float],
-        surface: int,
+        surface: Surface,
         stiffness: float,
         friction: float,
         slope: float,
-        vector: Sequence[float],
-        scalar: float,
-        axis: Sequence[float],
         damping: Sequence[float],
     ) -> None: ...
     @property
     def nq(self) -> int: ...
     @property
     def nv(self) -> int: ...
-    def load(self, q: npt.NDArray[np.float64], v: npt.NDArray[np.float64]) -> int: ...
-    def steps(self, tau: npt.NDArray[np.float64], dt: float, steps: int) -> int: ...
+    def load(
+        self,
+        q: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        v: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+    ) -> int:
+        """Set the state to (q, v) and evaluate the contact; a status."""
+
+    def steps(
+        self,
+        tau: Annotated[
+            NDArray[numpy.float64], dict(shape=(None,), order="C", device="cpu", writable=False)
+        ],
+        dt: float,
+        steps: int,
+    ) -> int:
+        """`steps` RK4 steps of `dt` with `tau` held; a status."""
+
     @property
-    def q(self) -> npt.NDArray[np.float64]: ...
+    def q(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...
     @property
-    def v(self) -> npt.NDArray[np.float64]: ...
+    def v(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...
     @property
     def force_normal(self) -> float: ...
     @property
     def depth(self) -> float: ...
     @property
-    def force(self) -> npt.NDArray[np.float64]: ...
+    def force(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...
     @property
-    def position(self) -> npt.NDArray[np.float64]: ...
+    def position(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...
     @property
     def in_contact(self) -> bool: ...
     @property
-    def jacobian(self) -> npt.NDArray[np.float64]: ...
+    def jacobian(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...
     @property
-    def degenerate_position(self) -> npt.NDArray[np.float64]: ...
+    def degenerate_position(self) -> Annotated[NDArray[numpy.float64], dict(writable=False)]: ...

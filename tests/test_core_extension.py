@@ -1,24 +1,46 @@
-"""hic._core, the compiled step: its layout constants and its copy of the robot's model."""
+"""hic._core, the compiled step: its typed structs and its copy of the robot's model."""
 
 from __future__ import annotations
+
+import pickle
 
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from hic import _core
-from hic.control.backends import native_layout as _kernel
 from hic.control.backends.native import _JOINT_KINDS as _FAST_JOINTS
 from hic.control.backends.native import model_description
+from hic.control.backends.native_available import AVAILABLE
+from hic.control.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.model.loading import load_robot
 
 
-def test_every_kernel_constant_equals_the_python_layout():
-    assert _core.CONSTANTS  # cpp/kernel.hpp's constants, by name
-    for name, value in _core.CONSTANTS.items():
-        expected = getattr(_kernel, name)
-        assert value == expected, name
-    assert _kernel.AVAILABLE
+def test_the_extension_s_constants_are_the_python_ones():
+    assert AVAILABLE
+    assert (_core.BEHIND_SURFACE_FACTOR, _core.OFF_FACTOR) == (BEHIND_SURFACE_FACTOR, OFF_FACTOR)
+
+
+def _params(m: int, k: int, nv: int, nq: int):
+    params = _core.Params()
+    params.m, params.k, params.nv, params.nq, params.normal_row = m, k, nv, nq, k - 1
+    return params
+
+
+def test_the_structs_arrays_are_views_of_their_storage():
+    params = _params(3, 3, 2, 2)
+    params.stiffness[:3] = (1.0, 2.0, 3.0)
+    np.testing.assert_array_equal(params.stiffness[:3], (1.0, 2.0, 3.0))
+    state = _core.State()
+    state.detector.bias[:] = 4.0
+    state.tangent[0] = 1.0
+    again = _core.State()
+    again.restore(state.snapshot())  # plain data: its bytes
+    assert pickle.loads(pickle.dumps(state)).tangent[0] == 1.0
+    np.testing.assert_array_equal(again.detector.bias, 4.0)
+    assert again.tangent[0] == 1.0
+    state.reset()
+    assert not state.tangent.any() and not state.detector.bias.any()
 
 
 def _upper_to_full(matrix: np.ndarray) -> np.ndarray:
@@ -30,10 +52,7 @@ def test_the_rebuilt_model_gives_pinocchio_s_terms(name):
     """The model rebuilt joint by joint in C++ gives the Python model's J, J̇q̇, M⁻¹, h, M, pose."""
     robot = load_robot(name)
     model, frame = robot.model, robot.frame_id
-    mem = np.zeros(_kernel.mem_layout(3, model.nv, model.nq)[2])
-    mem[_kernel.P_M], mem[_kernel.P_K] = 3, 3
-    mem[_kernel.P_NV], mem[_kernel.P_NQ] = model.nv, model.nq
-    step = _core.Step(mem, *model_description(model, frame), True)
+    step = _core.Step(_params(3, 3, model.nv, model.nq), *model_description(model, frame))
     assert (step.nq, step.nv) == (model.nq, model.nv)
     rng = np.random.default_rng(4)
     for _ in range(20):
@@ -41,12 +60,10 @@ def test_the_rebuilt_model_gives_pinocchio_s_terms(name):
         _terms_agree(model, frame, q, rng.normal(size=model.nv), step)
 
 
-def test_a_model_mem_disagrees_with_is_refused():
+def test_params_the_model_disagrees_with_are_refused():
     robot = load_robot("planar_2link")
-    mem = np.zeros(_kernel.mem_layout(2, 2, 2)[2])
-    mem[_kernel.P_NV], mem[_kernel.P_NQ] = 3, 3  # not the planar arm's
-    with pytest.raises(ValueError, match="nq, nv"):
-        _core.Step(mem, *model_description(robot.model, robot.frame_id), False)
+    with pytest.raises(ValueError, match="nq, nv"):  # not the planar arm's
+        _core.Step(_params(2, 2, 3, 3), *model_description(robot.model, robot.frame_id))
 
 
 def _terms_agree(model: pin.Model, frame: int, q: np.ndarray, v: np.ndarray, step) -> None:
@@ -89,10 +106,7 @@ def test_every_joint_kind_a_robot_model_accepts_is_rebuilt_exactly():
     model.armature = rng.uniform(0.0, 0.1, model.nv)
     tip = model.addFrame(pin.Frame("tip", parent, 0, pin.SE3.Random(), pin.OP_FRAME))
     assert {joint.shortname() for joint in model.joints[1:]} == _FAST_JOINTS
-    mem = np.zeros(_kernel.mem_layout(3, model.nv, model.nq)[2])
-    mem[_kernel.P_M], mem[_kernel.P_K] = 3, 3
-    mem[_kernel.P_NV], mem[_kernel.P_NQ] = model.nv, model.nq
-    step = _core.Step(mem, *model_description(model, tip), True)
+    step = _core.Step(_params(3, 3, model.nv, model.nq), *model_description(model, tip))
     for _ in range(10):
         _terms_agree(
             model,

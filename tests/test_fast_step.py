@@ -20,8 +20,8 @@ import hic
 import hic.control
 import hic.exceptions
 import hic.trajectory
-from hic.apps import scenarios as scenarios_module
 from hic.apps.scenarios import SCENARIOS, prepare_scenario, run_scenario, scenario_cases
+from hic.apps.scenarios import running as scenarios_module
 
 ATOL = 1e-12
 """Torques and outputs of the two paths agree to this [N m, N, m]."""
@@ -134,9 +134,9 @@ def test_planar_paper_case_in_lockstep(law):
 
 def test_fast_refused_where_unsupported():
     robot = hic.load_robot("planar_2link")
-    with pytest.raises(hic.exceptions.InvalidInput, match="fast"):
+    with pytest.raises(hic.exceptions.InvalidInput, match=r"backend.*_OtherLaw"):
         hic.HybridImpedanceController(
-            robot, hic.Plane((1.0, 0.0, 0.0), -1.0), law=_OtherLaw(), fast=True
+            robot, hic.Plane((1.0, 0.0, 0.0), -1.0), law=_OtherLaw(), backend="native"
         )
 
 
@@ -315,7 +315,7 @@ def test_held_force_and_converted_inputs_like_reference():
         assert [w.filename for w in fast_warnings] == [w.filename for w in slow_warnings]
         assert actual.force_held == expected.force_held
         np.testing.assert_allclose(actual.tau, expected.tau, rtol=0, atol=ATOL)
-    assert fast._force_invalid_ticks == slow._force_invalid_ticks == 0
+    assert fast.state.force_held_ticks == slow.state.force_held_ticks == 0
 
 
 def test_first_contact_warning_points_at_the_caller_of_compute():
@@ -336,7 +336,7 @@ def test_first_contact_warning_points_at_the_caller_of_compute():
         hic.simulate(controller, plant, config.trajectory(), config.duration_s)
     first = [r for r in record if "first contact" in str(r.message)]
     assert len(first) == 1
-    assert first[0].filename.endswith("simulation.py")  # the caller of compute
+    assert first[0].filename.endswith("loop.py")  # the caller of compute (hic/sim/loop.py)
 
 
 def test_a_copied_fast_controller_steps_on_its_own_buffers():
@@ -349,7 +349,7 @@ def test_a_copied_fast_controller_steps_on_its_own_buffers():
     expected = fast.compute(q0 + 0.01, v, np.array([1.0, -20.0]), reference)
     actual = twin.compute(q0 + 0.01, v, np.array([1.0, -20.0]), reference)
     np.testing.assert_array_equal(actual.tau, expected.tau)
-    assert twin._fast.mem is not fast._fast.mem
-    assert np.shares_memory(twin._fast.kernel_state, twin._fast.mem)
+    assert twin._step._native is not fast._step._native
     twin.reset()
-    assert fast._fast.kernel_state.any()  # the original keeps its state
+    assert twin._step.state.tangent is None
+    assert fast._step.state.tangent is not None  # the original keeps its state

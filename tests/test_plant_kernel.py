@@ -17,7 +17,7 @@ import pytest
 from _continuous_arm import continuous_arm
 
 from hic import _core
-from hic.control.backends.native import model_description
+from hic.control.backends.native import model_description, native_surface
 from hic.exceptions import DegenerateSurface, InvalidInput, PlantDiverged
 from hic.model.inverse_kinematics import solve_position_ik
 from hic.model.robot import RobotModel
@@ -190,17 +190,14 @@ def test_a_sphere_centre_raises_the_surface_error(planar_robot, compiled):
     assert (plant._compiled is not None) == compiled
 
 
-def _native(robot: RobotModel, surface: int, vector, scalar: float, damping=()):
-    """A bare ``hic._core.PlantRk4`` of ``robot`` on k_e = STIFFNESS, no friction."""
+def _native(robot: RobotModel, surface, damping=()):
+    """A bare ``hic._core.PlantRk4`` of ``robot`` on ``surface``, k_e = STIFFNESS, no friction."""
     return _core.PlantRk4(
         *model_description(robot.model, robot.frame_id),
-        surface=surface,
+        surface=native_surface(surface),
         stiffness=STIFFNESS,
         friction=0.0,
         slope=0.0,
-        vector=list(vector),
-        scalar=scalar,
-        axis=[0.0, 0.0, 0.0],
         damping=list(damping),
     )
 
@@ -210,12 +207,12 @@ def test_the_native_plant_reports_a_nan_depth(planar_robot):
     # a non-finite state is a NaN δ (the plant's divergence check reports it).
     q0 = np.array([0.1, 1.5])
     centre = _tip(planar_robot, q0)
-    sphere = _native(planar_robot, _core.PLANT_SPHERE, centre, 0.05)
+    sphere = _native(planar_robot, Sphere(centre, 0.05))
     assert sphere.load(q0, np.zeros(2)) == _core.PLANT_STATUS_DEGENERATE
     np.testing.assert_allclose(sphere.degenerate_position, centre, atol=ATOL)
     assert sphere.load(q0 + 0.5, np.zeros(2)) == _core.PLANT_STATUS_OK
     assert np.isnan(sphere.degenerate_position).all()
-    plane = _native(planar_robot, _core.PLANT_PLANE, (1.0, 0.0, 0.0), -0.4)
+    plane = _native(planar_robot, Plane((1.0, 0.0, 0.0), -0.4))
     assert plane.load(np.array([np.nan, 1.5]), np.zeros(2)) == _core.PLANT_STATUS_OK
     assert np.isnan(plane.depth) and plane.force_normal == 0.0 and not plane.in_contact
     assert plane.steps(np.zeros(2), 1e-3, 2) == _core.PLANT_STATUS_OK
@@ -223,7 +220,7 @@ def test_the_native_plant_reports_a_nan_depth(planar_robot):
     with pytest.raises(ValueError, match="nv"):
         plane.steps(np.zeros(3), 1e-3, 1)
     with pytest.raises(ValueError, match="damping"):
-        _native(planar_robot, _core.PLANT_NO_SURFACE, (0.0, 0.0, 0.0), 0.0, damping=[0.1])
+        _native(planar_robot, None, damping=[0.1])
 
 
 @pytest.mark.parametrize("compiled", [True, False])

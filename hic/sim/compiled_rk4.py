@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
-from hic.control.backends import native_layout as _kernel
+from hic.control.backends.native_available import AVAILABLE
 from hic.model.surfaces import Cylinder, Plane, Sphere
 from hic.sim.environment import SpringEnvironment
 from hic.sim.integrators import Contact, is_vector_space
@@ -45,10 +45,10 @@ class CompiledRk4:
         damping: np.ndarray | None,
     ) -> None:
         from hic import _core
-        from hic.control.backends.native import model_description
+        from hic.control.backends.native import model_description, native_surface
 
         self.environment = environment
-        surface, vector, scalar, axis = _surface(environment)
+        surface = native_surface(None if environment is None else environment.surface)
         stiffness = friction = slope = 0.0
         if environment is not None:
             stiffness = environment.stiffness
@@ -59,9 +59,6 @@ class CompiledRk4:
             stiffness,
             friction,
             slope,
-            vector,
-            scalar,
-            axis,
             [] if damping is None else [float(d) for d in damping],
         )
         self._degenerate = _core.PLANT_STATUS_DEGENERATE
@@ -115,26 +112,8 @@ def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
     """
     from hic.control.backends.native import _JOINT_KINDS
 
-    if not _kernel.AVAILABLE or not is_vector_space(model):
+    if not AVAILABLE or not is_vector_space(model):
         return False
     if any(model.joints[i].shortname() not in _JOINT_KINDS for i in range(1, model.njoints)):
         return False
     return environment is None or type(environment.surface) in (Plane, Sphere, Cylinder)
-
-
-def _surface(
-    environment: SpringEnvironment | None,
-) -> tuple[int, list[float], float, list[float]]:
-    """``PlantRk4``'s surface arguments: kind, vector, scalar, axis (see cpp/plant.hpp)."""
-    from hic import _core
-
-    zero = [0.0, 0.0, 0.0]
-    surface = None if environment is None else environment.surface
-    if type(surface) is Plane:
-        normal = surface.coefficients / surface._norm
-        return _core.PLANT_PLANE, normal.tolist(), surface.offset / surface._norm, zero
-    if type(surface) is Sphere:
-        return _core.PLANT_SPHERE, surface.center.tolist(), surface.radius, zero
-    if type(surface) is Cylinder:
-        return _core.PLANT_CYLINDER, surface.point.tolist(), surface.radius, surface.axis.tolist()
-    return _core.PLANT_NO_SURFACE, zero, 0.0, zero

@@ -1,17 +1,17 @@
 """The compiled control step (``backend="native"``): Pinocchio's fastest route and the law in C++.
 
 :class:`NativeStep` implements :class:`~hic.control.step.StepBackend` on a
-:class:`~hic.control.step.StepDescription` and reads nothing else. It owns
-the kernel's one preallocated buffer (constants, the step's state, the
-results and the scratch, :mod:`hic.control.backends.native_layout`) and a
-``hic._core.Step``, which holds its own copy of the robot's model and runs,
-in C++,
+:class:`~hic.control.step.StepDescription` and reads nothing else. It fills a
+``hic._core.Params`` once from the description and owns a
+``hic._core.Step``, which holds its own copy of the robot's model, the
+step's typed state (``hic._core.State``) and results (``hic._core.Output``)
+and runs, in C++,
 
     forwardKinematics(q, v, 0) + computeJointJacobians + getFrameJacobian
     + getFrameClassicalAcceleration + computeMinverse + nonLinearEffects
     (+ crba for a null-space posture)
 
-then everything else, log3 of a pose task included (``cpp/kernel.cpp``).
+then everything else, one function per concept (``cpp/step.hpp``).
 It is the trusted core: it checks the inputs' dtypes, shapes and
 finiteness, the force and the reference rotation and returns a status that
 the validate-once shell (:mod:`hic.control.backends.native_shell`) turns into
@@ -20,21 +20,22 @@ the readable step's exception.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 import pinocchio as pin
 
-from hic.control.backends import native_layout as K
 from hic.control.backends import native_shell
+from hic.control.backends.native_available import AVAILABLE
 from hic.control.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.control.force_hold import ForceHold
 from hic.control.selection import Selection, compute_selection
 from hic.control.step import StepBackend, StepDescription, StepState
 from hic.model.description_checks import CONTINUOUS_JOINTS, PRISMATIC_JOINTS, REVOLUTE_JOINTS
-from hic.model.surfaces import Cylinder, Plane, Sphere
+from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
 
 if TYPE_CHECKING:
@@ -108,7 +109,7 @@ def model_description(model: pin.Model, frame_id: int) -> ModelDescription:
 
 def unsupported_reason(description: StepDescription) -> str | None:
     """Why the compiled step cannot run the step of ``description``, or None if it can."""
-    if not K.AVAILABLE:
+    if not AVAILABLE:
         return "hic._core, the compiled extension, is not built in this install"
     d = description
     if d.law.kind not in ("model_based", "dob"):
@@ -118,14 +119,16 @@ def unsupported_reason(description: StepDescription) -> str | None:
     if type(d.surface) not in (Plane, Sphere, Cylinder):
         return f"surface {type(d.surface).__name__} (only Plane, Sphere, Cylinder)"
     robot = d.robot
-    if robot.nv > K.NV_MAX:
-        return f"nv = {robot.nv} > {K.NV_MAX}"
+    from hic import _core
+
+    if robot.nv > _core.NV_MAX:
+        return f"nv = {robot.nv} > {_core.NV_MAX}"
     kinds = {joint.shortname() for joint in robot.model.joints[1:]}
     if not kinds <= _JOINT_KINDS:
         return f"joints {', '.join(sorted(kinds - _JOINT_KINDS))} (only 1-dof joints)"
     if d.posture is not None and not d.posture.vector_space:
         return "a posture on joints whose configuration is not a vector"
-    if BEHIND_SURFACE_FACTOR != 0.4 or OFF_FACTOR != 0.2:  # constants of the kernel
+    if (BEHIND_SURFACE_FACTOR, OFF_FACTOR) != (_core.BEHIND_SURFACE_FACTOR, _core.OFF_FACTOR):
         return "contact constants changed"
     return None
 
@@ -135,6 +138,81 @@ def _read_only_selection(m: int, normal_row: int, in_contact: bool) -> Selection
     for diagonal in selection:
         diagonal.setflags(write=False)
     return selection
+
+
+def native_surface(surface: Surface | None) -> Any:
+    """The ``hic._core.Surface`` of a Plane, Sphere or Cylinder (no surface for None).
+
+    The one description of a surface that the compiled step and the
+    compiled plant (:mod:`hic.sim.compiled_rk4`) share (``cpp/surfaces.hpp``).
+    """
+    from hic import _core
+
+    native = _core.Surface()
+    if type(surface) is Plane:
+        native.kind = _core.SURFACE_PLANE
+        native.vector[:] = surface.coefficients
+        native.offset = surface.offset
+        native.gradient_norm = surface.gradient_norm
+        native.axis[:] = surface.unit_normal
+    elif type(surface) is Sphere:
+        native.kind = _core.SURFACE_SPHERE
+        native.vector[:] = surface.center
+        native.radius = surface.radius
+    elif type(surface) is Cylinder:
+        native.kind = _core.SURFACE_CYLINDER
+        native.vector[:] = surface.point
+        native.axis[:] = surface.axis
+        native.radius = surface.radius
+    else:
+        native.kind = _core.SURFACE_NONE
+    return native
+
+
+def native_params(description: StepDescription) -> Any:
+    """The ``hic._core.Params`` of a description (every constant of the step)."""
+    from hic import _core
+
+    d, robot = description, description.robot
+    m, nv = d.task_dimension, robot.nv
+    p = _core.Params()
+    p.m, p.k, p.nv, p.nq, p.normal_row = m, d.force_dimension, nv, robot.nq, d.normal_row
+    p.pose = robot.task_axes is TaskAxes.POSE
+    p.rotating_frame_terms = d.rotating_frame_terms
+    p.surface = native_surface(d.surface)
+    p.dob = d.law.kind == "dob"
+    if p.dob:
+        p.q_numerator[:] = d.law.q_numerator
+        p.q_denominator[:] = d.law.q_denominator
+    p.control_period = d.control_period
+    p.max_task_inertia = robot.max_task_inertia
+    p.alpha = d.alpha
+    p.min_tangential_speed = d.min_tangential_speed
+    contact, timing = d.contact, d.contact_timing
+    c = _core.ContactParams()
+    c.on_threshold, c.off_threshold = contact.on_threshold, contact.off_threshold
+    c.noise_factor = contact.noise_factor
+    c.has_noise_std = contact.noise_std is not None
+    c.noise_std = contact.noise_std or 0.0
+    c.dwell_ticks = timing.dwell_ticks
+    c.smoothing = timing.smoothing
+    c.has_gate = contact.distance_gate_m is not None
+    c.gate = contact.distance_gate_m or 0.0
+    c.auto_tare = contact.auto_tare
+    c.tare_max_samples = timing.tare_max_samples
+    c.force_in_free_motion = contact.force_in_free_motion
+    p.contact = c
+    p.damping_free[:m] = d.damping_free
+    p.damping_contact[:m] = d.damping_contact
+    p.stiffness[:m] = d.stiffness
+    p.effort_limit[:nv] = d.effort_limit
+    p.posture = d.posture is not None
+    if d.posture is not None:
+        p.posture_configuration[:nv] = d.posture.configuration
+        p.posture_stiffness[:nv] = d.posture.stiffness
+        p.posture_damping[:nv] = d.posture.damping
+    p.normal_only_feedback = d.normal_only_feedback
+    return p
 
 
 class NativeStep(StepBackend):
@@ -150,72 +228,59 @@ class NativeStep(StepBackend):
     def __init__(self, description: StepDescription) -> None:
         super().__init__(description)
         d = description
-        robot = d.robot
-        self.model = robot.model
-        self.frame_id = robot.frame_id
-        m, k, nv = d.task_dimension, d.force_dimension, robot.nv
-        self.m, self.k = m, k
-        self.pose = robot.task_axes is TaskAxes.POSE
-        self.rotation_dummy = np.eye(3)  # the kernel's R_d argument for a task without orientation
+        self.m, self.k = d.task_dimension, d.force_dimension
+        self.pose = d.robot.task_axes is TaskAxes.POSE
+        self.rotation_dummy = np.eye(3)  # the R_d argument of a task without orientation
         self.dob = d.law.kind == "dob"
-        self.has_posture = d.posture is not None
-        self.force_hold = ForceHold(k, d.control_period, d.contact.max_force_hold_s)
-        self.selections = {c: _read_only_selection(m, d.normal_row, c) for c in (False, True)}
-        out_start, work_start, total = K.mem_layout(m, nv, robot.nq)
-        # params, state, out and the kernel's scratch: one buffer, one argument.
-        self.mem = np.zeros(total)
-        _write_params(self.mem[: K.P_SIZE], d, self.pose)
-        self.layout = K.out_layout(m, nv, robot.nq)
-        self.mem[K.P_OUT], self.mem[K.P_WORK] = out_start, work_start
-        self.mem[K.P_FLAGS] = out_start + self.layout["flags"][0]
-        self.shapes = {
-            "rotation": (m, m),
-            "rotation_rate": (m, m),
-            "inertia": (m, m),
-            "minv_jt": (nv, m),
-            "jacobian": (m, nv),
-            "mass_matrix": (nv, nv),
-            "ee_rotation": (3, 3),
-        }
-        # The entries of every LazyControlOutput that do not change from step to step.
-        self.output_constants = {"_layout": self.layout, "_shapes": self.shapes, "_dob": self.dob}
+        self.force_hold = ForceHold(self.k, d.control_period, d.contact.max_force_hold_s)
+        self.selections = {c: _read_only_selection(self.m, d.normal_row, c) for c in (False, True)}
         self._bind()
 
     def _bind(self) -> None:
-        """The views of ``mem`` and the compiled step (again after a copy or unpickling)."""
+        """The compiled step and the views of its state and output (again after unpickling)."""
         from hic import _core
 
-        mem, k = self.mem, self.k
-        self.params = mem[: K.P_SIZE]
-        self.kernel_state = mem[K.P_SIZE : K.P_SIZE + K.S_SIZE]
-        self.force_last = self.kernel_state[K.S_FORCE_LAST : K.S_FORCE_LAST + k]
-        # Every result lives in one flat buffer (``K.out_layout``): one copy
-        # snapshots a step for the lazily built ControlOutput.
-        self.flat = mem[int(self.params[K.P_OUT]) : int(self.params[K.P_WORK])]
-        self.out = {
-            name: self.flat[offset : offset + size].reshape(self.shapes.get(name, (size,)))
-            for name, (offset, size) in self.layout.items()
-            if name != "size"
-        }
+        d = self.description
+        robot = d.robot
         # The C++ step holds its own copy of the model, rebuilt joint by joint
-        # from model_description, and writes into ``mem`` in place.
-        self._native = _core.Step(
-            self.mem, *model_description(self.model, self.frame_id), self.has_posture
+        # from model_description, its state and its output.
+        self._native = native = _core.Step(
+            native_params(d), *model_description(robot.model, robot.frame_id)
         )
-        self.call: Callable[..., tuple[int, bool, bool, float, bool, bool, float, bool]] = (
-            self._native.call
-        )
+        self.call: Callable[..., tuple[int, bool, bool, float, bool, float, bool]]
+        self.call_trusted: Callable[..., tuple[int, bool, bool, float, bool, float, bool]]
+        self.call, self.call_trusted = native.call, native.call_trusted
+        self.kernel_state = native.state
+        self.force_last = native.state.force_last[: self.k]
+        output = native.output
+        # Every array result lives in one buffer: one copy snapshots a step
+        # for the lazily built ControlOutput.
+        self.flat = output.buffer
+        layout = output.fields
+        self.out = {
+            name: self.flat[offset : offset + math.prod(shape)].reshape(shape)
+            for name, (offset, shape) in layout.items()
+        }
+        # The entries of every LazyControlOutput that do not change from step to step.
+        self.output_constants = {"_layout": layout, "_dob": self.dob}
 
     def __getstate__(self) -> dict[str, object]:
-        """The state without the views of ``mem`` and the compiled step (rebuilt by ``_bind``)."""
+        """The Python state and the compiled state's bytes (the rest is rebuilt by ``_bind``)."""
         state = dict(self.__dict__)
-        for name in ("params", "kernel_state", "force_last", "flat", "out", "call", "_native"):
+        for name in ("call", "call_trusted", "kernel_state", "force_last", "flat", "out"):
             del state[name]
+        del state["output_constants"]
+        state["_native"] = self._native.state.snapshot()
+        if self.force_hold.last is not None:  # a view of the compiled state: copied
+            state["force_hold"] = copy.copy(self.force_hold)
+            state["force_hold"].last = self.force_hold.last.copy()
         return state
 
     def __setstate__(self, state: dict[str, object]) -> None:
+        compiled = bytes(state.pop("_native"))  # type: ignore[call-overload]
         self.__dict__.update(state)
         self._bind()
+        self._native.state.restore(compiled)
 
     # ------------------------------------------------------------------- step
     def step(
@@ -228,7 +293,7 @@ class NativeStep(StepBackend):
         """One control step (:meth:`hic.HybridImpedanceController.compute`), validated once."""
         return native_shell.step(self, q, v, force, reference)
 
-    def run(
+    def run_trusted(
         self,
         q: np.ndarray,
         v: np.ndarray,
@@ -238,15 +303,15 @@ class NativeStep(StepBackend):
         acceleration_desired: np.ndarray,
         force_desired: float,
         rotation_desired: np.ndarray | None,
-    ) -> tuple[int, bool, bool, float, bool, bool, float, bool]:
-        """Pinocchio, then the kernel, on validated inputs; results in ``self.out``.
+    ) -> tuple[int, bool, bool, float, bool, float, bool]:
+        """Pinocchio, then the step, on validated inputs; results in ``self.out``.
 
         Returns:
-            The kernel's (status, in_contact, saturated, task_scale,
-            contact_gated, first_contact, force_normal, regularized).
+            (status, in_contact, saturated, task_scale, contact_gated,
+            force_normal, inertia_regularized).
         """
         contiguous = np.ascontiguousarray  # validated arrays, as the compiled step takes them
-        return self.call(
+        return self.call_trusted(
             contiguous(q, dtype=float),
             contiguous(v, dtype=float),
             contiguous(force, dtype=float),
@@ -262,8 +327,7 @@ class NativeStep(StepBackend):
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
         """Forget every state: the law's, the held tangent, the detector's, the tare."""
-        self.kernel_state[:] = 0.0
-        self.mem[K.P_TRUSTED] = 0.0
+        self.kernel_state.reset()
         self.force_hold.reset()
 
     def tare(self, samples: np.ndarray) -> None:
@@ -272,115 +336,47 @@ class NativeStep(StepBackend):
         The noise estimate becomes their spread, as
         :meth:`hic.control.contact.ContactDetector.tare`.
         """
-        spread = float(np.mean(samples.var(axis=0))) if len(samples) > 1 else 0.0
-        self.set_tare(samples.mean(axis=0), spread, len(samples))
-
-    def set_tare(self, bias: np.ndarray, variance: float, samples: int) -> None:
-        """Fix the bias [N], the noise variance [N²] and the sample count directly."""
-        st = self.kernel_state
-        st[K.S_FIXED_BIAS : K.S_FIXED_BIAS + self.k] = bias
-        st[K.S_HAS_FIXED_BIAS] = 1.0
-        st[K.S_VARIANCE] = variance
-        st[K.S_SAMPLES] = samples
+        detector = self.kernel_state.detector
+        detector.fixed_bias[: self.k] = samples.mean(axis=0)
+        detector.tared = True
+        detector.variance = float(np.mean(samples.var(axis=0))) if len(samples) > 1 else 0.0
+        detector.samples = len(samples)
 
     @property
     def in_contact(self) -> bool:
         """σ at the last committed step."""
-        return bool(self.kernel_state[K.S_IN_CONTACT])
-
-    @property
-    def bias(self) -> np.ndarray:
-        """The force bias being removed, shape (k,) [N]."""
-        st, k = self.kernel_state, self.k
-        if st[K.S_HAS_FIXED_BIAS]:
-            return st[K.S_FIXED_BIAS : K.S_FIXED_BIAS + k].copy()
-        return st[K.S_BIAS : K.S_BIAS + k].copy()
+        return bool(self.kernel_state.detector.in_contact)
 
     @property
     def state(self) -> StepState:
         """A snapshot of the step's state."""
-        st, k, m = self.kernel_state, self.k, self.m
+        st, k = self.kernel_state, self.k
+        detector = st.detector
         noise = self.description.contact.noise_std
+        bias = detector.fixed_bias if detector.tared else detector.bias
         return StepState(
-            in_contact=bool(st[K.S_IN_CONTACT]),
-            force_bias=self.bias,
-            noise_std=float(
-                noise if noise is not None else math.sqrt(max(float(st[K.S_VARIANCE]), 0.0))
-            ),
-            tare_samples=int(st[K.S_SAMPLES]),
-            tared=bool(st[K.S_HAS_FIXED_BIAS]),
-            tangent=st[K.S_TANGENT : K.S_TANGENT + k].copy() if st[K.S_HAS_TANGENT] else None,
-            disturbance_estimate=st[K.S_ESTIMATE : K.S_ESTIMATE + m].copy() if self.dob else None,
+            in_contact=bool(detector.in_contact),
+            force_bias=bias[:k].copy(),
+            noise_std=float(noise if noise is not None else math.sqrt(max(detector.variance, 0.0))),
+            tare_samples=int(detector.samples),
+            tared=bool(detector.tared),
+            tangent=st.tangent[:k].copy() if st.has_tangent else None,
+            disturbance_estimate=st.estimate[: self.m].copy() if self.dob else None,
             force_held_ticks=self.force_hold.held_ticks,
         )
 
-    @property
-    def disturbance_estimate(self) -> np.ndarray | None:
-        """The DOB's Q f_dist [N] (None for the model-based law)."""
-        if not self.dob:
-            return None
-        return self.kernel_state[K.S_ESTIMATE : K.S_ESTIMATE + self.m].copy()
-
     def position_at(self, q: np.ndarray) -> np.ndarray:
         """The end effector's position at configuration ``q``, shape (3,) [m] (Python Pinocchio)."""
-        data = self.model.createData()
-        pin.framesForwardKinematics(self.model, data, q)
-        return np.array(data.oMf[self.frame_id].translation)
+        robot = self.description.robot
+        data = robot.model.createData()
+        pin.framesForwardKinematics(robot.model, data, q)
+        return np.array(data.oMf[robot.frame_id].translation)
 
 
-def _write_params(p: np.ndarray, d: StepDescription, pose: bool) -> None:
-    """The kernel's constants (``params``) from the description."""
-    robot = d.robot
-    m, nv = d.task_dimension, robot.nv
-    p[K.P_M], p[K.P_K], p[K.P_NV], p[K.P_NQ] = m, d.force_dimension, nv, robot.nq
-    p[K.P_NORMAL_ROW] = d.normal_row
-    p[K.P_POSE] = float(pose)
-    p[K.P_ROTATING] = float(d.rotating_frame_terms)
-    surface = d.surface
-    p[K.P_FLAT] = float(surface.flat)
-    sp = p[K.P_SURF : K.P_SURF + 12]
-    if isinstance(surface, Plane):
-        p[K.P_SURFACE] = K.SURFACE_PLANE
-        sp[0:3], sp[3], sp[4] = surface.coefficients, surface.offset, surface.gradient_norm
-        sp[6:9] = surface.unit_normal
-    elif isinstance(surface, Sphere):
-        p[K.P_SURFACE] = K.SURFACE_SPHERE
-        sp[0:3], sp[6] = surface.center, surface.radius
-    elif isinstance(surface, Cylinder):
-        p[K.P_SURFACE] = K.SURFACE_CYLINDER
-        sp[0:3], sp[3:6], sp[6] = surface.point, surface.axis, surface.radius
-    law = d.law
-    p[K.P_LAW] = K.LAW_DOB if law.kind == "dob" else K.LAW_MODEL_BASED
-    if law.kind == "dob":
-        p[K.P_PERIOD] = d.control_period
-        p[K.P_B0], p[K.P_B1], p[K.P_B2] = law.q_numerator
-        p[K.P_A1], p[K.P_A2] = law.q_denominator[1:]
-    p[K.P_MAX_INERTIA] = robot.max_task_inertia
-    p[K.P_ALPHA] = d.alpha
-    p[K.P_MIN_SPEED] = d.min_tangential_speed
-    params, timing = d.contact, d.contact_timing
-    p[K.P_ON], p[K.P_OFF] = params.on_threshold, params.off_threshold
-    p[K.P_NOISE_FACTOR] = params.noise_factor
-    p[K.P_HAS_NOISE_STD] = float(params.noise_std is not None)
-    p[K.P_NOISE_STD] = params.noise_std or 0.0
-    p[K.P_DWELL] = timing.dwell_ticks
-    p[K.P_SMOOTHING] = timing.smoothing
-    p[K.P_HAS_GATE] = float(params.distance_gate_m is not None)
-    p[K.P_GATE] = params.distance_gate_m or 0.0
-    p[K.P_AUTO_TARE] = float(params.auto_tare)
-    p[K.P_MAX_SAMPLES] = timing.tare_max_samples
-    p[K.P_FREE_FORCE] = float(params.force_in_free_motion)
-    p[K.P_DAMP0 : K.P_DAMP0 + m] = d.damping_free
-    p[K.P_DAMP1 : K.P_DAMP1 + m] = d.damping_contact
-    p[K.P_STIFF : K.P_STIFF + m] = d.stiffness
-    p[K.P_LIMIT : K.P_LIMIT + nv] = d.effort_limit
-    posture = d.posture
-    p[K.P_POSTURE] = float(posture is not None)
-    if posture is not None:
-        p[K.P_Q0 : K.P_Q0 + nv] = posture.configuration
-        p[K.P_KQ : K.P_KQ + nv] = posture.stiffness
-        p[K.P_DQ : K.P_DQ + nv] = posture.damping
-    p[K.P_NORMAL_ONLY] = float(d.normal_only_feedback)
-
-
-__all__ = ["NativeStep", "model_description", "unsupported_reason"]
+__all__ = [
+    "NativeStep",
+    "model_description",
+    "native_params",
+    "native_surface",
+    "unsupported_reason",
+]

@@ -10,7 +10,8 @@ so that a bad input raises exactly the readable step's error. The compiled
 kernel checks finiteness and returns a status; a failed status is turned
 into the readable step's exception before any state changes.
 
-The step's results are one flat buffer (:func:`hic.control.backends.native_layout.out_layout`).
+The step's results are one flat buffer (``hic._core.Output.buffer``, its
+fields at the offsets of ``Output.fields``).
 :class:`LazyControlOutput` keeps one copy of it and builds each array field
 of :class:`~hic.control.output.ControlOutput` (and the
 :class:`~hic.model.task_space.TaskDynamics`) on first access, so a loop that reads
@@ -20,13 +21,13 @@ dataclasses.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from hic._validation import MAX_FORCE
-from hic.control.backends import native_layout as K
 from hic.control.constraint_frame import ConstraintFrame
 from hic.control.output import ControlOutput
 from hic.control.reference import TaskReference, validate_reference
@@ -59,9 +60,8 @@ class LazyControlOutput(ControlOutput):
 
 def _view(name: str) -> Callable[[dict[str, Any]], np.ndarray]:
     def build(snapshot: dict[str, Any]) -> np.ndarray:
-        offset, size = snapshot["_layout"][name]
-        shape = snapshot["_shapes"].get(name, (size,))
-        return snapshot["_flat"][offset : offset + size].reshape(shape)
+        offset, shape = snapshot["_layout"][name]
+        return snapshot["_flat"][offset : offset + math.prod(shape)].reshape(shape)
 
     return build
 
@@ -185,21 +185,17 @@ def _step_checked(
     if type(reference) is not TaskReference:
         raise InvalidInput("reference", "a hic.TaskReference", type(reference).__name__)
     checked = validate_reference(reference, robot.task_axes)
-    backend.mem[K.P_TRUSTED] = 1.0  # force and rotation are validated: the kernel skips them
-    try:
-        result = backend.run(
-            q,
-            v,
-            force_measured,
-            checked.position,
-            checked.velocity,
-            checked.acceleration,
-            checked.force_normal,
-            checked.rotation if backend.pose else None,
-        )
-    finally:
-        backend.mem[K.P_TRUSTED] = 0.0
-    if result[0] != K.STATUS_OK:
+    result = backend.run_trusted(  # force and rotation are validated: the step skips them
+        q,
+        v,
+        force_measured,
+        checked.position,
+        checked.velocity,
+        checked.acceleration,
+        checked.force_normal,
+        checked.rotation if backend.pose else None,
+    )
+    if result[0]:  # not Status.OK
         _raise_failure(backend, result[0], q, v, reference)
     if force_held:
         backend.force_hold.commit(force_measured, True, stacklevel)
@@ -210,11 +206,11 @@ def _step_checked(
 
 def _output(
     backend: NativeStep,
-    result: tuple[int, bool, bool, float, bool, bool, float, bool],
+    result: tuple[int, bool, bool, float, bool, float, bool],
     force_held: bool,
 ) -> ControlOutput:
     """The lazily built output of a successful step."""
-    _, in_contact, saturated, task_scale, gated, _, force_normal, regularized = result
+    _, in_contact, saturated, task_scale, gated, force_normal, regularized = result
     output = _new_output(LazyControlOutput)
     fields = output.__dict__
     fields.update(backend.output_constants)
@@ -241,11 +237,13 @@ def _raise_failure(
     reference: TaskReference,
 ) -> None:
     """Raise the exception the readable step raises for a failed compiled step."""
-    if status == K.STATUS_SINGULAR:
+    from hic._core import Status
+
+    if status == Status.SINGULAR:
         raise SingularConfiguration(np.asarray(q).tolist(), "J M⁻¹ Jᵀ is not invertible")
-    if status == K.STATUS_BAD_DISTURBANCE:
+    if status == Status.BAD_DISTURBANCE:
         raise NonFiniteResult("the disturbance f_dist of Eq. (16)")
-    if status == K.STATUS_BAD_TORQUE:
+    if status == Status.BAD_TORQUE:
         raise NonFiniteResult("the joint torque")
     # Bad input or a degenerate surface: the readable step's checks raise
     # before it changes any state.

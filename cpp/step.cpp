@@ -1,0 +1,331 @@
+// See step.hpp. Matrices are row-major (numpy C order) in Output and in the
+// scratch; the Pinocchio terms are column-major and read as such. Scratch
+// lives on the stack (m <= 6, k <= 3, nv <= NV_MAX); nothing is allocated
+// but in the rare branch that regularises W with an eigendecomposition.
+#include "step.hpp"
+
+#include <cmath>
+
+#include "contact.hpp"
+#include "frame.hpp"
+#include "laws.hpp"
+#include "linalg.hpp"
+#include "rotation.hpp"
+#include "surfaces.hpp"
+#include "torque.hpp"
+
+namespace hic::step {
+namespace {
+
+using linalg::INF;
+using linalg::matmul;
+using linalg::matmul_bt;
+using linalg::matvec;
+using linalg::matvec_t;
+
+// Finite q, v and reference; the force within MAX_FORCE and R_d a rotation
+// unless the shell checked them (as hic._validation does).
+int check_inputs(const Params& p, const Inputs& in) {
+  for (int i = 0; i < p.nq; ++i)
+    if (!std::isfinite(in.q[i])) return STATUS_BAD_INPUT;
+  for (int i = 0; i < p.nv; ++i)
+    if (!std::isfinite(in.v[i])) return STATUS_BAD_INPUT;
+  if (!in.trusted) {
+    double squared = 0.0;
+    for (int i = 0; i < p.k; ++i) squared += in.force[i] * in.force[i];
+    if (!(squared <= FORCE_SQUARED_FAST)) return STATUS_BAD_FORCE;
+  }
+  for (int i = 0; i < p.k; ++i)
+    if (!std::isfinite(in.position_desired[i])) return STATUS_BAD_INPUT;
+  for (int i = 0; i < p.m; ++i)
+    if (!(std::isfinite(in.velocity_desired[i]) && std::isfinite(in.acceleration_desired[i])))
+      return STATUS_BAD_INPUT;
+  if (p.pose && !in.trusted && !rotation::is_rotation(in.rotation_desired))
+    return STATUS_BAD_ROTATION;
+  return STATUS_OK;
+}
+
+// The task dynamics of Eq. (9) into `out`: x, R_ee, J, M⁻¹ Jᵀ, W (capped at
+// max_task_inertia), η = W (J M⁻¹ h − J̇ q̇), ẋ = J q̇ (hic.model.task_space).
+int task_dynamics(const Params& p, const Inputs& in, const Terms& t, Output& o) {
+  const int m = p.m, nv = p.nv;
+  for (int i = 0; i < 3; ++i) {
+    o.position[i] = t.placement[i + 12];
+    for (int j = 0; j < 3; ++j) o.ee_rotation[i * 3 + j] = t.placement[i + 4 * j];
+  }
+  double* J = o.jacobian;  // the first m rows of the 6 x nv frame Jacobian
+  for (int i = 0; i < m; ++i)
+    for (int j = 0; j < nv; ++j) J[i * nv + j] = t.jacobian[i + 6 * j];
+  double Mi[NV_MAX * NV_MAX];
+  linalg::symmetric_from_upper(t.minv, nv, Mi);  // computeMinverse fills the upper triangle
+  matmul_bt(Mi, J, o.minv_jt, nv, nv, m);         // M⁻¹ Jᵀ
+  double A[M_MAX * M_MAX];
+  matmul(J, o.minv_jt, A, m, nv, m);  // J M⁻¹ Jᵀ
+  double* W = o.inertia;
+  double work[3 * M_MAX * M_MAX];
+  const bool ok = linalg::inverse_symmetric(A, W, m, work);
+  o.inertia_regularized = false;
+  if (p.max_task_inertia == INF) {
+    if (!ok) return STATUS_SINGULAR;
+  } else {
+    double trace = 0.0;
+    for (int i = 0; i < m; ++i) trace += W[i * m + i];
+    if (!(ok && trace <= p.max_task_inertia))
+      o.inertia_regularized = linalg::regularized_inverse(A, p.max_task_inertia, m, W);
+  }
+  double g[M_MAX];  // J M⁻¹ h − J̇ q̇
+  matvec_t(o.minv_jt, t.nle, g, nv, m);
+  for (int i = 0; i < m; ++i) g[i] = g[i] - t.drift[i];
+  matvec(W, g, o.bias_force, m, m);
+  matvec(J, in.v, o.velocity, m, nv);
+  return STATUS_OK;
+}
+
+// Ṙ (into out.rotation_rate) and its terms: acc_c += Ṙ ẋ_d, frv = Ṙ ẋ.
+int rotating_frame(const Params& p, const Inputs& in, const double* normal3, double planar_norm,
+                   const double* Rk, Output& o, double* acc_c, double* frv) {
+  const int m = p.m, k = p.k;
+  double vp[3] = {0.0, 0.0, 0.0};  // ẋ, translation, padded to 3D
+  for (int i = 0; i < k; ++i) vp[i] = o.velocity[i];
+  double nrate3[3];
+  if (!surfaces::normal_rate(p.surface, o.position, vp, nrate3)) return STATUS_DEGENERATE;
+  double nrate[K_MAX];
+  frame::task_normal_rate(normal3, nrate3, k, planar_norm, nrate);
+  double Rdot_k[K_MAX * K_MAX];
+  frame::constraint_rotation_rate(Rk, nrate, in.velocity_desired, in.acceleration_desired,
+                                  p.min_tangential_speed, k, Rdot_k);
+  frame::expand_to_task(Rdot_k, k, m, o.rotation_rate);
+  double rv[M_MAX];
+  matvec(o.rotation_rate, in.velocity_desired, rv, m, m);
+  for (int i = 0; i < m; ++i) acc_c[i] = acc_c[i] + rv[i];
+  matvec(o.rotation_rate, o.velocity, frv, m, m);
+  return STATUS_OK;
+}
+
+}  // namespace
+
+void selection(int m, int normal_row, bool in_contact, double* s, double* sf) {
+  for (int i = 0; i < m; ++i) s[i] = 1.0;
+  if (in_contact) s[normal_row] = 0.0;
+  for (int i = 0; i < m; ++i) sf[i] = 1.0 - s[i];
+}
+
+int step_core(const Params& p, State& st, Output& o, const Inputs& in, const Terms& t) {
+  const int m = p.m, k = p.k, nv = p.nv, nr = p.normal_row;
+  int status = check_inputs(p, in);
+  if (status != STATUS_OK) return status;
+  status = task_dynamics(p, in, t, o);
+  if (status != STATUS_OK) return status;
+  // The orientation error log3(R_d Rᵀ) of a pose task (hic.control.impedance.compute_task_error).
+  double rotation_error[3] = {0.0, 0.0, 0.0};
+  if (p.pose) {
+    double relative[9];
+    matmul_bt(in.rotation_desired, o.ee_rotation, relative, 3, 3, 3);
+    rotation::log3(relative, rotation_error);
+  }
+  const double* W = o.inertia;
+  const double* vel = o.velocity;
+
+  // --- the surface and the constraint frame, Eqs. (2)-(5)
+  double normal3[3], distance;
+  if (!surfaces::distance_and_normal(p.surface, o.position, &distance, normal3))
+    return STATUS_DEGENERATE;
+  double normal[K_MAX], planar_norm;
+  if (!frame::task_normal(normal3, k, normal, &planar_norm)) return STATUS_DEGENERATE;
+  double tangent[K_MAX], Rk[K_MAX * K_MAX];
+  frame::constraint_rotation(normal, in.velocity_desired, st.has_tangent ? st.tangent : nullptr,
+                             p.min_tangential_speed, k, Rk, tangent);
+  double* R = o.rotation;
+  frame::expand_to_task(Rk, k, m, R);
+  double acc_c[M_MAX];  // r̈_d = R ẍ_d (+ Ṙ ẋ_d)
+  matvec(R, in.acceleration_desired, acc_c, m, m);
+  for (int i = 0; i < m * m; ++i) o.rotation_rate[i] = 0.0;
+  double frv[M_MAX] = {};  // Ṙ ẋ
+  bool still = false;      // Ṙ = 0: a plane, and no turn of ẋ_d
+  if (p.surface.flat()) {
+    still = k == 2;
+    if (!still) {
+      still = true;
+      for (int i = 0; i < k; ++i)
+        if (in.acceleration_desired[i] != 0.0) still = false;
+    }
+  }
+  if (p.rotating_frame_terms && !still) {
+    status = rotating_frame(p, in, normal3, planar_norm, Rk, o, acc_c, frv);
+    if (status != STATUS_OK) return status;
+  }
+
+  // --- contact detection, the force in Σ^c
+  contact::Decision decision;
+  contact::propose(p.contact, st.detector, in.force, R + nr * m, distance, k, &decision);
+  const bool in_contact = decision.in_contact;
+  double* tared = decision.tared;
+  if (p.normal_only_feedback) {  // feed back λ n̂ only (tangential_force_feedback)
+    double along = 0.0;
+    for (int i = 0; i < k; ++i) along += tared[i] * R[nr * m + i];
+    for (int i = 0; i < k; ++i) tared[i] = along * R[nr * m + i];
+  }
+  double force_world[M_MAX] = {};
+  for (int i = 0; i < k; ++i) force_world[i] = tared[i];
+  double force_c[M_MAX];
+  matvec(R, force_world, force_c, m, m);
+
+  // --- S of Eq. (11), the error, the bracket of Eq. (12)
+  double s[M_MAX], sf[M_MAX];
+  selection(m, nr, in_contact, s, sf);
+  double* err = o.error_world;
+  for (int i = 0; i < k; ++i) err[i] = in.position_desired[i] - o.position[i];
+  if (m == 6)
+    for (int i = 0; i < 3; ++i) err[3 + i] = rotation_error[i];
+  double vd_c[M_MAX], v_c[M_MAX], pe_c[M_MAX];
+  matvec(R, in.velocity_desired, vd_c, m, m);
+  matvec(R, vel, v_c, m, m);
+  matvec(R, err, pe_c, m, m);
+  double imp[M_MAX];
+  laws::impedance_force(in_contact ? p.damping_contact : p.damping_free, p.stiffness, p.alpha,
+                        s, sf, vd_c, v_c, pe_c, in.force_desired, nr, force_c, m, imp);
+
+  // --- the law: Eq. (14) (model-based) or Eqs. (15)-(19) (DOB)
+  double RW[M_MAX * M_MAX], Wc[M_MAX * M_MAX];
+  matmul(R, W, RW, m, m, m);
+  matmul_bt(RW, R, Wc, m, m, m);  // W_c = R W Rᵀ
+  double wfr[M_MAX];
+  matvec(Wc, frv, wfr, m, m);
+  double* f = o.task_force_c;
+  double disturbance[M_MAX] = {};
+  double estimate[M_MAX];  // Q f_dist
+  for (int i = 0; i < m; ++i) estimate[i] = st.estimate[i];
+  bool has_disturbance = false;
+  if (!p.dob) {
+    double bias_c[M_MAX];  // η_c = R η − W_c Ṙ ẋ
+    matvec(R, o.bias_force, bias_c, m, m);
+    for (int i = 0; i < m; ++i) bias_c[i] = bias_c[i] - wfr[i];
+    laws::model_based_force(Wc, s, acc_c, imp, bias_c, force_c, m, f);
+  } else {
+    if (st.has_previous && st.has_applied) {  // f_dist of Eq. (16), Q of Eq. (19)
+      double accel[M_MAX];
+      for (int i = 0; i < m; ++i) accel[i] = (vel[i] - st.previous_velocity[i]) / p.control_period;
+      if (!laws::disturbance(st.applied, W, accel, force_world, m, disturbance))
+        return STATUS_BAD_DISTURBANCE;
+      laws::qfilter_output(p.q_numerator, disturbance, st.z1, m, estimate);
+      has_disturbance = true;
+    }
+    double reference[M_MAX], rest[M_MAX];
+    laws::dob_reference_force(Wc, s, acc_c, imp, force_c, m, reference);
+    matvec(R, estimate, rest, m, m);
+    for (int i = 0; i < m; ++i) f[i] = reference[i] - wfr[i] + rest[i];
+  }
+
+  // --- τ = Jᵀ Rᵀ f (+ posture), then priority saturation
+  double tfw[M_MAX];  // Rᵀ f: the task force in the world
+  matvec_t(R, f, tfw, m, m);
+  double tau_task[NV_MAX];
+  matvec_t(o.jacobian, tfw, tau_task, m, nv);
+  if (p.posture) {
+    linalg::symmetric_from_upper(t.mass, nv, o.mass_matrix);  // crba fills the upper triangle
+    double torque[NV_MAX];
+    torque::posture_torque(o.mass_matrix, t.nle, p.posture_configuration, p.posture_stiffness,
+                           p.posture_damping, in.q, in.v, nv, torque);
+    torque::null_space_torque(o.jacobian, W, o.minv_jt, torque, m, nv, o.tau_null);
+  } else {
+    for (int i = 0; i < nv; ++i) o.tau_null[i] = 0.0;
+  }
+  for (int i = 0; i < nv; ++i) {
+    o.tau_unsaturated[i] = tau_task[i] + o.tau_null[i];
+    if (!std::isfinite(o.tau_unsaturated[i])) return STATUS_BAD_TORQUE;
+  }
+  // Parts in order of priority: in contact (task without the normal force,
+  // posture, normal force), else (task, posture).
+  const int count = in_contact ? 3 : 2;
+  double parts[3 * NV_MAX];
+  if (in_contact) {
+    double jn[NV_MAX];
+    matvec_t(o.jacobian, R + nr * m, jn, m, nv);
+    for (int i = 0; i < nv; ++i) {
+      const double tn = jn[i] * f[nr];
+      parts[0 * nv + i] = tau_task[i] - tn;
+      parts[1 * nv + i] = o.tau_null[i];
+      parts[2 * nv + i] = tn;
+    }
+  } else {
+    for (int i = 0; i < nv; ++i) {
+      parts[0 * nv + i] = tau_task[i];
+      parts[1 * nv + i] = o.tau_null[i];
+    }
+  }
+  double scales[3];
+  o.saturated = torque::saturated_torque(parts, count, p.effort_limit, nv, o.tau, scales);
+  o.task_scale = o.saturated ? scales[in_contact ? 2 : 0] : 1.0;
+
+  // --- commit (nothing above failed)
+  for (int i = 0; i < k; ++i) st.tangent[i] = tangent[i];
+  st.has_tangent = true;
+  o.first_contact = in_contact && !st.detector.in_contact;
+  st.detector = decision.next;
+  if (p.dob) {
+    if (has_disturbance) {
+      laws::qfilter_update(p.q_numerator, p.q_denominator, disturbance, estimate, m, st.z1, st.z2);
+      for (int i = 0; i < m; ++i) st.estimate[i] = estimate[i];
+    }
+    for (int i = 0; i < m; ++i) st.previous_velocity[i] = vel[i];
+    st.has_previous = true;
+    if (o.saturated) {  // the task force the saturated torque applies: W J M⁻¹ τ
+      double tmp[M_MAX];
+      matvec_t(o.minv_jt, o.tau, tmp, nv, m);
+      matvec(W, tmp, st.applied, m, m);
+    } else {
+      for (int i = 0; i < m; ++i) st.applied[i] = tfw[i];
+    }
+    st.has_applied = true;
+  }
+  o.in_contact = in_contact;
+  o.contact_gated = decision.gated;
+  o.force_normal = force_c[nr];
+  for (int i = 0; i < k; ++i) st.force_last[i] = in.force[i];
+  for (int i = 0; i < p.nq; ++i) o.q[i] = in.q[i];
+  for (int i = 0; i < nv; ++i) o.v[i] = in.v[i];
+  for (int i = 0; i < m; ++i) o.jacobian_dot_v[i] = t.drift[i];
+  for (int i = 0; i < nv; ++i) o.nonlinear_effects[i] = t.nle[i];
+  for (int i = 0; i < m; ++i) o.estimate[i] = p.dob ? st.estimate[i] : 0.0;
+  return STATUS_OK;
+}
+
+Output::Output(int m, int nv, int nq) {
+  double** slots[] = {&tau, &tau_unsaturated, &tau_null, &task_force_c, &rotation,
+                      &rotation_rate, &error_world, &velocity, &inertia, &bias_force, &minv_jt,
+                      &jacobian, &mass_matrix, &q, &v, &position, &ee_rotation, &jacobian_dot_v,
+                      &nonlinear_effects, &estimate};
+  const Field layout[] = {
+      {"tau", 0, {nv}},
+      {"tau_unsaturated", 0, {nv}},
+      {"tau_null", 0, {nv}},
+      {"task_force_c", 0, {m}},
+      {"rotation", 0, {m, m}},
+      {"rotation_rate", 0, {m, m}},
+      {"error_world", 0, {m}},
+      {"velocity", 0, {m}},
+      {"inertia", 0, {m, m}},
+      {"bias_force", 0, {m}},
+      {"minv_jt", 0, {nv, m}},
+      {"jacobian", 0, {m, nv}},
+      {"mass_matrix", 0, {nv, nv}},
+      {"q", 0, {nq}},
+      {"v", 0, {nv}},
+      {"position", 0, {3}},
+      {"ee_rotation", 0, {3, 3}},
+      {"jacobian_dot_v", 0, {m}},
+      {"nonlinear_effects", 0, {nv}},
+      {"estimate", 0, {m}},
+  };
+  int offset = 0;
+  for (const Field& field : layout) {
+    int size = 1;
+    for (int n : field.shape) size *= n;
+    fields.push_back({field.name, offset, field.shape});
+    offset += size;
+  }
+  buffer.assign(static_cast<std::size_t>(offset), 0.0);
+  for (std::size_t i = 0; i < fields.size(); ++i) *slots[i] = buffer.data() + fields[i].offset;
+}
+
+}  // namespace hic::step

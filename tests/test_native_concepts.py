@@ -1,0 +1,210 @@
+"""Each concept function of the compiled step (``hic._core.testing``) against its Python twin.
+
+One test per concept, on random inputs (seeded): the surfaces' δ, n̂ and
+ṅ, the constraint frame R and Ṙ, the contact detector, the selection, the
+bracket of Eq. (12), the laws of Eq. (14) and Eqs. (16), (18), the
+null-space projection and priority saturation.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hic import _core
+from hic.control.backends.native import native_params, native_surface
+from hic.control.constraint_frame import (
+    compute_constraint_rotation,
+    compute_constraint_rotation_rate,
+    task_normal,
+    task_normal_rate,
+)
+from hic.control.contact import ContactDetection, ContactDetector
+from hic.control.impedance import compute_impedance_force
+from hic.control.laws.disturbance_observer import compute_disturbance, compute_dob_reference_force
+from hic.control.laws.model_based import compute_model_based_force
+from hic.control.saturation import compute_saturated_torque
+from hic.control.selection import compute_selection, desired_force_vector
+from hic.model.surfaces import Cylinder, Plane, Sphere
+from hic.model.task_space import TaskAxes
+
+ATOL = 1e-12
+"""The compiled and the readable functions agree to this."""
+
+T = _core.testing
+SURFACES = {
+    "plane": Plane((0.3, -0.2, 1.0), -0.25),
+    "sphere": Sphere((0.5, 0.1, 0.0), 0.28),
+    "cylinder": Cylinder((0.4, 0.0, 0.1), (0.2, 0.3, 1.0), 0.15),
+}
+
+
+def _unit(rng: np.random.Generator, size: int) -> np.ndarray:
+    vector = rng.normal(size=size)
+    return vector / np.linalg.norm(vector)
+
+
+@pytest.mark.parametrize("name", sorted(SURFACES))
+def test_surfaces_distance_normal_and_rate(name):
+    surface, rng = SURFACES[name], np.random.default_rng(1)
+    native = native_surface(surface)
+    for _ in range(50):
+        x, v = rng.normal(size=3) * 0.5, rng.normal(size=3)
+        ok, distance, normal = T.distance_and_normal(native, x)
+        assert ok
+        assert abs(distance - surface.signed_distance(x)) <= ATOL
+        np.testing.assert_allclose(normal, surface.normal(x), rtol=0, atol=ATOL)
+        ok, rate = T.normal_rate(native, x, v)
+        assert ok
+        np.testing.assert_allclose(rate, surface.normal_rate(x, v), rtol=0, atol=ATOL)
+    if name != "plane":  # the centre, the axis: no normal
+        centre = surface.center if name == "sphere" else surface.point
+        assert not T.distance_and_normal(native, np.asarray(centre, dtype=float))[0]
+
+
+@pytest.mark.parametrize("k", [2, 3])
+def test_frame_rotation_and_rate(k):
+    rng = np.random.default_rng(2)
+    axes = TaskAxes.XY if k == 2 else TaskAxes.XYZ
+    for trial in range(50):
+        world = _unit(rng, 3)
+        normal_world_rate = rng.normal(size=3)
+        ok, normal, _ = T.task_normal(world, k)
+        assert ok
+        np.testing.assert_allclose(normal, task_normal(world, axes), rtol=0, atol=ATOL)
+        rate = task_normal_rate(world, normal_world_rate, axes)
+        np.testing.assert_allclose(
+            T.task_normal_rate(world, normal_world_rate, k), rate, rtol=0, atol=ATOL
+        )
+        velocity = rng.normal(size=k) * (1e-4 if trial % 5 == 0 else 1.0)  # some held tangents
+        acceleration = rng.normal(size=k)
+        previous = _unit(rng, k) if trial % 2 else None
+        expected = compute_constraint_rotation(normal, velocity, previous, 1e-3)
+        rotation, tangent = T.constraint_rotation(normal, velocity, previous, 1e-3)
+        np.testing.assert_allclose(rotation, expected.rotation, rtol=0, atol=ATOL)
+        np.testing.assert_allclose(tangent, expected.tangent, rtol=0, atol=ATOL)
+        np.testing.assert_allclose(
+            T.constraint_rotation_rate(rotation, rate, velocity, acceleration, 1e-3),
+            compute_constraint_rotation_rate(rotation, rate, velocity, acceleration, 1e-3),
+            rtol=0,
+            atol=1e-9,  # divides by ‖n̂ × ẋ_d‖
+        )
+
+
+def test_contact_detection():
+    rng = np.random.default_rng(3)
+    params = ContactDetection(
+        on_threshold=1.0, off_threshold=0.5, dwell_s=0.002, distance_gate_m=0.01
+    )
+    period, k = 1e-3, 3
+    detector = ContactDetector(params, period, k)
+    native_contact = _contact_params(params, period)
+    state = _core.DetectorState()
+    for tick in range(300):
+        force = rng.normal(size=k) * 2.0 + (5.0 if 100 < tick < 200 else 0.0)
+        normal = _unit(rng, k)
+        distance = rng.uniform(-0.05, 0.02)
+        decision = detector.propose(force, normal, distance)
+        in_contact, gated, tared, state = T.propose_contact(
+            native_contact, state, force, normal, distance
+        )
+        detector.commit()
+        assert (in_contact, gated) == (decision.in_contact, decision.gated), tick
+        np.testing.assert_allclose(tared, decision.force_world, rtol=0, atol=ATOL)
+        np.testing.assert_allclose(state.bias[:k], detector.bias, rtol=0, atol=ATOL)
+        assert state.samples == detector.tare_samples
+
+
+def _contact_params(params: ContactDetection, period: float):
+    timing = params.timing(period)
+    native = _core.ContactParams()
+    native.on_threshold, native.off_threshold = params.on_threshold, params.off_threshold
+    native.noise_factor = params.noise_factor
+    native.has_noise_std = params.noise_std is not None
+    native.noise_std = params.noise_std or 0.0
+    native.dwell_ticks, native.smoothing = timing.dwell_ticks, timing.smoothing
+    native.has_gate = params.distance_gate_m is not None
+    native.gate = params.distance_gate_m or 0.0
+    native.auto_tare, native.tare_max_samples = params.auto_tare, timing.tare_max_samples
+    native.force_in_free_motion = params.force_in_free_motion
+    return native
+
+
+@pytest.mark.parametrize("m", [2, 3, 6])
+def test_selection_bracket_and_laws(m):
+    rng = np.random.default_rng(4)
+    k = 2 if m == 2 else 3
+    row = k - 1
+    for contact in (False, True):
+        selection = compute_selection(m, row, contact)
+        s, sf = T.selection(m, row, contact)
+        np.testing.assert_array_equal(s, selection.position)
+        np.testing.assert_array_equal(sf, selection.force)
+        damping, stiffness = rng.uniform(1, 50, m), rng.uniform(10, 500, m)
+        vd, v, pe, force = (rng.normal(size=m) for _ in range(4))
+        expected = compute_impedance_force(
+            damping,
+            stiffness,
+            0.7,
+            selection,
+            vd,
+            v,
+            pe,
+            desired_force_vector(m, row, 10.0),
+            force,
+        )
+        imp = T.impedance_force(damping, stiffness, 0.7, s, sf, vd, v, pe, 10.0, row, force)
+        np.testing.assert_allclose(imp, expected, rtol=0, atol=ATOL)
+        inertia = rng.normal(size=(m, m))
+        inertia = inertia @ inertia.T + np.eye(m)
+        acc, bias = rng.normal(size=m), rng.normal(size=m)
+        np.testing.assert_allclose(
+            T.model_based_force(inertia, s, acc, imp, bias, force),
+            compute_model_based_force(inertia, s, acc, imp, bias, force),
+            rtol=0,
+            atol=ATOL,
+        )
+        np.testing.assert_allclose(
+            T.dob_reference_force(inertia, s, acc, imp, force),
+            compute_dob_reference_force(inertia, s, acc, imp, force),
+            rtol=0,
+            atol=ATOL,
+        )
+        ok, disturbance = T.disturbance(bias, inertia, acc, force)
+        assert ok
+        np.testing.assert_allclose(
+            disturbance, compute_disturbance(bias, inertia, acc, force), rtol=0, atol=ATOL
+        )
+
+
+def test_null_space_projection_and_saturation():
+    rng = np.random.default_rng(5)
+    m, nv = 3, 7
+    for _ in range(30):
+        jacobian = rng.normal(size=(m, nv))
+        mass_inverse = rng.normal(size=(nv, nv))
+        mass_inverse = mass_inverse @ mass_inverse.T + np.eye(nv)
+        minv_jt = mass_inverse @ jacobian.T
+        inertia = np.linalg.inv(jacobian @ minv_jt)
+        torque = rng.normal(size=nv)
+        expected = torque - jacobian.T @ (inertia @ (jacobian @ mass_inverse @ torque))
+        projected = T.null_space_torque(jacobian, inertia, minv_jt, torque)
+        np.testing.assert_allclose(projected, expected, rtol=0, atol=1e-10)
+        np.testing.assert_allclose(jacobian @ mass_inverse @ projected, 0.0, atol=1e-9)
+        parts = rng.normal(size=(3, nv)) * 20.0
+        limit = rng.uniform(5.0, 30.0, nv)
+        result = compute_saturated_torque(list(parts), limit)
+        tau, scales, saturated = T.saturated_torque(parts, limit)
+        assert saturated == result.saturated
+        np.testing.assert_allclose(tau, result.tau, rtol=0, atol=ATOL)
+        np.testing.assert_allclose(scales, result.scales, rtol=0, atol=ATOL)
+
+
+def test_params_come_from_the_description_only():
+    import hic
+
+    robot = hic.load_robot("planar_2link")
+    controller = hic.HybridImpedanceController(robot, SURFACES["plane"], backend="python")
+    params = native_params(controller.description)
+    assert (params.m, params.k, params.nv, params.normal_row) == (2, 2, 2, 1)
+    np.testing.assert_array_equal(params.stiffness[:2], controller.description.stiffness)
