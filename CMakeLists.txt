@@ -60,11 +60,12 @@ install(TARGETS _core LIBRARY DESTINATION hic)
 # To refresh the copy in the source tree after a change of the bindings
 # (offline: stubgen imports the built module), then format it as the house
 # style wants:
-#   .venv/bin/python -m nanobind.stubgen -m hic._core -o hic/_core.pyi
+#   .venv/bin/python -m nanobind.stubgen -m hic._core -p cpp/stubgen_patterns.txt -o hic/_core.pyi
 #   .venv/bin/ruff format hic/_core.pyi && .venv/bin/ruff check --fix --unsafe-fixes hic/_core.pyi
 nanobind_add_stub(_core_stub
   MODULE _core
   OUTPUT _core.pyi
+  PATTERN_FILE "${CMAKE_CURRENT_SOURCE_DIR}/cpp/stubgen_patterns.txt"
   PYTHON_PATH $<TARGET_FILE_DIR:_core>
   DEPENDS _core)
 install(FILES "${CMAKE_CURRENT_BINARY_DIR}/_core.pyi" DESTINATION hic)

@@ -7,8 +7,6 @@ from typing import Annotated
 import numpy
 from numpy.typing import NDArray
 
-from hic._core import testing as testing
-
 COMPILER: str = ...
 
 NV_MAX: int = 32
