@@ -51,6 +51,11 @@ napoleon_use_ivar = True
 autodoc_member_order = "bysource"
 autodoc_typehints = "signature"
 python_use_unqualified_type_names = True
+autodoc_type_aliases = {
+    "npt.ArrayLike": "numpy.typing.ArrayLike",
+    "ArrayLike": "numpy.typing.ArrayLike",
+}
+"""Keep ``numpy.typing.ArrayLike`` one word in signatures, not its expansion."""
 
 OPTIONAL_IMPORTS = [
     "hic._core",
@@ -173,7 +178,20 @@ def escape_absolute_values(app, what, name, obj, options, lines: list[str]) -> N
             literal_indent = indent
 
 
+_FORWARD_REF = re.compile(r"TypeAliasForwardRef\('([^']+)'\)")
+
+
+def tidy_signature(app, what, name, obj, options, signature, return_annotation):
+    """Show an alias of ``autodoc_type_aliases`` by its name (Sphinx 9 shows its repr)."""
+    tidy = [
+        None if text is None else _FORWARD_REF.sub(r"\1", text)
+        for text in (signature, return_annotation)
+    ]
+    return tidy[0], tidy[1]
+
+
 def setup(app: object) -> None:
     """Register ``hic-module`` and the docstring hook."""
     app.add_directive("hic-module", LayerDirective)  # type: ignore[attr-defined]
     app.connect("autodoc-process-docstring", escape_absolute_values)  # type: ignore[attr-defined]
+    app.connect("autodoc-process-signature", tidy_signature)  # type: ignore[attr-defined]
