@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 import hic.apps.scenarios as scenarios
+import hic.apps.scenarios.catalog as catalog
 from hic import SimulationLog
 
 DOCS = Path(__file__).resolve().parent
@@ -42,12 +43,12 @@ MODES = ("measured", "normal_only")
 
 def _prepared(duration: float) -> scenarios.PreparedScenario:
     """The cylinder scenario with its arc travelled in ``duration`` seconds."""
-    default = scenarios.CYLINDER_ARC_DURATION_S
-    scenarios.CYLINDER_ARC_DURATION_S = duration  # read when the path is built
+    default = catalog.CYLINDER_ARC_DURATION_S
+    catalog.CYLINDER_ARC_DURATION_S = duration  # read when the path is built
     try:
         return scenarios.prepare_scenario(scenarios.get_scenario("panda_cylinder_arc"))
     finally:
-        scenarios.CYLINDER_ARC_DURATION_S = default
+        catalog.CYLINDER_ARC_DURATION_S = default
 
 
 def _run(prepared: scenarios.PreparedScenario, law_index: int, mode: str) -> scenarios.CaseResult:

@@ -275,7 +275,7 @@ def fake_runs(monkeypatch):
     """Replace the paper's runs by a stub that builds the case's plant and records it."""
     calls = []
 
-    def fake_run_case(config, case, *, on_tick=None, fast=False):
+    def fake_run_case(config, case, *, on_tick=None, backend="auto"):
         from hic.model.loading import load_robot
 
         # The plant run_case would build: allowed only with the limits off.

@@ -71,10 +71,10 @@ def test_the_sphere_window_runs_the_rotating_frame_branch(recorded):
 
 
 @pytest.mark.parametrize("name", ["ideal-model-based", "panda_sphere_circle/dob"])
-@pytest.mark.parametrize("fast", [False, True])
-def test_a_fresh_controller_replays_the_run_s_torques(recorded, name, fast):
+@pytest.mark.parametrize("backend", ["python", "native"])
+def test_a_fresh_controller_replays_the_run_s_torques(recorded, name, backend):
     case, inputs = recorded[name]
-    controller = case.make_controller(fast)
+    controller = case.make_controller(backend)
     assert replay(controller, inputs) < REPLAY_TOLERANCE_NM
 
 

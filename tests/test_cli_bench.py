@@ -16,9 +16,9 @@ def test_the_quick_run_prints_the_tables_and_writes_json(tmp_path, capsys):
     argv = ["bench", "--quick", "--cases", "ideal-model-based", "--json", str(target)]
     assert main(argv) == 0
     out = capsys.readouterr()
-    assert "| case | robot | law | step µs (reference) | step µs (fast) | floor µs |" in out.out
+    assert "| case | robot | law | step µs (python) | step µs (native) | floor µs |" in out.out
     assert "| ideal-model-based | planar_2link xy | model_based |" in out.out
-    assert "| robot | nv | step µs ref / fast (× smallest) |" in out.out
+    assert "| robot | nv | step µs python / native (× smallest) |" in out.out
     assert "machine: " in out.out and "pinocchio" in out.out
     assert f"wrote {target}" in out.out
     assert "ideal-model-based: recording" in out.err  # progress goes to stderr

@@ -36,7 +36,7 @@ FLAGS = {
 def recorded(monkeypatch):
     calls = []
 
-    def fake_run_case(config, case, *, on_tick=None, fast=False):
+    def fake_run_case(config, case, *, on_tick=None, backend="auto"):
         calls.append((config, case))
         names = [field.name for field in dataclasses.fields(RunMetrics)]
         metrics = RunMetrics(**{**dict.fromkeys(names, 0), "peak_torque_nm": [0.0, 0.0]})

@@ -153,11 +153,12 @@ def test_no_backend_imports_the_controller():
 
 
 LOCAL_IMPORTS_ALLOWED = {
-    # The compiled step loads hic._core (a C++ extension) only when a
-    # controller uses it.
+    # The compiled step needs hic._core, the C++ extension: without it (a
+    # source tree that was not built) hic still imports, and backend="auto"
+    # falls back to the readable step.
     ("hic.control.controller", "hic.control.backends.native"),
 }
-"""Function-local imports of hic modules that stay, and why (anything else is a top-level import)."""
+"""Function-local imports of hic modules that stay, and why (all else is a top-level import)."""
 
 
 def test_function_local_imports_only_where_they_keep_something_optional():
@@ -185,7 +186,15 @@ def test_function_local_imports_only_where_they_keep_something_optional():
 COMMAND_LINE = "hic.apps.cli"
 
 
-OPTIONAL_PACKAGES = ("matplotlib", "meshcat", "mujoco", "dask", "distributed", "pyarrow", "yourdfpy")
+OPTIONAL_PACKAGES = (
+    "matplotlib",
+    "meshcat",
+    "mujoco",
+    "dask",
+    "distributed",
+    "pyarrow",
+    "yourdfpy",
+)
 
 
 def _imports_optional(module: str) -> bool:

@@ -33,7 +33,7 @@ from hic.sim.sensing import FaultySensor
 
 
 def case_controller(
-    config: StudyConfig, case: Case, nominal: RobotModel | None = None, *, fast: bool = True
+    config: StudyConfig, case: Case, nominal: RobotModel | None = None, *, backend: str = "auto"
 ) -> HybridImpedanceController:
     """The controller :func:`run_case` runs for ``case``: nominal model, gains and law.
 
@@ -42,7 +42,7 @@ def case_controller(
         case: Law and nominal mass scale.
         nominal: The controller's model; the paper's arm with the case's
             mass scale if None.
-        fast: As in :func:`run_case`.
+        backend: As in :func:`run_case`.
     """
     if nominal is None:
         robot = load_robot("planar_2link")
@@ -55,7 +55,7 @@ def case_controller(
         control_period=config.control_period,
         contact_detection=config.contact_detection,
         tangential_force_feedback=config.tangential_force_feedback,
-        fast=fast,
+        backend=backend,
     )
 
 
@@ -64,7 +64,7 @@ def run_case(
     case: Case,
     *,
     on_tick: TickCallback | None = None,
-    fast: bool = True,
+    backend: str = "auto",
 ) -> CaseResult:
     """Simulate one case of the study.
 
@@ -73,10 +73,10 @@ def run_case(
         case: Law and nominal mass scale.
         on_tick: Per-tick callback of :func:`hic.sim.loop.simulate` (e.g.
             a live viewer).
-        fast: Run the controller through the compiled step
-            (``HybridImpedanceController(fast=True)``, the default) or,
-            False, through the readable reference step; the same torques
-            to 1e-12.
+        backend: The controller's step: ``"auto"`` (the compiled one where
+            it runs, the default), ``"native"`` or ``"python"`` (the readable
+            reference; the same torques to 1e-12), as
+            :class:`~hic.control.controller.HybridImpedanceController`.
 
     Raises:
         InverseKinematicsFailed: If the path's start or end is out of reach.
@@ -85,7 +85,7 @@ def run_case(
     nominal = true_robot if case.mass_scale == 1.0 else true_robot.with_mass_scale(case.mass_scale)
     q0 = solve_position_ik(true_robot, config.start, config.elbow_guess)
     solve_position_ik(true_robot, config.end, q0)  # the end must be reachable too
-    controller = case_controller(config, case, nominal, fast=fast)
+    controller = case_controller(config, case, nominal, backend=backend)
     plant = make_plant(
         config.plant,
         true_robot,
@@ -103,10 +103,11 @@ def run_case(
 
 
 def run_study(
-    config: StudyConfig, cases: list[Case] | None = None, *, fast: bool = True
+    config: StudyConfig, cases: list[Case] | None = None, *, backend: str = "auto"
 ) -> list[CaseResult]:
-    """Run the given cases (the paper's three by default); ``fast`` as in :func:`run_case`."""
-    return [run_case(config, case, fast=fast) for case in (cases or paper_cases(config.mass_scale))]
+    """Run the given cases (the paper's three by default); ``backend`` as in :func:`run_case`."""
+    cases = cases or paper_cases(config.mass_scale)
+    return [run_case(config, case, backend=backend) for case in cases]
 
 
 __all__ = [

@@ -35,6 +35,7 @@ from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
 from hic.control.selection import compute_selection, desired_force_vector
+from hic.control.stability import check_step_contact, effective_normal_inertia
 from hic.control.step import BACKENDS, LawDescription, StepBackend, StepDescription, StepState
 from hic.exceptions import (
     BackendStateUnavailable,
@@ -266,26 +267,27 @@ class HybridImpedanceController:
     @property
     def detector(self) -> ContactDetector:
         """Deprecated (0.2): the readable step's contact detector; use :attr:`state`."""
-        return self._python_part("detector")  # type: ignore[no-any-return]
+        return self._readable_step("detector").detector
 
     @property
     def frame(self) -> ConstraintFrame:
         """Deprecated (0.2): the readable step's constraint frame; use :attr:`state`."""
-        return self._python_part("frame")  # type: ignore[no-any-return]
+        return self._readable_step("frame").frame
 
-    def _python_part(self, name: str) -> object:
+    def _readable_step(self, part: str) -> PythonStep:
+        """The readable backend, for a deprecated attribute ``part`` that only it has."""
         warnings.warn(
-            f"HybridImpedanceController.{name} is deprecated: read controller.state, the same "
+            f"HybridImpedanceController.{part} is deprecated: read controller.state, the same "
             "under either backend",
             DeprecationWarning,
             stacklevel=3,
         )
         if not isinstance(self._step, PythonStep):
-            raise BackendStateUnavailable(name, self.backend)
-        return getattr(self._step, name)
+            raise BackendStateUnavailable(part, self.backend)
+        return self._step
 
     def reset(self) -> None:
-        """Forget the step's state: the law's, the held tangent, the detector's, tare, held force."""
+        """Forget the step's state: the law's, the held tangent, the detector's, the held force."""
         self._step.reset()
         self._stability_checked_at_contact = False
 
@@ -316,9 +318,7 @@ class HybridImpedanceController:
 
     def _check_contact_stability(self, normal_inertia: float, when: str, stacklevel: int) -> None:
         """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``."""
-        from hic.control.stability import check_controller_contact
-
-        message = check_controller_contact(self, normal_inertia)
+        message = check_step_contact(self.description, self.environment_stiffness, normal_inertia)
         if message is not None:
             warnings.warn(
                 f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
@@ -387,8 +387,6 @@ class HybridImpedanceController:
             and not self._stability_checked_at_contact
         ):
             self._stability_checked_at_contact = True
-            from hic.control.stability import effective_normal_inertia
-
             k = self.translation_dimension
             self._check_contact_stability(
                 effective_normal_inertia(

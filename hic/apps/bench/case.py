@@ -31,7 +31,7 @@ class BenchCase:
         true_robot: The plant's robot.
         environment: The plant's spring environment.
         make_controller: A fresh controller built as the run builds its own;
-            the argument is ``fast``.
+            the argument is the backend, ``"python"`` or ``"native"``.
         run: Runs the real closed loop (:data:`RunLoop`).
     """
 

@@ -4,7 +4,7 @@ Each :class:`BenchCase` runs its real closed loop through the public API
 (:func:`hic.apps.study.run_case`, :func:`hic.apps.scenarios.run_scenario` or
 :func:`hic.simulate`) and builds, for the timings, a fresh controller
 constructed exactly as that run constructs its own (same nominal model,
-gains, law, posture and options), with or without ``fast=True``. The replay
+gains, law, posture and options), on either backend. The replay
 of the recorded inputs checks that the copy is faithful: its torques must
 equal the run's (:mod:`hic.apps.bench.recording`).
 
@@ -40,8 +40,8 @@ def _paper_case(config: StudyConfig, case: Case) -> BenchCase:
     """A case of the paper's study, as :func:`hic.apps.study.run_case` runs it."""
     true_robot = load_robot("planar_2link")
 
-    def make_controller(fast: bool) -> HybridImpedanceController:
-        return case_controller(config, case, fast=fast)
+    def make_controller(backend: str) -> HybridImpedanceController:
+        return case_controller(config, case, backend=backend)
 
     def run(plant: str, duration: float | None, on_tick: TickCallback | None) -> None:
         changes: dict[str, object] = {"plant": plant}
@@ -69,8 +69,8 @@ def _scenario_case(prepared: PreparedScenario, case: Case) -> BenchCase:
     """A case of a scenario, as :func:`hic.apps.scenarios.run_scenario` runs it."""
     scenario, robot = prepared.scenario, prepared.robot
 
-    def make_controller(fast: bool) -> HybridImpedanceController:
-        return scenario_controller(prepared, case, fast=fast)
+    def make_controller(backend: str) -> HybridImpedanceController:
+        return scenario_controller(prepared, case, backend=backend)
 
     def run(plant: str, duration: float | None, on_tick: TickCallback | None) -> None:
         run_scenario(prepared, case, plant=plant, duration_s=duration, on_tick=on_tick)

@@ -69,7 +69,7 @@ def large_arm_case() -> BenchCase:
     )
     environment = SpringEnvironment(surface, stiffness)
 
-    def make_controller(fast: bool) -> HybridImpedanceController:
+    def make_controller(backend: str) -> HybridImpedanceController:
         return HybridImpedanceController(
             robot,
             surface,
@@ -77,11 +77,11 @@ def large_arm_case() -> BenchCase:
             "model_based",
             control_period=period,
             posture=NullSpacePosture(robot, q_start),
-            fast=fast,
+            backend=backend,
         )
 
     def run(plant: str, duration_s: float | None, on_tick: TickCallback | None) -> None:
-        controller = make_controller(False)
+        controller = make_controller("python")
         simulated = make_plant(
             plant, robot, environment, q_start, control_period=period, substeps=50
         )

@@ -92,13 +92,13 @@ class CaseReport:
         rotation_rate_ticks: Window ticks with Ṙ ≠ 0.
         force_error_n: Largest |λ − λ_d| over the window [N].
         replay_error: max |τ − τ_run| of the reference step's replay [N m].
-        fast_replay_error: The same for ``fast=True``, or None.
+        native_replay_error: The same for the compiled step, or None.
         step_reference: ``compute`` of the reference path [µs per call].
-        step_fast: ``compute`` with ``fast=True`` [µs], or None.
-        fast_note: Why there is no fast step, or None.
+        step_native: ``compute`` with ``backend="native"`` [µs], or None.
+        native_note: Why there is no compiled step, or None.
         floor: The bare Pinocchio floor [µs per call].
         ratio_reference: Median per-round ratio reference / floor.
-        ratio_fast: Median per-round ratio fast / floor, or None.
+        ratio_native: Median per-round ratio native / floor, or None.
         substep: hic's plant per dynamics evaluation (an RK4 stage or an Euler
             substep), in contact [µs].
         aba: Bare ``pin.aba`` plus the contact kinematics on the same states [µs].
@@ -119,13 +119,13 @@ class CaseReport:
     rotation_rate_ticks: int
     force_error_n: float
     replay_error: float
-    fast_replay_error: float | None
+    native_replay_error: float | None
     step_reference: Spread
-    step_fast: Spread | None
-    fast_note: str | None
+    step_native: Spread | None
+    native_note: str | None
     floor: Spread
     ratio_reference: float
-    ratio_fast: float | None
+    ratio_native: float | None
     substep: Spread
     aba: Spread
     ratio_substep: float
@@ -144,12 +144,12 @@ class GrowthRow:
         robot: Robot and task axes.
         nv: Joints.
         step_reference: Median reference step [µs].
-        step_fast: Median fast step [µs], or None.
+        step_native: Median compiled step [µs], or None.
         floor: Median floor [µs].
         substep: Median plant substep [µs].
         aba: Median ``pin.aba`` [µs].
         growth_reference: ``step_reference`` over the smallest robot's.
-        growth_fast: ``step_fast`` over the smallest robot's, or None.
+        growth_native: ``step_native`` over the smallest robot's, or None.
         growth_floor: ``floor`` over the smallest robot's (Pinocchio's growth).
         growth_substep: ``substep`` over the smallest robot's.
         growth_aba: ``aba`` over the smallest robot's (Pinocchio's growth).
@@ -158,12 +158,12 @@ class GrowthRow:
     robot: str
     nv: int
     step_reference: float
-    step_fast: float | None
+    step_native: float | None
     floor: float
     substep: float
     aba: float
     growth_reference: float
-    growth_fast: float | None
+    growth_native: float | None
     growth_floor: float
     growth_substep: float
     growth_aba: float
@@ -234,17 +234,17 @@ def _maybe(value: float | None, digits: int = 2, suffix: str = "") -> str:
 
 def _case_table(report: BenchmarkReport) -> list[str]:
     lines = [
-        "| case | robot | law | step µs (reference) | step µs (fast) | floor µs "
-        "| ratio ref / fast | plant stage µs vs aba + kinematics µs "
+        "| case | robot | law | step µs (python) | step µs (native) | floor µs "
+        "| ratio python / native | plant stage µs vs aba + kinematics µs "
         "| real-time factor hic / MuJoCo |",
         "|" + "---|" * 9,
     ]
     for case in report.cases:
-        fast = "—" if case.step_fast is None else case.step_fast.format()
+        native = "—" if case.step_native is None else case.step_native.format()
         lines.append(
             f"| {case.case} | {case.robot} | {case.law} | {case.step_reference.format()} "
-            f"| {fast} | {case.floor.format(2)} "
-            f"| {case.ratio_reference:.1f} / {_maybe(case.ratio_fast)} "
+            f"| {native} | {case.floor.format(2)} "
+            f"| {case.ratio_reference:.1f} / {_maybe(case.ratio_native)} "
             f"| {case.substep.median:.2f} vs {case.aba.median:.2f} ({case.ratio_substep:.1f}×) "
             f"| {case.realtime_hic:.2f} / {_maybe(case.realtime_mujoco)} |"
         )
@@ -253,15 +253,15 @@ def _case_table(report: BenchmarkReport) -> list[str]:
 
 def _growth_table(report: BenchmarkReport) -> list[str]:
     lines = [
-        "| robot | nv | step µs ref / fast (× smallest) | floor µs (×) "
+        "| robot | nv | step µs python / native (× smallest) | floor µs (×) "
         "| plant stage µs (×) | aba + kinematics µs (×) |",
         "|" + "---|" * 6,
     ]
     for row in report.growth:
-        fast = "—" if row.step_fast is None else f"{row.step_fast:.1f}"
+        native = "—" if row.step_native is None else f"{row.step_native:.1f}"
         lines.append(
-            f"| {row.robot} | {row.nv} | {row.step_reference:.1f} / {fast} "
-            f"({row.growth_reference:.2f} / {_maybe(row.growth_fast)}) "
+            f"| {row.robot} | {row.nv} | {row.step_reference:.1f} / {native} "
+            f"({row.growth_reference:.2f} / {_maybe(row.growth_native)}) "
             f"| {row.floor:.2f} ({row.growth_floor:.2f}) "
             f"| {row.substep:.2f} ({row.growth_substep:.2f}) "
             f"| {row.aba:.2f} ({row.growth_aba:.2f}) |"

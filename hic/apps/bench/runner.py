@@ -57,8 +57,8 @@ class _Prepared:
     robot: RobotModel
     blocks: dict[str, Block]
     replay_error: float
-    fast_replay_error: float | None
-    fast_note: str | None
+    native_replay_error: float | None
+    native_note: str | None
     substeps: int
     plant_in_contact: bool
 
@@ -68,16 +68,16 @@ def _prepare_case(
 ) -> _Prepared:
     """Replay the inputs into fresh controllers; the blocks of step, floor, plant and aba."""
     window = recorded.window
-    reference = case.make_controller(False)
+    reference = case.make_controller("python")
     replay_error = replay(reference, recorded)
-    fast, fast_note, fast_error = None, None, None
+    native, native_note, native_error = None, None, None
     try:
-        fast = case.make_controller(True)
+        native = case.make_controller("native")
     except InvalidInput as err:  # a controller the compiled step refuses
-        fast_note = str(err)
-        notes.append(f"{case.name}: no fast step: {err}")
-    if fast is not None:
-        fast_error = replay(fast, recorded)  # also compiles the kernel (cached), untimed
+        native_note = str(err)
+        notes.append(f"{case.name}: no compiled step: {err}")
+    if native is not None:
+        native_error = replay(native, recorded)  # untimed
     periods = window[: min(plant_periods, len(window))]
 
     def make_plant() -> Plant:
@@ -99,16 +99,16 @@ def _prepare_case(
         "substep": plant_block(make_plant, periods),
         "aba": aba_block(case.true_robot, window),
     }
-    if fast is not None:
-        blocks["fast"] = step_block(fast, window)
+    if native is not None:
+        blocks["native"] = step_block(native, window)
     return _Prepared(
         case=case,
         recorded=recorded,
         robot=reference.robot,
         blocks=blocks,
         replay_error=replay_error,
-        fast_replay_error=fast_error,
-        fast_note=fast_note,
+        native_replay_error=native_error,
+        native_note=native_note,
         substeps=int(check.substeps),
         plant_in_contact=in_contact,
     )
@@ -137,7 +137,7 @@ def _case_report(
 ) -> CaseReport:
     """The report of one case from its timing samples and real-time factors."""
     case, window, robot = prepared.case, prepared.recorded.window, prepared.robot
-    fast = samples.get("fast")
+    native = samples.get("native")
     return CaseReport(
         case=case.name,
         robot=case.robot,
@@ -148,13 +148,13 @@ def _case_report(
         rotation_rate_ticks=sum(tick.rotation_rate > 0.0 for tick in window),
         force_error_n=max(abs(t.force_normal - t.reference.force_normal) for t in window),
         replay_error=prepared.replay_error,
-        fast_replay_error=prepared.fast_replay_error,
+        native_replay_error=prepared.native_replay_error,
         step_reference=Spread.of(samples["reference"]),
-        step_fast=None if fast is None else Spread.of(fast),
-        fast_note=prepared.fast_note,
+        step_native=None if native is None else Spread.of(native),
+        native_note=prepared.native_note,
         floor=Spread.of(samples["floor"]),
         ratio_reference=median_ratio(samples["reference"], samples["floor"]),
-        ratio_fast=None if fast is None else median_ratio(fast, samples["floor"]),
+        ratio_native=None if native is None else median_ratio(native, samples["floor"]),
         substep=Spread.of(samples["substep"]),
         aba=Spread.of(samples["aba"]),
         ratio_substep=median_ratio(samples["substep"], samples["aba"]),
@@ -183,7 +183,7 @@ def run_benchmark(
     For every case: record the real closed loop's inputs up to a window of
     ``calls`` ticks in contact and sliding (:mod:`hic.apps.bench.recording`);
     drive a fresh controller, built as the run's, through them in order
-    (the reference path and ``fast=True``, the compiled step). Then
+    (the readable step, ``backend="python"``, and the compiled one, ``"native"``). Then
     time, interleaved in ``rounds`` rounds that each visit every case
     (:func:`hic.apps.bench.timing.interleave_groups`), one block of each
     candidate: ``compute`` over the ``calls`` inputs, the bare Pinocchio

@@ -16,6 +16,7 @@ import numpy as np
 
 from hic.control.contact import ContactDetection
 from hic.control.controller import TANGENTIAL_FORCE_FEEDBACK
+from hic.control.step import BACKENDS
 from hic.exceptions import InvalidParameter
 from hic.sim.environment import DEFAULT_FRICTION_SLOPE
 from hic.sim.factory import PLANTS
@@ -260,12 +261,18 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         "(default: %(default)s)",
     )
     add(
+        "--backend",
+        choices=BACKENDS,
+        default="auto",
+        help="the controller's step: the compiled one (hic._core) wherever it runs the "
+        "controller, or the readable Python step it is tested against; the same torques to "
+        "1e-12 (HybridImpedanceController(backend=...); default: %(default)s)",
+    )
+    add(  # deprecated since 0.2: --backend native / --backend python
         "--fast",
         action=argparse.BooleanOptionalAction,
-        default=True,
-        help="run the controller through the compiled step, hic._core "
-        "(HybridImpedanceController(fast=True)), or with --no-fast through the readable "
-        "Python step it is tested against; the same torques to 1e-12 (default: compiled)",
+        default=None,
+        help=argparse.SUPPRESS,
     )
     add(
         "--host",
@@ -273,6 +280,16 @@ def add_output_arguments(parser: argparse.ArgumentParser) -> None:
         help="interface the MeshCat server binds to: an IP address or host name of this "
         "machine, 0.0.0.0 for every interface (default: %(default)s, this machine only)",
     )
+
+
+def backend_argument(args: argparse.Namespace) -> str:
+    """``--backend``, or what the deprecated ``--fast`` / ``--no-fast`` asked for (with a note)."""
+    if args.fast is None:
+        return str(args.backend)
+    backend = "native" if args.fast else "python"
+    flag = "--fast" if args.fast else "--no-fast"
+    print(f"hic: {flag} is deprecated: use --backend {backend}", file=sys.stderr)
+    return backend
 
 
 _SUBSTEPS_DEFAULT = (

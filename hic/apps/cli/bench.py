@@ -21,7 +21,7 @@ def add_bench_parser(commands: argparse._SubParsersAction) -> None:
         "bench",
         help="time the control step against its Pinocchio floor, the plant and whole runs",
         description="Record each case's closed loop in contact, replay the inputs into the "
-        "reference step, the compiled step (fast=True, hic._core) and the bare Pinocchio "
+        "readable step, the compiled step (backend native, hic._core) and the bare Pinocchio "
         "floor, interleaved round by round; time hic's plant substep against pin.aba and "
         "whole runs per simulated second (hic's plant and MuJoCo's). Prints medians "
         "[p25–p75] in µs per call; nothing is asserted.",

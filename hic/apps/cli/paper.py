@@ -16,6 +16,7 @@ from hic.apps.cli.arguments import (
     add_output_arguments,
     add_sensor_arguments,
     add_surface_arguments,
+    backend_argument,
     sensor_settings,
 )
 from hic.apps.cli.checks import (
@@ -277,7 +278,7 @@ def run_paper(args: argparse.Namespace) -> int:
                         config,
                         case,
                         on_tick=views.start(case.name, trajectory, config.duration_s),
-                        fast=args.fast,
+                        backend=backend_argument(args),
                     )
                 )
                 for case in cases

@@ -18,6 +18,7 @@ from hic.apps.cli.arguments import (
     add_output_arguments,
     add_sensor_arguments,
     add_surface_arguments,
+    backend_argument,
     sensor_settings,
 )
 from hic.apps.cli.checks import (
@@ -202,7 +203,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     friction=args.friction,
                     friction_slope=args.friction_slope,
                     tangential_force_feedback=args.tangential_feedback,
-                    fast=args.fast,
+                    backend=backend_argument(args),
                 )
             )
             for case in cases

@@ -34,7 +34,7 @@ def scenario_controller(
     rotating_frame_terms: bool = True,
     contact_detection: ContactDetection | None = None,
     tangential_force_feedback: str = "measured",
-    fast: bool = True,
+    backend: str = "auto",
 ) -> HybridImpedanceController:
     """The controller :func:`run_scenario` runs for ``case``: nominal model, gains, law, posture.
 
@@ -64,7 +64,7 @@ def scenario_controller(
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
         tangential_force_feedback=tangential_force_feedback,
-        fast=fast,
+        backend=backend,
     )
 
 
@@ -83,7 +83,7 @@ def run_scenario(
     friction: float = 0.0,
     friction_slope: float = DEFAULT_FRICTION_SLOPE,
     tangential_force_feedback: str = "measured",
-    fast: bool = True,
+    backend: str = "auto",
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -106,10 +106,10 @@ def run_scenario(
         friction_slope: Slope c of hic's regularised Coulomb law [N s/m].
         tangential_force_feedback: ``"measured"`` (the paper) or
             ``"normal_only"`` (:class:`~hic.control.controller.HybridImpedanceController`).
-        fast: Run the controller through the compiled step
-            (``HybridImpedanceController(fast=True)``, the default) or,
-            False, through the readable reference step; the same torques
-            to 1e-12.
+        backend: The controller's step: ``"auto"`` (the compiled one where
+            it runs, the default), ``"native"`` or ``"python"`` (the readable
+            reference; the same torques to 1e-12), as
+            :class:`~hic.control.controller.HybridImpedanceController`.
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -123,7 +123,7 @@ def run_scenario(
         rotating_frame_terms=rotating_frame_terms,
         contact_detection=contact_detection,
         tangential_force_feedback=tangential_force_feedback,
-        fast=fast,
+        backend=backend,
     )
     simulated = make_plant(
         plant,

@@ -164,9 +164,10 @@ def step(
     return _step_checked(backend, q, v, force, reference)
 
 
-_HOLD_STACKLEVEL = 4
+_HOLD_STACKLEVEL = 5
 """The force-hold warning's level from :func:`_step_checked`: the caller of ``compute``
-(``_step_checked`` < ``step`` < ``NativeStep.step`` < ``compute`` < its caller)."""
+(``ForceHold.commit`` adds one: ``_step_checked`` < ``step`` < ``NativeStep.step`` <
+``compute`` < its caller)."""
 
 
 def _step_checked(

@@ -1,8 +1,9 @@
 """The compiled control step against the readable reference, tick by tick.
 
 Every closed-loop run below drives the plant with the reference controller
-(:meth:`HybridImpedanceController._step_reference`) and feeds the very same
-inputs to a twin controller with ``fast=True``: the torques and the
+(``backend="python"``, :class:`hic.control.backends.python.PythonStep`) and
+feeds the very same inputs to a twin controller with ``backend="native"``
+(the compiled step): the torques and the
 log-relevant outputs must agree to 1e-12 at every tick, in free motion and
 in contact, saturated and not, for both laws and every scenario.
 """
@@ -33,11 +34,11 @@ class _Lockstep(hic.HybridImpedanceController):
     instances: ClassVar[list[_Lockstep]] = []
 
     def __init__(self, *args, **kwargs) -> None:
-        kwargs.pop("fast", None)  # run_scenario / run_case pass fast=True: the reference here
-        super().__init__(*args, **kwargs)
+        kwargs.pop("backend", None)  # run_scenario / run_case pass "auto": the reference here
+        super().__init__(*args, backend="python", **kwargs)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            self.twin = hic.HybridImpedanceController(*args, fast=True, **kwargs)
+            self.twin = hic.HybridImpedanceController(*args, backend="native", **kwargs)
         self.ticks = self.contact_ticks = self.saturated_ticks = 0
         _Lockstep.instances.append(self)
 
@@ -78,10 +79,24 @@ class _Lockstep(hic.HybridImpedanceController):
             np.testing.assert_allclose(
                 actual.disturbance_estimate, expected.disturbance_estimate, rtol=0, atol=ATOL
             )
+        _assert_same_state(self.twin.state, self.state, tick)
         self.ticks += 1
         self.contact_ticks += expected.in_contact
         self.saturated_ticks += expected.saturated
         return expected
+
+
+def _assert_same_state(actual, expected, tick):
+    """controller.state reads the same under both backends (hic.control.step.StepState)."""
+    for name in ("in_contact", "tare_samples", "tared", "force_held_ticks"):
+        assert getattr(actual, name) == getattr(expected, name), f"state.{name} at tick {tick}"
+    assert abs(actual.noise_std - expected.noise_std) <= ATOL, f"state.noise_std at tick {tick}"
+    np.testing.assert_allclose(actual.force_bias, expected.force_bias, rtol=0, atol=ATOL)
+    for name in ("tangent", "disturbance_estimate"):
+        a, e = getattr(actual, name), getattr(expected, name)
+        assert (a is None) == (e is None), f"state.{name} at tick {tick}"
+        if e is not None:
+            np.testing.assert_allclose(a, e, rtol=0, atol=ATOL, err_msg=f"state.{name} {tick}")
 
 
 @pytest.fixture
@@ -147,7 +162,7 @@ class _OtherLaw(hic.control.ModelBasedLaw):
 def test_fast_reset_tare_and_bad_input_like_reference():
     robot = hic.load_robot("planar_2link")
     plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
-    fast = hic.HybridImpedanceController(robot, plane, fast=True)
+    fast = hic.HybridImpedanceController(robot, plane, backend="native")
     fast.tare([[0.5, -0.2], [0.7, 0.0]])
     np.testing.assert_allclose(fast.force_bias, [0.6, -0.1])
     q = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
@@ -165,7 +180,7 @@ def _planar_fast_pair():
     robot = hic.load_robot("planar_2link")
     plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
     q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
-    fast = hic.HybridImpedanceController(robot, plane, law="dob", fast=True)
+    fast = hic.HybridImpedanceController(robot, plane, law="dob", backend="native")
     reference = hic.TaskReference(
         position=robot.frame_position(q0)[:2] + np.array([0.0, 0.01]),
         velocity=np.array([0.0, 0.05]),
@@ -212,7 +227,7 @@ def test_pose_reference_that_is_not_a_rotation_is_refused_as_the_reference_path_
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         fast = hic.HybridImpedanceController(
-            robot, prepared.scenario.surface, prepared.gains, fast=True
+            robot, prepared.scenario.surface, prepared.gains, backend="native"
         )
     reference = prepared.trajectory.sample(0.0)
     bad = dataclasses.replace(reference, rotation=2.0 * np.asarray(reference.rotation))
@@ -279,7 +294,7 @@ def _bad_inputs(robot, q0, reference):
 def test_bad_input_raises_the_reference_paths_error(case):
     robot, fast, q0, reference = _planar_fast_pair()
     plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
-    slow = hic.HybridImpedanceController(robot, plane, law="dob")
+    slow = hic.HybridImpedanceController(robot, plane, law="dob", backend="python")
     label, q, v, force, ref = _bad_inputs(robot, q0, reference)[case]
     with pytest.raises(hic.HicError) as expected:
         slow.compute(q, v, force, ref)
@@ -295,7 +310,7 @@ def test_held_force_and_converted_inputs_like_reference():
     """A NaN force after a valid one is held (with a warning); lists are converted."""
     robot, fast, q0, reference = _planar_fast_pair()
     plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
-    slow = hic.HybridImpedanceController(robot, plane, law="dob")
+    slow = hic.HybridImpedanceController(robot, plane, law="dob", backend="python")
     v = np.array([0.01, -0.02])
     inputs = [
         (q0, v, np.array([3.0, -40.0]), reference),
@@ -328,7 +343,7 @@ def test_first_contact_warning_points_at_the_caller_of_compute():
         PAPER_SURFACE,
         hic.ImpedanceGains(alpha=1.5, damping_force=100.0),
         environment_stiffness=2e5,
-        fast=True,
+        backend="native",
     )
     q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
     plant = hic.Plant(robot, hic.SpringEnvironment(PAPER_SURFACE, 1e5), q0, substeps=10)
