@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
+import numpy.typing as npt
 
 from hic.control.contact import ContactDetection, DetectorTiming
 from hic.control.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
@@ -146,8 +147,8 @@ class StepState:
         noise_std: The sensor noise σ̂ the thresholds use [N].
         tare_samples: Samples behind the bias and noise estimates.
         tared: True if :meth:`~hic.HybridImpedanceController.tare` fixed the bias.
-        tangent: The tangent the constraint frame holds, shape (3,), or
-            None before the first step.
+        tangent: The tangent the constraint frame holds (t̂2 in 3-D, t̂ in
+            2-D), shape (k,), or None before the first step.
         disturbance_estimate: The DOB's Q f_dist in Σ^0 [N], shape (m,), or
             None for another law.
         force_held_ticks: Consecutive ticks the last valid force has been
@@ -181,9 +182,9 @@ class StepBackend(abc.ABC):
     @abc.abstractmethod
     def step(
         self,
-        q: object,
-        v: object,
-        force: object,
+        q: npt.ArrayLike,
+        v: npt.ArrayLike,
+        force: npt.ArrayLike | None,
         reference: TaskReference,
     ) -> ControlOutput:
         """One control step (:meth:`hic.HybridImpedanceController.compute`)."""
