@@ -120,7 +120,7 @@ def test_the_report_round_trips_through_json(report):
 
 def test_the_markdown_names_the_columns_and_the_machine(report):
     text = report.format_markdown()
-    assert "| case | robot | law | step µs (reference) |" in text
+    assert "| case | robot | law | step µs (python) |" in text
     assert "| ideal-model-based | planar_2link xy | model_based |" in text
     assert "| robot | nv |" in text
     assert f"machine: {report.machine.cpu}" in text

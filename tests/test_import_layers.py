@@ -156,7 +156,7 @@ LOCAL_IMPORTS_ALLOWED = {
     # The compiled step needs hic._core, the C++ extension: without it (a
     # source tree that was not built) hic still imports, and backend="auto"
     # falls back to the readable step.
-    ("hic.control.controller", "hic.control.backends.native"),
+    ("hic.control.backends.choice", "hic.control.backends.native"),
 }
 """Function-local imports of hic modules that stay, and why (all else is a top-level import)."""
 

@@ -1,6 +1,6 @@
 """The hybrid impedance controller: the glue around one control step.
 
-Data flows one way (``STYLE.md``):
+Data flows one way:
 
     (q, v, force) -> robot model (Eq. 9) -> constraint frame (Eqs. 2-5) and Ṙ
       -> selection (Eq. 11) -> impedance bracket (Eqs. 12-13)
@@ -18,30 +18,27 @@ warnings at construction, at the first compute and at first contact.
 
 from __future__ import annotations
 
-import math
 import warnings
 
 import numpy as np
 import numpy.typing as npt
 
 from hic._validation import as_effort_limit, check_positive
+from hic.control.backends.choice import backend_argument, choose_backend, make_backend
 from hic.control.backends.python import PythonStep
-from hic.control.constraint_frame import DEFAULT_MIN_TANGENTIAL_SPEED, ConstraintFrame
+from hic.control.constraint_frame import ConstraintFrame
 from hic.control.contact import ContactDetection, ContactDetector
 from hic.control.gains import ImpedanceGains
-from hic.control.impedance import compute_damping
 from hic.control.laws import ControlLaw, make_law
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
-from hic.control.selection import compute_selection, desired_force_vector
-from hic.control.stability import check_step_contact, effective_normal_inertia
-from hic.control.step import BACKENDS, LawDescription, StepBackend, StepDescription, StepState
+from hic.control.stability import check_step_contact, effective_normal_inertia, stiffness_estimate
+from hic.control.step import StepBackend, StepState, describe_step
 from hic.exceptions import (
     BackendStateUnavailable,
     ContactStabilityWarning,
     InvalidInput,
-    InvalidParameter,
     InvalidShape,
     NonFiniteInput,
     RedundancyWarning,
@@ -196,16 +193,23 @@ class HybridImpedanceController:
                 type(contact_detection).__name__,
             )
         self.contact_detection = contact_detection
-        self.environment_stiffness = _check_stiffness_estimate(environment_stiffness)
-        self.description = self._describe()
-        self.backend, self.backend_reason = _choose_backend(
-            _backend_argument(backend, fast), self.description
+        self.environment_stiffness = stiffness_estimate(environment_stiffness)
+        self.description = describe_step(
+            robot,
+            surface,
+            self.gains,
+            self.law,
+            control_period=self.control_period,
+            effort_limit=self.effort_limit,
+            contact_detection=contact_detection,
+            posture=posture,
+            rotating_frame_terms=rotating_frame_terms,
+            normal_only_feedback=tangential_force_feedback == "normal_only",
         )
-        self._step: StepBackend = (
-            _native_step(self.description)
-            if self.backend == "native"
-            else PythonStep(self.description)
+        self.backend, self.backend_reason = choose_backend(
+            backend_argument(backend, fast), self.description
         )
+        self._step: StepBackend = make_backend(self.backend, self.description)
         self._stability_checked_at_contact = False
         self._first_compute = True  # the first compute checks q against the joint limits
         if normal_inertia is not None:
@@ -220,36 +224,6 @@ class HybridImpedanceController:
                 RedundancyWarning,
                 stacklevel=2,
             )
-
-    def _describe(self) -> StepDescription:
-        """The step's constants, from the checked arguments."""
-        m, normal_row = self.task_dimension, self.normal_row
-        damping_position, damping_force, stiffness = self.gains.diagonals(m)
-        return StepDescription(
-            robot=self.robot,
-            surface=self.surface,
-            task_dimension=m,
-            force_dimension=self.translation_dimension,
-            normal_row=normal_row,
-            control_period=self.control_period,
-            alpha=self.gains.alpha,
-            damping_free=compute_damping(
-                damping_position, damping_force, compute_selection(m, normal_row, False)
-            ),
-            damping_contact=compute_damping(
-                damping_position, damping_force, compute_selection(m, normal_row, True)
-            ),
-            stiffness=stiffness,
-            desired_force_unit=desired_force_vector(m, normal_row, 1.0),
-            effort_limit=self.effort_limit,
-            law=LawDescription.of(self.law, m, self.control_period),
-            contact=self.contact_detection,
-            contact_timing=self.contact_detection.timing(self.control_period),
-            posture=self.posture,
-            rotating_frame_terms=self.rotating_frame_terms,
-            normal_only_feedback=self.tangential_force_feedback == "normal_only",
-            min_tangential_speed=DEFAULT_MIN_TANGENTIAL_SPEED,
-        )
 
     @property
     def state(self) -> StepState:
@@ -396,70 +370,6 @@ class HybridImpedanceController:
                 stacklevel=3,
             )
         return output
-
-
-def _check_stiffness_estimate(
-    value: float | tuple[float, float] | None,
-) -> tuple[float, float] | None:
-    """``environment_stiffness`` as a range (low, high) [N/m], or None."""
-    if value is None:
-        return None
-    if isinstance(value, (tuple, list)):
-        if len(value) != 2:
-            raise InvalidParameter(
-                "environment_stiffness", "k_e [N/m] or a range (low, high)", repr(value)
-            )
-        low = check_positive("environment_stiffness", value[0])
-        high = check_positive("environment_stiffness", value[1])
-        if low > high or not math.isfinite(high):
-            raise InvalidParameter(
-                "environment_stiffness", "a finite range (low, high) with low <= high", repr(value)
-            )
-        return (low, high)
-    stiffness = check_positive("environment_stiffness", value)
-    return (stiffness, stiffness)
-
-
-def _backend_argument(backend: object, fast: object) -> str:
-    """``backend`` checked, with the deprecated ``fast`` mapped onto it."""
-    if fast is not None:
-        if not isinstance(fast, bool):
-            raise InvalidInput("fast", "True or False (deprecated: use backend=)", repr(fast))
-        warnings.warn(
-            "HybridImpedanceController(fast=...) is deprecated: use backend='native' (fast=True) "
-            "or backend='python' (fast=False); the default backend='auto' runs the compiled step "
-            "wherever it can",
-            DeprecationWarning,
-            stacklevel=4,
-        )
-        if backend != "auto":
-            raise InvalidInput("fast", "no fast= together with backend=", f"backend={backend!r}")
-        return "native" if fast else "python"
-    if backend not in BACKENDS:
-        raise InvalidInput("backend", f"one of {list(BACKENDS)}", repr(backend))
-    return str(backend)
-
-
-def _choose_backend(backend: str, description: StepDescription) -> tuple[str, str]:
-    """The backend that runs the step and why."""
-    if backend == "python":
-        return "python", "backend='python' asked for the readable step"
-    from hic.control.backends.native import unsupported_reason
-
-    reason = unsupported_reason(description)
-    if reason is None:
-        why = "asked for" if backend == "native" else "the compiled step supports this controller"
-        return "native", f"backend={backend!r}: {why}"
-    if backend == "native":
-        raise InvalidInput("backend", "a controller the compiled step supports", reason)
-    return "python", f"the compiled step cannot run it: {reason}"
-
-
-def _native_step(description: StepDescription) -> StepBackend:
-    """The compiled step (imported here: ``hic._core`` loads on first use)."""
-    from hic.control.backends.native import NativeStep
-
-    return NativeStep(description)
 
 
 __all__ = ["TANGENTIAL_FORCE_FEEDBACK", "ControlOutput", "HybridImpedanceController"]

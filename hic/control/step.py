@@ -25,10 +25,14 @@ from typing import TYPE_CHECKING, ClassVar
 import numpy as np
 import numpy.typing as npt
 
+from hic.control.constraint_frame import DEFAULT_MIN_TANGENTIAL_SPEED
 from hic.control.contact import ContactDetection, DetectorTiming
+from hic.control.gains import ImpedanceGains
+from hic.control.impedance import compute_damping
 from hic.control.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
 from hic.control.posture import NullSpacePosture
 from hic.control.qfilter import QFilter
+from hic.control.selection import compute_selection, desired_force_vector
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
 
@@ -208,4 +212,60 @@ class StepBackend(abc.ABC):
         """A snapshot of the step's state (:class:`StepState`)."""
 
 
-__all__ = ["BACKENDS", "LawDescription", "StepBackend", "StepDescription", "StepState"]
+def describe_step(
+    robot: RobotModel,
+    surface: Surface,
+    gains: ImpedanceGains,
+    law: ControlLaw,
+    *,
+    control_period: float,
+    effort_limit: np.ndarray,
+    contact_detection: ContactDetection,
+    posture: NullSpacePosture | None,
+    rotating_frame_terms: bool,
+    normal_only_feedback: bool,
+) -> StepDescription:
+    """The description of a step from a controller's checked arguments.
+
+    The gains become the diagonals of Eq. (10) in Σ^c: B_d with B_pd on every
+    row out of contact and B_fd on the normal row in contact (S of Eq. (11)),
+    K_d, and f_d^c of Eq. (11) for λ_d = 1 N.
+    """
+    m = robot.task_dimension
+    normal_row = robot.task_axes.translation_dimension - 1
+    damping_position, damping_force, stiffness = gains.diagonals(m)
+    return StepDescription(
+        robot=robot,
+        surface=surface,
+        task_dimension=m,
+        force_dimension=robot.task_axes.translation_dimension,
+        normal_row=normal_row,
+        control_period=control_period,
+        alpha=gains.alpha,
+        damping_free=compute_damping(
+            damping_position, damping_force, compute_selection(m, normal_row, False)
+        ),
+        damping_contact=compute_damping(
+            damping_position, damping_force, compute_selection(m, normal_row, True)
+        ),
+        stiffness=stiffness,
+        desired_force_unit=desired_force_vector(m, normal_row, 1.0),
+        effort_limit=effort_limit,
+        law=LawDescription.of(law, m, control_period),
+        contact=contact_detection,
+        contact_timing=contact_detection.timing(control_period),
+        posture=posture,
+        rotating_frame_terms=rotating_frame_terms,
+        normal_only_feedback=normal_only_feedback,
+        min_tangential_speed=DEFAULT_MIN_TANGENTIAL_SPEED,
+    )
+
+
+__all__ = [
+    "BACKENDS",
+    "LawDescription",
+    "StepBackend",
+    "StepDescription",
+    "StepState",
+    "describe_step",
+]

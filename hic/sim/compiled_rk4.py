@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import pinocchio as pin
 
+from hic.control.backends.native import _JOINT_KINDS, model_description, native_surface
 from hic.control.backends.native_available import AVAILABLE
 from hic.model.surfaces import Cylinder, Plane, Sphere
 from hic.sim.environment import SpringEnvironment
@@ -45,7 +46,6 @@ class CompiledRk4:
         damping: np.ndarray | None,
     ) -> None:
         from hic import _core
-        from hic.control.backends.native import model_description, native_surface
 
         self.environment = environment
         surface = native_surface(None if environment is None else environment.surface)
@@ -110,8 +110,6 @@ def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
     or a :class:`~hic.model.surfaces.Plane`, :class:`~hic.model.surfaces.Sphere` or
     :class:`~hic.model.surfaces.Cylinder`.
     """
-    from hic.control.backends.native import _JOINT_KINDS
-
     if not AVAILABLE or not is_vector_space(model):
         return False
     if any(model.joints[i].shortname() not in _JOINT_KINDS for i in range(1, model.njoints)):

@@ -13,6 +13,7 @@ from hic.exceptions import InvalidInput
 from hic.model.robot import RobotModel
 from hic.sim.base import SimulatedPlant
 from hic.sim.environment import SpringEnvironment
+from hic.sim.mujoco_plant import MujocoPlant  # imports MuJoCo only when one is built
 from hic.sim.plant import Plant
 
 PLANTS = ("hic", "mujoco")
@@ -62,8 +63,6 @@ def make_plant(
             integrator=integrator,
         )
     if name == "mujoco":
-        from hic.sim.mujoco_plant import MujocoPlant  # imports MuJoCo only when it is built
-
         return MujocoPlant(
             robot,
             environment,

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import importlib.util
 import warnings
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -30,11 +30,9 @@ from hic._validation import describe
 from hic.control.step import BACKENDS
 from hic.exceptions import InvalidInput
 from hic.model.surfaces import Cylinder, Plane, Sphere
+from hic.sim.compiled_rk4 import CompiledRk4, supports
 from hic.sim.environment import SpringEnvironment
 from hic.sim.integrators import is_vector_space
-
-if TYPE_CHECKING:
-    from hic.sim.compiled_rk4 import CompiledRk4
 
 NATIVE_NEEDS = (
     "hic._core built, the RK4 integrator, vector-space 1-dof joints (revolute or prismatic) "
@@ -106,8 +104,6 @@ def unsupported_reason(
         environment: The spring environment, or None.
         integrator: ``"rk4"`` or ``"euler"``.
     """
-    from hic.sim.compiled_rk4 import supports
-
     if integrator != "rk4":
         return f"integrator {integrator!r} (the compiled plant runs RK4 only)"
     if importlib.util.find_spec("hic._core") is None:
@@ -156,7 +152,6 @@ def choose_backend(
         if backend == "native":
             raise InvalidInput(argument, NATIVE_NEEDS, f"a plant with {reason}")
         return BackendChoice("python", f"the compiled RK4 cannot run a plant with {reason}", None)
-    from hic.sim.compiled_rk4 import CompiledRk4
 
     native = CompiledRk4(model, frame_id, environment, damping)
     if backend == "native":

@@ -45,7 +45,7 @@ class BenchCase:
     control_period: float
     true_robot: RobotModel
     environment: SpringEnvironment
-    make_controller: Callable[[bool], HybridImpedanceController]
+    make_controller: Callable[[str], HybridImpedanceController]
     run: RunLoop
 
     @property

@@ -18,7 +18,11 @@ force while the wall acts continuously. The modules follow the analysis:
 """
 
 from hic.control.stability.boundary import max_stable_stiffness, stable_damping_interval
-from hic.control.stability.contact_check import check_controller_contact, check_step_contact
+from hic.control.stability.contact_check import (
+    check_controller_contact,
+    check_step_contact,
+    stiffness_estimate,
+)
 from hic.control.stability.design import ForceDampingDesign, design_force_damping
 from hic.control.stability.impact import (
     MIN_IMPACT_TICKS,
@@ -55,4 +59,5 @@ __all__ = [
     "max_stable_stiffness",
     "stability_map",
     "stable_damping_interval",
+    "stiffness_estimate",
 ]

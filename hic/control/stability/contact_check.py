@@ -8,8 +8,9 @@ controller (the controller builds on this module, not the reverse).
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -18,9 +19,62 @@ from hic._validation import check_positive
 from hic.control.stability.loop import LAWS, ContactLoop, _spectrum, contact_stability
 from hic.control.stability.report import describe_instability
 from hic.control.stability.worst_case import _range_samples
+from hic.exceptions import InvalidParameter
 
-if TYPE_CHECKING:
-    from hic.control.step import StepDescription
+
+class DescribedStep(Protocol):
+    """What :func:`check_step_contact` reads of a step's description.
+
+    (:class:`~hic.control.step.StepDescription` has it; typed by its fields
+    so that this module, below the step in the layers, does not import it.)
+    """
+
+    @property
+    def law(self) -> Any:
+        """The law (its ``kind`` and ``prototype``)."""
+
+    @property
+    def control_period(self) -> float:
+        """T [s]."""
+
+    @property
+    def alpha(self) -> float:
+        """α of Eq. (10)."""
+
+    @property
+    def damping_contact(self) -> np.ndarray:
+        """B_d in contact, shape (m,) [N s/m]."""
+
+    @property
+    def normal_row(self) -> int:
+        """The row of n̂ in Σ^c."""
+
+
+def stiffness_estimate(
+    value: float | tuple[float, float] | None,
+) -> tuple[float, float] | None:
+    """``environment_stiffness`` (a k_e [N/m], a range, or None) as a range (low, high), or None.
+
+    Raises:
+        InvalidParameter: If it is not a positive k_e or a finite range low <= high.
+    """
+    if value is None:
+        return None
+    if isinstance(value, (tuple, list)):
+        if len(value) != 2:
+            raise InvalidParameter(
+                "environment_stiffness", "k_e [N/m] or a range (low, high)", repr(value)
+            )
+        low = check_positive("environment_stiffness", value[0])
+        high = check_positive("environment_stiffness", value[1])
+        if low > high or not math.isfinite(high):
+            raise InvalidParameter(
+                "environment_stiffness", "a finite range (low, high) with low <= high", repr(value)
+            )
+        return (low, high)
+    stiffness = check_positive("environment_stiffness", value)
+    return (stiffness, stiffness)
+
 
 _DEFAULT_Q_CUTOFF_HZ = 60.0
 """Q-filter cut-off of the loop when the law carries no observer parameters [Hz]."""
@@ -61,7 +115,7 @@ def _check_contact(
 
 
 def check_step_contact(
-    description: StepDescription,
+    description: DescribedStep,
     environment_stiffness: npt.ArrayLike | None,
     normal_inertia: float,
 ) -> str | None:
@@ -148,4 +202,4 @@ def check_controller_contact(controller: object, normal_inertia: float) -> str |
     )
 
 
-__all__ = ["check_controller_contact", "check_step_contact"]
+__all__ = ["check_controller_contact", "check_step_contact", "stiffness_estimate"]
