@@ -92,7 +92,9 @@ def test_posture_does_not_change_the_task_acceleration(redundant_robot):
         posed = with_posture.compute(q, v, np.zeros(3), reference)
         plain = without.compute(q, v, np.zeros(3), reference)
         assert not posed.dynamics.inertia_regularized
-        np.testing.assert_allclose(posed.tau_null, posture.compute_torque(posed.dynamics), atol=0.0)
+        np.testing.assert_allclose(
+            posed.tau_null, posture.compute_torque(posed.dynamics), rtol=0, atol=1e-12
+        )
         np.testing.assert_allclose(
             posed.tau_unsaturated, plain.tau_unsaturated + posed.tau_null, atol=1e-12
         )
