@@ -55,9 +55,10 @@ def _assert_same_contact(compiled: Plant, numpy_plant: Plant) -> None:
 
 def _lockstep(robot, environment, q0, damping, torque, ticks) -> tuple[int, int]:
     """Step both plants with ``torque(tick)``; returns the ticks in and out of contact."""
-    numpy_plant = Plant(robot, environment, q0, compiled=False, joint_damping=damping)
-    compiled = Plant(robot, environment, q0, compiled=True, joint_damping=damping)
+    numpy_plant = Plant(robot, environment, q0, backend="python", joint_damping=damping)
+    compiled = Plant(robot, environment, q0, backend="native", joint_damping=damping)
     assert isinstance(compiled._compiled, CompiledRk4) and numpy_plant._compiled is None
+    assert (compiled.backend, numpy_plant.backend) == ("native", "python")
     _assert_same_contact(compiled, numpy_plant)
     in_contact = 0
     for tick in range(ticks):
@@ -144,7 +145,7 @@ def test_compiled_rk4_follows_the_numpy_rk4_on_the_panda(panda_robot, surface):
 def test_compiled_rk4_follows_a_moved_environment(planar_robot):
     # A wall assigned between steps: both plants evaluate the contact there again.
     q0 = solve_position_ik(planar_robot, np.array([0.399, 0.0]), np.array([0.0, 1.5]))
-    plants = [Plant(planar_robot, None, q0, compiled=c) for c in (True, False)]
+    plants = [Plant(planar_robot, None, q0, backend=b) for b in ("native", "python")]
     model, data = planar_robot.model, planar_robot.model.createData()
     jacobian = pin.computeFrameJacobian(
         model, data, q0, planar_robot.frame_id, pin.LOCAL_WORLD_ALIGNED
@@ -161,15 +162,15 @@ def test_compiled_rk4_follows_a_moved_environment(planar_robot):
             np.testing.assert_allclose(got.v, expected.v, atol=ATOL)
             _assert_same_contact(*plants)
             in_contact += got.force_normal > 0.0
-    assert plants[0]._compiled is not None and in_contact > 5
+    assert plants[0].backend == "native" and in_contact > 5
 
 
 def _tip(robot: RobotModel, q: np.ndarray) -> np.ndarray:
     return np.asarray(robot.frame_position(q), dtype=float)
 
 
-@pytest.mark.parametrize("compiled", [True, False])
-def test_a_sphere_centre_raises_the_surface_error(planar_robot, compiled):
+@pytest.mark.parametrize("backend", ["native", "python"])
+def test_a_sphere_centre_raises_the_surface_error(planar_robot, backend):
     # At a sphere's centre (a cylinder's axis) the normal is undefined: both
     # paths raise the surface's DegenerateSurface there, when the contact is
     # evaluated at the start and inside the RK4 steps.
@@ -177,9 +178,9 @@ def test_a_sphere_centre_raises_the_surface_error(planar_robot, compiled):
     centre = _tip(planar_robot, q0)
     sphere = SpringEnvironment(Sphere(centre, 0.05), STIFFNESS)
     with pytest.raises(DegenerateSurface) as info:
-        Plant(planar_robot, sphere, q0, compiled=compiled)
+        Plant(planar_robot, sphere, q0, backend=backend)
     np.testing.assert_allclose(info.value.point, centre, atol=ATOL)
-    plant = Plant(planar_robot, None, q0, compiled=compiled)
+    plant = Plant(planar_robot, None, q0, backend=backend)
     with pytest.raises(DegenerateSurface):
         plant.environment = sphere
     gravity = pin.computeGeneralizedGravity(planar_robot.model, planar_robot.model.createData(), q0)
@@ -187,7 +188,7 @@ def test_a_sphere_centre_raises_the_surface_error(planar_robot, compiled):
         plant.step(gravity)  # held still: every stage is at the centre
     np.testing.assert_allclose(info.value.point, centre, atol=ATOL)
     np.testing.assert_array_equal(plant.state.q, q0)  # back at the start of the period
-    assert (plant._compiled is not None) == compiled
+    assert plant.backend == backend
 
 
 def _native(robot: RobotModel, surface, damping=()):
@@ -223,10 +224,10 @@ def test_the_native_plant_reports_a_nan_depth(planar_robot):
         _native(planar_robot, None, damping=[0.1])
 
 
-@pytest.mark.parametrize("compiled", [True, False])
-def test_a_non_finite_state_is_plant_diverged(planar_robot, compiled):
+@pytest.mark.parametrize("backend", ["native", "python"])
+def test_a_non_finite_state_is_plant_diverged(planar_robot, backend):
     plane = SpringEnvironment(Plane((1.0, 0.0, 0.0), -0.4), STIFFNESS)
-    plant = Plant(planar_robot, plane, [0.1, 1.5], effort_limit=np.inf, compiled=compiled)
+    plant = Plant(planar_robot, plane, [0.1, 1.5], effort_limit=np.inf, backend=backend)
     with pytest.raises(PlantDiverged, match=r"no longer finite"):
         plant.step([1e300, -1e300])
     np.testing.assert_array_equal(plant.state.q, [0.1, 1.5])
@@ -234,25 +235,25 @@ def test_a_non_finite_state_is_plant_diverged(planar_robot, compiled):
 
 def test_compiled_is_used_only_where_it_applies(planar_robot):
     q0 = np.array([0.1, 1.5])
-    assert Plant(planar_robot, None, q0)._compiled is not None  # the default where supported
+    assert Plant(planar_robot, None, q0).backend == "native"  # the default where supported
     plane = SpringEnvironment(Plane((1.0, 0.0, 0.0), -0.5))
-    assert Plant(planar_robot, plane, q0)._compiled is not None
-    assert Plant(planar_robot, None, q0, integrator="euler")._compiled is None
-    assert Plant(planar_robot, None, q0, compiled=False)._compiled is None
+    assert Plant(planar_robot, plane, q0).backend == "native"
+    assert Plant(planar_robot, None, q0, integrator="euler").backend == "python"
+    assert Plant(planar_robot, None, q0, backend="python").backend == "python"
     implicit = SpringEnvironment(ImplicitSurface(lambda x: x[0] - 0.5))
     assert not supports(planar_robot.model, implicit)
-    assert Plant(planar_robot, implicit, q0)._compiled is None  # a user's φ: the NumPy path
-    with pytest.raises(InvalidInput, match=r"^compiled.*plane, sphere or cylinder"):
-        Plant(planar_robot, implicit, q0, compiled=True)
+    assert Plant(planar_robot, implicit, q0).backend == "python"  # a user's φ: the NumPy path
+    with pytest.raises(InvalidInput, match=r"^backend.*plane, sphere or cylinder"):
+        Plant(planar_robot, implicit, q0, backend="native")
     arm = continuous_arm()  # not a vector space: the NumPy path
     q_arm = np.array([1.0, 0.0, 0.3])
     assert not supports(arm.model, None)
-    assert Plant(arm, None, q_arm)._compiled is None
-    with pytest.raises(InvalidInput, match=r"^compiled.*vector-space") as info:
-        Plant(arm, None, q_arm, compiled=True)
+    assert Plant(arm, None, q_arm).backend == "python"
+    with pytest.raises(InvalidInput, match=r"^backend.*vector-space") as info:
+        Plant(arm, None, q_arm, backend="native")
     assert "numba" not in str(info.value) and "hic[fast]" not in str(info.value)
-    with pytest.raises(InvalidInput, match=r"^compiled"):
-        Plant(planar_robot, None, q0, compiled="yes")
+    with pytest.raises(InvalidInput, match=r"^backend"):
+        Plant(planar_robot, None, q0, backend="yes")
 
 
 def test_supports_requires_the_joint_kinds_the_extension_rebuilds(planar_robot):
