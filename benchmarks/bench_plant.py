@@ -14,7 +14,7 @@ in one process:
 * ``rk4 stage``: one RK4 stage of the default plant, compiled
   (``hic._core.PlantRk4``, C++: :mod:`hic.sim.compiled_rk4`; ``Plant.step`` at
   25 RK4 steps, divided by 100 evaluations); ``rk4 step`` is four of them;
-* ``numpy stage``: the same with ``compiled=False`` (the NumPy reference).
+* ``numpy stage``: the same with ``backend="python"`` (the NumPy reference).
 
 ``Plant.step``'s once-per-period work (input check, divergence check, the
 ``PlantState``) is included, spread over the substeps. Then the paper's 3-s

@@ -237,7 +237,7 @@ def test_a_non_finite_state_inside_the_substeps_is_plant_diverged(
         SpringEnvironment(sphere),
         _q(planar_robot, (0.39, 0.0)),
         integrator=integrator,
-        compiled=False,
+        backend="python",
     )
     original, calls = pin.aba, []
 
