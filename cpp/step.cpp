@@ -110,38 +110,43 @@ void selection(int m, int normal_row, bool in_contact, double* s, double* sf) {
   for (int i = 0; i < m; ++i) sf[i] = 1.0 - s[i];
 }
 
-int step_core(const Params& p, State& st, Output& o, const Inputs& in, const Terms& t) {
-  const int m = p.m, k = p.k, nv = p.nv, nr = p.normal_row;
-  int status = check_inputs(p, in);
-  if (status != STATUS_OK) return status;
-  status = task_dynamics(p, in, t, o);
-  if (status != STATUS_OK) return status;
-  // The orientation error log3(R_d Rᵀ) of a pose task (hic.control.impedance.compute_task_error).
-  double rotation_error[3] = {0.0, 0.0, 0.0};
-  if (p.pose) {
-    double relative[9];
-    matmul_bt(in.rotation_desired, o.ee_rotation, relative, 3, 3, 3);
-    rotation::log3(relative, rotation_error);
-  }
-  const double* W = o.inertia;
-  const double* vel = o.velocity;
+namespace {
 
-  // --- the surface and the constraint frame, Eqs. (2)-(5)
-  double normal3[3], distance;
-  if (!surfaces::distance_and_normal(p.surface, o.position, &distance, normal3))
+// What the parts of one step hand each other before the commit.
+struct Scratch {
+  double tangent[K_MAX];      // the constraint frame's tangent, to hold
+  double distance;            // δ [m]
+  double acc_c[M_MAX];        // r̈_d = R ẍ_d (+ Ṙ ẋ_d)
+  double frv[M_MAX] = {};     // Ṙ ẋ
+  contact::Decision decision;
+  double force_world[M_MAX] = {};  // the tared force fed back, world [N]
+  double force_c[M_MAX];           // R of it [N]
+  double s[M_MAX], sf[M_MAX];      // S, S̃ of Eq. (11)
+  double imp[M_MAX];               // the bracket of Eq. (12)
+  double disturbance[M_MAX] = {};  // f_dist of Eq. (16)
+  double estimate[M_MAX];          // Q f_dist
+  bool has_disturbance = false;
+  double tfw[M_MAX];  // Rᵀ f: the task force in the world [N]
+};
+
+// The surface and the constraint frame, Eqs. (2)-(5): R (into out.rotation),
+// Ṙ (out.rotation_rate), r̈_d and Ṙ ẋ.
+int constraint_frame(const Params& p, const State& st, const Inputs& in, Output& o,
+                     Scratch& w) {
+  const int m = p.m, k = p.k;
+  double normal3[3];
+  if (!surfaces::distance_and_normal(p.surface, o.position, &w.distance, normal3))
     return STATUS_DEGENERATE;
   double normal[K_MAX], planar_norm;
   if (!frame::task_normal(normal3, k, normal, &planar_norm)) return STATUS_DEGENERATE;
-  double tangent[K_MAX], Rk[K_MAX * K_MAX];
+  double Rk[K_MAX * K_MAX];
   frame::constraint_rotation(normal, in.velocity_desired, st.has_tangent ? st.tangent : nullptr,
-                             p.min_tangential_speed, k, Rk, tangent);
+                             p.min_tangential_speed, k, Rk, w.tangent);
   double* R = o.rotation;
   frame::expand_to_task(Rk, k, m, R);
-  double acc_c[M_MAX];  // r̈_d = R ẍ_d (+ Ṙ ẋ_d)
-  matvec(R, in.acceleration_desired, acc_c, m, m);
+  matvec(R, in.acceleration_desired, w.acc_c, m, m);
   for (int i = 0; i < m * m; ++i) o.rotation_rate[i] = 0.0;
-  double frv[M_MAX] = {};  // Ṙ ẋ
-  bool still = false;      // Ṙ = 0: a plane, and no turn of ẋ_d
+  bool still = false;  // Ṙ = 0: a plane, and no turn of ẋ_d
   if (p.surface.flat()) {
     still = k == 2;
     if (!still) {
@@ -150,83 +155,92 @@ int step_core(const Params& p, State& st, Output& o, const Inputs& in, const Ter
         if (in.acceleration_desired[i] != 0.0) still = false;
     }
   }
-  if (p.rotating_frame_terms && !still) {
-    status = rotating_frame(p, in, normal3, planar_norm, Rk, o, acc_c, frv);
-    if (status != STATUS_OK) return status;
-  }
+  if (p.rotating_frame_terms && !still)
+    return rotating_frame(p, in, normal3, planar_norm, Rk, o, w.acc_c, w.frv);
+  return STATUS_OK;
+}
 
-  // --- contact detection, the force in Σ^c
-  contact::Decision decision;
-  contact::propose(p.contact, st.detector, in.force, R + nr * m, distance, k, &decision);
-  const bool in_contact = decision.in_contact;
-  double* tared = decision.tared;
+// Contact detection, the force in Σ^c, S of Eq. (11), the error of Eq. (13)
+// (into out.error_world) and the bracket of Eq. (12).
+void contact_and_bracket(const Params& p, const State& st, const Inputs& in,
+                         const double* rotation_error, Output& o, Scratch& w) {
+  const int m = p.m, k = p.k, nr = p.normal_row;
+  const double* R = o.rotation;
+  contact::propose(p.contact, st.detector, in.force, R + nr * m, w.distance, k, &w.decision);
+  const bool in_contact = w.decision.in_contact;
+  double* tared = w.decision.tared;
   if (p.normal_only_feedback) {  // feed back λ n̂ only (tangential_force_feedback)
     double along = 0.0;
     for (int i = 0; i < k; ++i) along += tared[i] * R[nr * m + i];
     for (int i = 0; i < k; ++i) tared[i] = along * R[nr * m + i];
   }
-  double force_world[M_MAX] = {};
-  for (int i = 0; i < k; ++i) force_world[i] = tared[i];
-  double force_c[M_MAX];
-  matvec(R, force_world, force_c, m, m);
-
-  // --- S of Eq. (11), the error, the bracket of Eq. (12)
-  double s[M_MAX], sf[M_MAX];
-  selection(m, nr, in_contact, s, sf);
+  for (int i = 0; i < k; ++i) w.force_world[i] = tared[i];
+  matvec(R, w.force_world, w.force_c, m, m);
+  selection(m, nr, in_contact, w.s, w.sf);
   double* err = o.error_world;
   for (int i = 0; i < k; ++i) err[i] = in.position_desired[i] - o.position[i];
   if (m == 6)
     for (int i = 0; i < 3; ++i) err[3 + i] = rotation_error[i];
   double vd_c[M_MAX], v_c[M_MAX], pe_c[M_MAX];
   matvec(R, in.velocity_desired, vd_c, m, m);
-  matvec(R, vel, v_c, m, m);
+  matvec(R, o.velocity, v_c, m, m);
   matvec(R, err, pe_c, m, m);
-  double imp[M_MAX];
   laws::impedance_force(in_contact ? p.damping_contact : p.damping_free, p.stiffness, p.alpha,
-                        s, sf, vd_c, v_c, pe_c, in.force_desired, nr, force_c, m, imp);
+                        w.s, w.sf, vd_c, v_c, pe_c, in.force_desired, nr, w.force_c, m, w.imp);
+}
 
-  // --- the law: Eq. (14) (model-based) or Eqs. (15)-(19) (DOB)
+// The law: Eq. (14) (model-based) or Eqs. (15)-(19) (DOB), f into
+// out.task_force_c, and Rᵀ f.
+int task_force(const Params& p, const State& st, Output& o, Scratch& w) {
+  const int m = p.m;
+  const double* R = o.rotation;
+  const double* W = o.inertia;
   double RW[M_MAX * M_MAX], Wc[M_MAX * M_MAX];
   matmul(R, W, RW, m, m, m);
   matmul_bt(RW, R, Wc, m, m, m);  // W_c = R W Rᵀ
   double wfr[M_MAX];
-  matvec(Wc, frv, wfr, m, m);
+  matvec(Wc, w.frv, wfr, m, m);
   double* f = o.task_force_c;
-  double disturbance[M_MAX] = {};
-  double estimate[M_MAX];  // Q f_dist
-  for (int i = 0; i < m; ++i) estimate[i] = st.estimate[i];
-  bool has_disturbance = false;
+  for (int i = 0; i < m; ++i) w.estimate[i] = st.estimate[i];
   if (!p.dob) {
     double bias_c[M_MAX];  // η_c = R η − W_c Ṙ ẋ
     matvec(R, o.bias_force, bias_c, m, m);
     for (int i = 0; i < m; ++i) bias_c[i] = bias_c[i] - wfr[i];
-    laws::model_based_force(Wc, s, acc_c, imp, bias_c, force_c, m, f);
+    laws::model_based_force(Wc, w.s, w.acc_c, w.imp, bias_c, w.force_c, m, f);
   } else {
     if (st.has_previous && st.has_applied) {  // f_dist of Eq. (16), Q of Eq. (19)
       double accel[M_MAX];
-      for (int i = 0; i < m; ++i) accel[i] = (vel[i] - st.previous_velocity[i]) / p.control_period;
-      if (!laws::disturbance(st.applied, W, accel, force_world, m, disturbance))
+      for (int i = 0; i < m; ++i)
+        accel[i] = (o.velocity[i] - st.previous_velocity[i]) / p.control_period;
+      if (!laws::disturbance(st.applied, W, accel, w.force_world, m, w.disturbance))
         return STATUS_BAD_DISTURBANCE;
-      laws::qfilter_output(p.q_numerator, disturbance, st.z1, m, estimate);
-      has_disturbance = true;
+      laws::qfilter_output(p.q_numerator, w.disturbance, st.z1, m, w.estimate);
+      w.has_disturbance = true;
     }
     double reference[M_MAX], rest[M_MAX];
-    laws::dob_reference_force(Wc, s, acc_c, imp, force_c, m, reference);
-    matvec(R, estimate, rest, m, m);
+    laws::dob_reference_force(Wc, w.s, w.acc_c, w.imp, w.force_c, m, reference);
+    matvec(R, w.estimate, rest, m, m);
     for (int i = 0; i < m; ++i) f[i] = reference[i] - wfr[i] + rest[i];
   }
+  matvec_t(R, f, w.tfw, m, m);
+  return STATUS_OK;
+}
 
-  // --- τ = Jᵀ Rᵀ f (+ posture), then priority saturation
-  double tfw[M_MAX];  // Rᵀ f: the task force in the world
-  matvec_t(R, f, tfw, m, m);
+// τ = Jᵀ Rᵀ f (+ posture), checked finite, then priority saturation.
+int joint_torque(const Params& p, const Inputs& in, const Terms& t, Output& o,
+                 const Scratch& w) {
+  const int m = p.m, nv = p.nv, nr = p.normal_row;
+  const bool in_contact = w.decision.in_contact;
+  const double* R = o.rotation;
+  const double* f = o.task_force_c;
   double tau_task[NV_MAX];
-  matvec_t(o.jacobian, tfw, tau_task, m, nv);
+  matvec_t(o.jacobian, w.tfw, tau_task, m, nv);
   if (p.posture) {
     linalg::symmetric_from_upper(t.mass, nv, o.mass_matrix);  // crba fills the upper triangle
     double torque[NV_MAX];
     torque::posture_torque(o.mass_matrix, t.nle, p.posture_configuration, p.posture_stiffness,
                            p.posture_damping, in.q, in.v, nv, torque);
-    torque::null_space_torque(o.jacobian, W, o.minv_jt, torque, m, nv, o.tau_null);
+    torque::null_space_torque(o.jacobian, o.inertia, o.minv_jt, torque, m, nv, o.tau_null);
   } else {
     for (int i = 0; i < nv; ++i) o.tau_null[i] = 0.0;
   }
@@ -256,37 +270,70 @@ int step_core(const Params& p, State& st, Output& o, const Inputs& in, const Ter
   double scales[3];
   o.saturated = torque::saturated_torque(parts, count, p.effort_limit, nv, o.tau, scales);
   o.task_scale = o.saturated ? scales[in_contact ? 2 : 0] : 1.0;
+  return STATUS_OK;
+}
 
-  // --- commit (nothing above failed)
-  for (int i = 0; i < k; ++i) st.tangent[i] = tangent[i];
+// The transactional commit of a step in which nothing failed: the state,
+// then the results that only copy.
+void commit(const Params& p, State& st, const Inputs& in, const Terms& t, Output& o,
+            const Scratch& w) {
+  const int m = p.m, k = p.k, nv = p.nv;
+  const bool in_contact = w.decision.in_contact;
+  for (int i = 0; i < k; ++i) st.tangent[i] = w.tangent[i];
   st.has_tangent = true;
   o.first_contact = in_contact && !st.detector.in_contact;
-  st.detector = decision.next;
+  st.detector = w.decision.next;
   if (p.dob) {
-    if (has_disturbance) {
-      laws::qfilter_update(p.q_numerator, p.q_denominator, disturbance, estimate, m, st.z1, st.z2);
-      for (int i = 0; i < m; ++i) st.estimate[i] = estimate[i];
+    if (w.has_disturbance) {
+      laws::qfilter_update(p.q_numerator, p.q_denominator, w.disturbance, w.estimate, m, st.z1,
+                           st.z2);
+      for (int i = 0; i < m; ++i) st.estimate[i] = w.estimate[i];
     }
-    for (int i = 0; i < m; ++i) st.previous_velocity[i] = vel[i];
+    for (int i = 0; i < m; ++i) st.previous_velocity[i] = o.velocity[i];
     st.has_previous = true;
     if (o.saturated) {  // the task force the saturated torque applies: W J M⁻¹ τ
       double tmp[M_MAX];
       matvec_t(o.minv_jt, o.tau, tmp, nv, m);
-      matvec(W, tmp, st.applied, m, m);
+      matvec(o.inertia, tmp, st.applied, m, m);
     } else {
-      for (int i = 0; i < m; ++i) st.applied[i] = tfw[i];
+      for (int i = 0; i < m; ++i) st.applied[i] = w.tfw[i];
     }
     st.has_applied = true;
   }
   o.in_contact = in_contact;
-  o.contact_gated = decision.gated;
-  o.force_normal = force_c[nr];
+  o.contact_gated = w.decision.gated;
+  o.force_normal = w.force_c[p.normal_row];
   for (int i = 0; i < k; ++i) st.force_last[i] = in.force[i];
   for (int i = 0; i < p.nq; ++i) o.q[i] = in.q[i];
   for (int i = 0; i < nv; ++i) o.v[i] = in.v[i];
   for (int i = 0; i < m; ++i) o.jacobian_dot_v[i] = t.drift[i];
   for (int i = 0; i < nv; ++i) o.nonlinear_effects[i] = t.nle[i];
   for (int i = 0; i < m; ++i) o.estimate[i] = p.dob ? st.estimate[i] : 0.0;
+}
+
+}  // namespace
+
+int step_core(const Params& p, State& st, Output& o, const Inputs& in, const Terms& t) {
+  int status = check_inputs(p, in);
+  if (status != STATUS_OK) return status;
+  status = task_dynamics(p, in, t, o);
+  if (status != STATUS_OK) return status;
+  // The orientation error log3(R_d Rᵀ) of a pose task (hic.control.impedance.compute_task_error).
+  double rotation_error[3] = {0.0, 0.0, 0.0};
+  if (p.pose) {
+    double relative[9];
+    matmul_bt(in.rotation_desired, o.ee_rotation, relative, 3, 3, 3);
+    rotation::log3(relative, rotation_error);
+  }
+  Scratch w;
+  status = constraint_frame(p, st, in, o, w);
+  if (status != STATUS_OK) return status;
+  contact_and_bracket(p, st, in, rotation_error, o, w);
+  status = task_force(p, st, o, w);
+  if (status != STATUS_OK) return status;
+  status = joint_torque(p, in, t, o, w);
+  if (status != STATUS_OK) return status;
+  commit(p, st, in, t, o, w);
   return STATUS_OK;
 }
 

@@ -117,6 +117,25 @@ void bind_testing(nb::module_& parent) {
                                            size(applied), out.data());
     return nb::make_tuple(ok, out);
   });
+  mod.def("qfilter_output", [](const Vec& numerator, const Vec& input, const Vec& z1) {
+    Vec out(size(input));
+    hic::laws::qfilter_output(numerator.data(), input.data(), z1.data(), size(input), out.data());
+    return out;
+  });
+  mod.def("qfilter_update", [](const Vec& numerator, const Vec& denominator, const Vec& input,
+                               const Vec& output, Vec z1, Vec z2) {
+    hic::laws::qfilter_update(numerator.data(), denominator.data(), input.data(), output.data(),
+                              size(input), z1.data(), z2.data());
+    return nb::make_tuple(z1, z2);
+  });
+  mod.def("posture_torque", [](const Mat& mass, const Vec& nle, const Vec& configuration,
+                               const Vec& stiffness, const Vec& damping, const Vec& q,
+                               const Vec& v) {
+    Vec out(size(v));
+    hic::torque::posture_torque(mass.data(), nle.data(), configuration.data(), stiffness.data(),
+                                damping.data(), q.data(), v.data(), size(v), out.data());
+    return out;
+  });
   mod.def("null_space_torque",
           [](const Mat& J, const Mat& W, const Mat& minv_jt, const Vec& torque) {
             Vec out(size(torque));

@@ -3,7 +3,8 @@
 One test per concept, on random inputs (seeded): the surfaces' δ, n̂ and
 ṅ, the constraint frame R and Ṙ, the contact detector, the selection, the
 bracket of Eq. (12), the laws of Eq. (14) and Eqs. (16), (18), the
-null-space projection and priority saturation.
+Q-filter of Eq. (19), the posture torque and its null-space projection,
+and priority saturation.
 """
 
 from __future__ import annotations
@@ -23,10 +24,12 @@ from hic.control.contact import ContactDetection, ContactDetector
 from hic.control.impedance import compute_impedance_force
 from hic.control.laws.disturbance_observer import compute_disturbance, compute_dob_reference_force
 from hic.control.laws.model_based import compute_model_based_force
+from hic.control.posture import NullSpacePosture, PostureGains, compute_null_space_torque
+from hic.control.qfilter import QFilter
 from hic.control.saturation import compute_saturated_torque
 from hic.control.selection import compute_selection, desired_force_vector
 from hic.model.surfaces import Cylinder, Plane, Sphere
-from hic.model.task_space import TaskAxes
+from hic.model.task_space import TaskAxes, TaskDynamics
 
 ATOL = 1e-12
 """The compiled and the readable functions agree to this."""
@@ -198,6 +201,69 @@ def test_null_space_projection_and_saturation():
         assert saturated == result.saturated
         np.testing.assert_allclose(tau, result.tau, rtol=0, atol=ATOL)
         np.testing.assert_allclose(scales, result.scales, rtol=0, atol=ATOL)
+
+
+@pytest.mark.parametrize("m", [2, 3, 6])
+def test_qfilter_output_and_update(m):
+    rng = np.random.default_rng(6)
+    reference = QFilter(cutoff_hz=rng.uniform(5.0, 60.0), sample_period=0.002, dimension=m)
+    reference.reset(rng.normal(size=m))
+    numerator, denominator = reference.numerator, reference.denominator
+    z1, z2 = reference._z1.copy(), reference._z2.copy()
+    for _ in range(50):
+        signal = rng.normal(size=m) * 10.0
+        output = T.qfilter_output(numerator, signal, z1)
+        np.testing.assert_allclose(output, reference.output(signal), rtol=0, atol=ATOL)
+        z1, z2 = T.qfilter_update(numerator, denominator, signal, output, z1, z2)
+        reference.advance(signal, reference.output(signal))
+        np.testing.assert_allclose(z1, reference._z1, rtol=0, atol=ATOL)
+        np.testing.assert_allclose(z2, reference._z2, rtol=0, atol=ATOL)
+
+
+def _random_dynamics(rng: np.random.Generator, robot, m: int) -> TaskDynamics:
+    nv = robot.nv
+    jacobian = rng.normal(size=(m, nv))
+    mass = rng.normal(size=(nv, nv))
+    mass = mass @ mass.T + np.eye(nv)
+    minv_jt = np.linalg.solve(mass, jacobian.T)
+    return TaskDynamics(
+        q=rng.uniform(-1.0, 1.0, robot.nq),
+        v=rng.normal(size=nv),
+        position=rng.normal(size=3),
+        rotation=np.eye(3),
+        velocity=rng.normal(size=m),
+        jacobian=jacobian,
+        jacobian_dot_v=rng.normal(size=m),
+        mass_matrix=mass,
+        nonlinear_effects=rng.normal(size=nv) * 5.0,
+        inertia=np.linalg.inv(jacobian @ minv_jt),
+        bias_force=rng.normal(size=m),
+        mass_matrix_inv_jacobian_t=minv_jt,
+    )
+
+
+def test_posture_torque_and_null_space(panda_robot):
+    rng = np.random.default_rng(7)
+    for _ in range(30):
+        gains = PostureGains(rng.uniform(10.0, 200.0, panda_robot.nv), rng.uniform(0.0, 30.0))
+        posture = NullSpacePosture(panda_robot, rng.uniform(-1.0, 1.0, panda_robot.nq), gains)
+        dynamics = _random_dynamics(rng, panda_robot, 3)
+        torque = T.posture_torque(
+            dynamics.mass_matrix,
+            dynamics.nonlinear_effects,
+            posture.configuration,
+            posture.stiffness,
+            posture.damping,
+            dynamics.q,
+            dynamics.v,
+        )
+        projected = T.null_space_torque(
+            dynamics.jacobian, dynamics.inertia, dynamics.mass_matrix_inv_jacobian_t, torque
+        )
+        np.testing.assert_allclose(
+            projected, compute_null_space_torque(dynamics, torque), rtol=0, atol=ATOL
+        )
+        np.testing.assert_allclose(projected, posture.compute_torque(dynamics), rtol=0, atol=ATOL)
 
 
 def test_params_come_from_the_description_only():
