@@ -10,9 +10,10 @@
 //   + getFrameClassicalAcceleration + computeMinverse + nonLinearEffects
 //   (+ crba for a null-space posture)
 //
-// and hands the terms to hic::step::step_core (step.cpp). Python's
-// hic/control/backends/native_shell.py turns a failed status into the
-// readable step's exception.
+// and hands the terms to hic::step::step_core (step.cpp). `Step` is the
+// Kernel that hic._core.Shell (step_shell.hpp, the one-call fast path) runs;
+// Python's hic/control/backends/native_shell.py turns a failed status into
+// the readable step's exception.
 
 #include <nanobind/eigen/dense.h>
 #include <nanobind/nanobind.h>
@@ -38,6 +39,7 @@
 #include "model.hpp"
 #include "rotation.hpp"
 #include "step.hpp"
+#include "step_shell.hpp"
 
 namespace nb = nanobind;
 namespace pin = pinocchio;
@@ -48,7 +50,7 @@ using Vector = nb::ndarray<const double, nb::ndim<1>, nb::c_contig, nb::device::
 using Matrix3 = nb::ndarray<const double, nb::shape<3, 3>, nb::c_contig, nb::device::cpu>;
 namespace S = hic::step;
 
-class Step {
+class Step : public hic::shell::Kernel {
  public:
   // The step's constants and the model as hic::model::Description lists it (model.hpp).
   Step(const S::Params& params, const std::vector<std::string>& kinds,
@@ -108,6 +110,21 @@ class Step {
                           Eigen::Matrix4d(data_.oMf[frame_].toHomogeneousMatrix()));
   }
 
+  const S::Params& kernel_params() const override { return params_; }
+  const S::Output& kernel_output() const override { return output_; }
+
+  // Pinocchio at (q, v), then the step (inputs of the step's sizes).
+  int run_inputs(const S::Inputs& in) override {
+    // A non-finite q or v only makes Pinocchio's results NaN: the step
+    // checks q and v first and returns STATUS_BAD_INPUT before it uses them.
+    const Eigen::Map<const Eigen::VectorXd> q(in.q, model_.nq), v(in.v, model_.nv);
+    compute_terms(q, v, params_.posture);
+    const Eigen::Matrix4d placement = data_.oMf[frame_].toHomogeneousMatrix();
+    const S::Terms terms{jacobian_.data(), drift_.data(), minv_.data(),
+                         data_.nle.data(), mass_.data(), placement.data()};
+    return S::step_core(params_, state_, output_, in, terms);
+  }
+
   S::Params params_;
   S::State state_;
   S::Output output_;
@@ -144,16 +161,8 @@ class Step {
         v_in.shape(0) != static_cast<std::size_t>(nv) || force.shape(0) != k ||
         pd.shape(0) != k || vd.shape(0) != m || ad.shape(0) != m)
       return S::STATUS_BAD_SHAPE;
-    // A non-finite q or v only makes Pinocchio's results NaN: the step
-    // checks q and v first and returns STATUS_BAD_INPUT before it uses them.
-    const Eigen::Map<const Eigen::VectorXd> q(q_in.data(), nq), v(v_in.data(), nv);
-    compute_terms(q, v, params_.posture);
-    const Eigen::Matrix4d placement = data_.oMf[frame_].toHomogeneousMatrix();
-    const S::Inputs inputs{q_in.data(), v_in.data(), force.data(), pd.data(), vd.data(),
-                           ad.data(), fd, params_.pose ? rd.data() : identity_.data(), trusted};
-    const S::Terms terms{jacobian_.data(), drift_.data(), minv_.data(),
-                         data_.nle.data(), mass_.data(), placement.data()};
-    return S::step_core(params_, state_, output_, inputs, terms);
+    return run_inputs({q_in.data(), v_in.data(), force.data(), pd.data(), vd.data(), ad.data(),
+                       fd, params_.pose ? rd.data() : identity_.data(), trusted});
   }
 
   pin::Model model_;
@@ -179,6 +188,7 @@ NB_MODULE(_core, mod) {
   mod.attr("COMPILER") = "unknown compiler " HIC_OPTIMIZATION;
 #endif
   bind_step_types(mod);
+  hic::shell::bind_shell(mod);  // Kernel, Step's base, first
   mod.def(
       "log3",
       [](Matrix3 rotation) {
@@ -190,7 +200,7 @@ NB_MODULE(_core, mod) {
   mod.def(
       "is_rotation", [](Matrix3 rotation) { return hic::rotation::is_rotation(rotation.data()); },
       nb::arg("matrix").noconvert(), "The step's check of a reference rotation.");
-  nb::class_<Step>(mod, "Step", "One controller's compiled step: its model, params, state, output.")
+  nb::class_<Step, hic::shell::Kernel>(mod, "Step", "One controller's compiled step: its model, params, state, output.")
       .def(nb::init<const S::Params&, const std::vector<std::string>&, const std::vector<int>&,
                     const std::vector<double>&, const std::vector<double>&,
                     const std::vector<double>&, const std::vector<double>&,

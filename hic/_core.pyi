@@ -368,6 +368,39 @@ class Output:
     @property
     def force_normal(self) -> float: ...
 
+class Kernel:
+    """The base of hic._core.Step: what a Shell runs."""
+
+class Shell:
+    """The compiled step's one-call fast path (cpp/step_shell.hpp) and its Python fallback."""
+
+    def __init__(
+        self,
+        step: object,
+        reference_type: object,
+        output_type: object,
+        constants: dict,
+        force_hold: object,
+        selection_free: object,
+        selection_contact: object,
+        buffer: object,
+        force_last: object,
+        fallback: object,
+        max_force: float,
+        ndarray_type: object,
+        float64: object,
+        probe: object,
+        probe_address: int,
+    ) -> None: ...
+    def step(
+        self, q: object | None, v: object | None, force: object | None, reference: object | None
+    ) -> object:
+        """One step: the output, or the fallback's (which raises the readable error)."""
+
+    @property
+    def fast(self) -> bool:
+        """Whether numpy's array layout matched (else every call falls back)."""
+
 def log3(
     rotation: Annotated[
         NDArray[numpy.float64], dict(shape=(3, 3), order="C", device="cpu", writable=False)
@@ -382,7 +415,7 @@ def is_rotation(
 ) -> bool:
     """The step's check of a reference rotation."""
 
-class Step:
+class Step(Kernel):
     """One controller's compiled step: its model, params, state, output."""
 
     def __init__(

@@ -237,7 +237,7 @@ class NativeStep(StepBackend):
         self._bind()
 
     def _bind(self) -> None:
-        """The compiled step and the views of its state and output (again after unpickling)."""
+        """The compiled step, its shell, the views of its state and output (again on unpickling)."""
         from hic import _core
 
         d = self.description
@@ -263,12 +263,17 @@ class NativeStep(StepBackend):
         }
         # The entries of every LazyControlOutput that do not change from step to step.
         self.output_constants = {"_layout": layout, "_dob": self.dob}
+        self._shell = native_shell.make_shell(self)
+        # step() is the shell's one C++ call (no Python frame between
+        # controller.compute and the compiled step); the method below documents it.
+        vars(self)["step"] = self._shell.step
 
     def __getstate__(self) -> dict[str, object]:
         """The Python state and the compiled state's bytes (the rest is rebuilt by ``_bind``)."""
         state = dict(self.__dict__)
         for name in ("call", "call_trusted", "kernel_state", "force_last", "flat", "out"):
             del state[name]
+        del state["_shell"], state["step"]
         del state["output_constants"]
         state["_native"] = self._native.state.snapshot()
         if self.force_hold.last is not None:  # a view of the compiled state: copied
@@ -290,7 +295,11 @@ class NativeStep(StepBackend):
         force: object,
         reference: TaskReference,
     ) -> ControlOutput:
-        """One control step (:meth:`hic.HybridImpedanceController.compute`), validated once."""
+        """One control step (:meth:`hic.HybridImpedanceController.compute`), validated once.
+
+        Each instance replaces this method by ``hic._core.Shell.step``, the
+        same call without this Python frame (:func:`native_shell.make_shell`).
+        """
         return native_shell.step(self, q, v, force, reference)
 
     def run_trusted(

@@ -1,14 +1,18 @@
 """The validate-once shell of the compiled step, and its lazily built output.
 
-:func:`step` is :meth:`hic.control.backends.native.NativeStep.step`. It
-accepts the common case of every input in one cheap check (float64 arrays
-of the right shapes, a finite force, a λ_d in range) and sends anything
-else through the readable step's validation (:mod:`hic._validation`,
-:func:`~hic.control.reference.validate_reference`,
+:meth:`hic.control.backends.native.NativeStep.step` is ``hic._core.Shell.step``
+(``cpp/step_shell.hpp``, made by :func:`make_shell`), one C++ call. It
+accepts the common case of every input in one cheap check (float64 numpy
+arrays of the right shapes, a TaskReference with a float λ_d in range),
+runs the compiled step on their memory and builds the output as
+:func:`_output` does; it sends anything else, and any failed status,
+through :func:`_step_checked`: the readable step's validation
+(:mod:`hic._validation`, :func:`~hic.control.reference.validate_reference`,
 ``RobotModel.validate_state``, :class:`~hic.control.force_hold.ForceHold`),
 so that a bad input raises exactly the readable step's error. The compiled
-kernel checks finiteness and returns a status; a failed status is turned
-into the readable step's exception before any state changes.
+kernel checks finiteness, the force's magnitude and the reference rotation
+and returns a status; a failed status is turned into the readable step's
+exception before any state changes.
 
 The step's results are one flat buffer (``hic._core.Output.buffer``, its
 fields at the offsets of ``Output.fields``).
@@ -21,7 +25,9 @@ dataclasses.
 
 from __future__ import annotations
 
+import functools
 import math
+import weakref
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
@@ -125,6 +131,35 @@ _BUILDERS["selection"] = _selection
 _BUILDERS["disturbance_estimate"] = _disturbance_estimate
 
 
+def make_shell(backend: NativeStep) -> Any:
+    """The ``hic._core.Shell`` of a backend: its fast path, and :func:`_step_checked` as fallback.
+
+    The shell holds the backend only weakly (a proxy in the fallback), so
+    that the backend, which owns the shell, is freed with its controller.
+    """
+    from hic import _core
+
+    probe = np.arange(6.0).reshape(2, 3)  # checks numpy's array layout (cpp/step_shell.cpp)
+    free, contact = backend.selections[False], backend.selections[True]
+    return _core.Shell(
+        step=backend._native,
+        reference_type=TaskReference,
+        output_type=LazyControlOutput,
+        constants=backend.output_constants,
+        force_hold=backend.force_hold,
+        selection_free=free,
+        selection_contact=contact,
+        buffer=backend.flat,
+        force_last=backend.force_last,
+        fallback=functools.partial(_step_checked, weakref.proxy(backend)),
+        max_force=MAX_FORCE,
+        ndarray_type=np.ndarray,
+        float64=np.dtype(np.float64),
+        probe=probe,
+        probe_address=probe.ctypes.data,
+    )
+
+
 def step(
     backend: NativeStep,
     q: Any,
@@ -134,40 +169,22 @@ def step(
 ) -> ControlOutput:
     """One compiled step: the same checks and the same result as the readable step.
 
-    The compiled step (``hic._core``) takes float64 C-contiguous arrays only
-    (anything else is a ``TypeError`` there) and checks their shapes, their
-    finiteness, the force's magnitude and the reference rotation, returning
-    a status before it changes any state. Anything it does not accept goes
-    through :func:`_step_checked`, the readable step's validation in the
-    readable step's order, so that a bad input raises the readable step's error.
+    The shell's fast path (``hic._core.Shell.step``) takes float64
+    C-contiguous numpy arrays only and checks their shapes, their
+    finiteness, the force's magnitude and the reference rotation through
+    the kernel's status before it changes any state. Anything it does not
+    accept goes through :func:`_step_checked`, the readable step's
+    validation in the readable step's order, so that a bad input raises
+    the readable step's error.
     """
-    if type(reference) is TaskReference:
-        force_normal = reference.force_normal
-        if type(force_normal) is float and 0.0 <= force_normal <= MAX_FORCE:
-            try:
-                result = backend.call(
-                    q,
-                    v,
-                    force,
-                    reference.position,
-                    reference.velocity,
-                    reference.acceleration,
-                    force_normal,
-                    reference.rotation if backend.pose else backend.rotation_dummy,
-                )
-            except TypeError:  # not float64 C-contiguous arrays: converted or refused below
-                pass
-            else:
-                if not result[0]:  # STATUS_OK
-                    backend.force_hold.accept(backend.force_last)  # the kernel's copy
-                    return _output(backend, result, False)
-    return _step_checked(backend, q, v, force, reference)
+    result: ControlOutput = backend._shell.step(q, v, force, reference)
+    return result
 
 
-_HOLD_STACKLEVEL = 5
+_HOLD_STACKLEVEL = 3
 """The force-hold warning's level from :func:`_step_checked`: the caller of ``compute``
-(``ForceHold.commit`` adds one: ``_step_checked`` < ``step`` < ``NativeStep.step`` <
-``compute`` < its caller)."""
+(``ForceHold.commit`` adds one: ``_step_checked`` < ``compute`` < its caller; the
+shell's ``Shell.step`` that calls the fallback is C++, not a Python frame)."""
 
 
 def _step_checked(
@@ -240,11 +257,12 @@ def _raise_failure(
     """Raise the exception the readable step raises for a failed compiled step."""
     from hic._core import Status
 
-    if status == Status.SINGULAR:
+    code = Status(status)  # the kernel returns an int; Status is not an IntEnum
+    if code == Status.SINGULAR:
         raise SingularConfiguration(np.asarray(q).tolist(), "J M⁻¹ Jᵀ is not invertible")
-    if status == Status.BAD_DISTURBANCE:
+    if code == Status.BAD_DISTURBANCE:
         raise NonFiniteResult("the disturbance f_dist of Eq. (16)")
-    if status == Status.BAD_TORQUE:
+    if code == Status.BAD_TORQUE:
         raise NonFiniteResult("the joint torque")
     # Bad input or a degenerate surface: the readable step's checks raise
     # before it changes any state.
@@ -257,4 +275,4 @@ def _raise_failure(
     raise NonFiniteResult("the compiled control step")
 
 
-__all__ = ["LazyControlOutput", "step"]
+__all__ = ["LazyControlOutput", "make_shell", "step"]
