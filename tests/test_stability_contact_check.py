@@ -87,7 +87,7 @@ def test_the_chosen_cutoff_separates_the_dob_verdicts():
 
 @pytest.mark.parametrize("other", [STABLE_B, UNSTABLE_B])
 def test_controller_check_judges_the_normal_row_of_a_per_axis_gain(other):
-    stable = _controller(_per_axis(STABLE_B, UNSTABLE_B if other == STABLE_B else other))
+    stable = _controller(_per_axis(STABLE_B, other))
     assert check_controller_contact(stable, PAPER_INERTIA) is None
     unstable = _controller(_per_axis(UNSTABLE_B, STABLE_B))
     message = check_controller_contact(unstable, PAPER_INERTIA)
