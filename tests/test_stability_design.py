@@ -134,3 +134,20 @@ def test_a_design_is_reported_at_its_worst_sample_not_its_best():
     )
     assert ratio == pytest.approx(design.damping_ratio, abs=FINE_ATOL)
     assert margin == pytest.approx(design.margin, abs=FINE_ATOL)
+
+
+def test_the_reported_margin_is_the_verification_samples_worst_too():
+    # Here the least damped sample is not the least stable one (DOB, a late force, T = 4 ms):
+    # the margin reported must be the worst over the verification samples as well.
+    period, alpha, stiffness, inertia = 0.004, 1.05, (6.6e4, 1.2e5), (0.44, 2.93)
+    design = _quiet_design(0.2, alpha, stiffness, inertia, period, law="dob", delay_ticks=1)
+    k, w = (
+        a.ravel()
+        for a in np.meshgrid(
+            _samples(*stiffness, 12.0, 25), _samples(*inertia, 8.0, 9), indexing="ij"
+        )
+    )
+    loop = ContactLoop(period, float(k[0]), alpha, 1.0, float(w[0]), "dob", delay_ticks=1)
+    radius, ratio = _spectrum(loop, k, alpha, design.damping_force, w)
+    assert float(1.0 - radius.max()) >= design.margin - EXACT_ATOL
+    assert float(ratio.min()) >= design.damping_ratio - EXACT_ATOL
