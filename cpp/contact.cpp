@@ -9,21 +9,19 @@ namespace hic::contact {
 
 using hic::linalg::py_max;
 using hic::linalg::py_min;
-using hic::step::BEHIND_SURFACE_FACTOR;
-using hic::step::OFF_FACTOR;
 
-void thresholds(const hic::step::ContactParams& p, double noise, bool behind_surface,
-                double* on, double* off) {
+void thresholds(const ContactParams& p, double noise, bool behind_surface, double* on,
+                double* off) {
   const double scaled = p.noise_factor * noise;
   *on = py_max(p.on_threshold, behind_surface ? scaled * BEHIND_SURFACE_FACTOR : scaled);
   *off = py_max(p.off_threshold, OFF_FACTOR * scaled);
 }
 
-void propose(const hic::step::ContactParams& p, const hic::step::DetectorState& s,
-             const double* force, const double* normal, double distance, int k, Decision* d) {
-  hic::step::DetectorState& next = d->next;
+void propose(const ContactParams& p, const DetectorState& s, const double* force,
+             const double* normal, double distance, int k, Decision* d) {
+  DetectorState& next = d->next;
   next = s;
-  const bool clear = p.has_gate && distance < -p.gate;
+  const bool clear = p.has_distance_gate_m && distance < -p.distance_gate_m;
   if (p.auto_tare && clear && !s.tared) {  // running mean and variance away from the surface
     next.samples = s.samples + 1 < p.tare_max_samples ? s.samples + 1 : p.tare_max_samples;
     const double weight = 1.0 / next.samples;

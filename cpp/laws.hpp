@@ -4,7 +4,19 @@
 // m x m matrices row-major, diagonals as vectors.
 #pragma once
 
+#include "fields.hpp"
+
 namespace hic::laws {
+
+// hic.control.step.LawDescription's Q-filter, field by field under the
+// Python names (fields.hpp): hic.control.backends.native fills it by name.
+#define HIC_LAW_PARAMS(FIELD, ARRAY)                                              \
+  ARRAY(double, q_numerator, 3, "(b0, b1, b2) of the Q-filter of Eq. (19) (DOB).") \
+  ARRAY(double, q_denominator, 3, "(1, a1, a2) of the same (DOB).")
+
+struct LawParams {
+  HIC_DECLARE_FIELDS(HIC_LAW_PARAMS)
+};
 
 // B_d (S ṙ_d − ṙ) + K_d S (r_d − r) + α (S̃ f_d^c − f^c), Eq. (12)
 // (compute_impedance_force; f_d^c is λ_d on the normal row).

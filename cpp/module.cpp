@@ -118,7 +118,7 @@ class Step : public hic::shell::Kernel {
     // A non-finite q or v only makes Pinocchio's results NaN: the step
     // checks q and v first and returns STATUS_BAD_INPUT before it uses them.
     const Eigen::Map<const Eigen::VectorXd> q(in.q, model_.nq), v(in.v, model_.nv);
-    compute_terms(q, v, params_.posture);
+    compute_terms(q, v, params_.has_posture);
     const Eigen::Matrix4d placement = data_.oMf[frame_].toHomogeneousMatrix();
     const S::Terms terms{jacobian_.data(), drift_.data(), minv_.data(),
                          data_.nle.data(), mass_.data(), placement.data()};

@@ -214,7 +214,7 @@ int task_force(const Params& p, const State& st, Output& o, Scratch& w) {
         accel[i] = (o.velocity[i] - st.previous_velocity[i]) / p.control_period;
       if (!laws::disturbance(st.applied, W, accel, w.force_world, m, w.disturbance))
         return STATUS_BAD_DISTURBANCE;
-      laws::qfilter_output(p.q_numerator, w.disturbance, st.z1, m, w.estimate);
+      laws::qfilter_output(p.law.q_numerator, w.disturbance, st.z1, m, w.estimate);
       w.has_disturbance = true;
     }
     double reference[M_MAX], rest[M_MAX];
@@ -235,11 +235,11 @@ int joint_torque(const Params& p, const Inputs& in, const Terms& t, Output& o,
   const double* f = o.task_force_c;
   double tau_task[NV_MAX];
   matvec_t(o.jacobian, w.tfw, tau_task, m, nv);
-  if (p.posture) {
+  if (p.has_posture) {
     linalg::symmetric_from_upper(t.mass, nv, o.mass_matrix);  // crba fills the upper triangle
     double torque[NV_MAX];
-    torque::posture_torque(o.mass_matrix, t.nle, p.posture_configuration, p.posture_stiffness,
-                           p.posture_damping, in.q, in.v, nv, torque);
+    torque::posture_torque(o.mass_matrix, t.nle, p.posture.configuration, p.posture.stiffness,
+                           p.posture.damping, in.q, in.v, nv, torque);
     torque::null_space_torque(o.jacobian, o.inertia, o.minv_jt, torque, m, nv, o.tau_null);
   } else {
     for (int i = 0; i < nv; ++i) o.tau_null[i] = 0.0;
@@ -285,8 +285,8 @@ void commit(const Params& p, State& st, const Inputs& in, const Terms& t, Output
   st.detector = w.decision.next;
   if (p.dob) {
     if (w.has_disturbance) {
-      laws::qfilter_update(p.q_numerator, p.q_denominator, w.disturbance, w.estimate, m, st.z1,
-                           st.z2);
+      laws::qfilter_update(p.law.q_numerator, p.law.q_denominator, w.disturbance, w.estimate, m,
+                           st.z1, st.z2);
       for (int i = 0; i < m; ++i) st.estimate[i] = w.estimate[i];
     }
     for (int i = 0; i < m; ++i) st.previous_velocity[i] = o.velocity[i];

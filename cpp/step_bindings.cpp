@@ -1,7 +1,10 @@
-// hic._core.Surface, ContactParams, Params, DetectorState, State, Output:
-// the typed structs of step_types.hpp for Python. Scalars are attributes,
-// fixed arrays are numpy views of the struct's own storage (writable for
-// Params and State, read-only for Output), alive as long as the struct.
+// hic._core.Surface, ContactParams, LawParams, PostureParams, Params,
+// DetectorState, State, Output: the typed structs of step_types.hpp and of
+// the concepts' headers for Python. Scalars are attributes, fixed arrays are
+// numpy views of the struct's own storage (writable for Params and State,
+// read-only for Output), alive as long as the struct. A concept's struct is
+// bound from its field list (fields.hpp, HIC_BIND_FIELDS): adding a field
+// to the list adds it here.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
 #include <nanobind/stl/string.h>
@@ -51,18 +54,49 @@ void plain_data(nb::class_<C>& cls) {
       });
 }
 
+// The members of a struct bound from its field list, and FIELDS, their
+// names in order (what hic.control.backends.native fills by name).
+template <class C>
+struct Fields {
+  nb::class_<C>& cls;
+  nb::list names;
+
+  template <class T>
+  void scalar(const char* name, T C::*member, const char* doc) {
+    cls.def_rw(name, member, doc);
+    names.append(name);
+  }
+  template <std::size_t N>
+  void vector(const char* name, double (C::*member)[N], const char* doc) {
+    array(cls, name, member, doc);
+    names.append(name);
+  }
+};
+
+#define HIC_BIND_FIELD_(type, name, init, doc) fields.scalar(#name, &Struct::name, doc);
+#define HIC_BIND_ARRAY_(type, name, size, doc) fields.vector(#name, &Struct::name, doc);
+// Binds every field of LIST, the field list of TYPE, on its nb::class_ CLS.
+#define HIC_BIND_FIELDS(TYPE, CLS, LIST)             \
+  {                                                  \
+    using Struct = TYPE;                             \
+    Fields<Struct> fields{CLS, nb::list()};          \
+    LIST(HIC_BIND_FIELD_, HIC_BIND_ARRAY_)           \
+    CLS.attr("FIELDS") = nb::tuple(fields.names);    \
+  }
+
 }  // namespace
 
 void bind_step_types(nb::module_& mod) {
   namespace S = hic::step;
+  namespace C = hic::contact;
   namespace F = hic::surfaces;
   mod.attr("NV_MAX") = S::NV_MAX;
   mod.attr("SURFACE_NONE") = F::NONE;
   mod.attr("SURFACE_PLANE") = F::PLANE;
   mod.attr("SURFACE_SPHERE") = F::SPHERE;
   mod.attr("SURFACE_CYLINDER") = F::CYLINDER;
-  mod.attr("BEHIND_SURFACE_FACTOR") = S::BEHIND_SURFACE_FACTOR;
-  mod.attr("OFF_FACTOR") = S::OFF_FACTOR;
+  mod.attr("BEHIND_SURFACE_FACTOR") = C::BEHIND_SURFACE_FACTOR;
+  mod.attr("OFF_FACTOR") = C::OFF_FACTOR;
   nb::enum_<S::Status>(mod, "Status", "What a compiled step returns (cpp/step_types.hpp).")
       .value("OK", S::STATUS_OK)
       .value("BAD_INPUT", S::STATUS_BAD_INPUT)
@@ -76,29 +110,24 @@ void bind_step_types(nb::module_& mod) {
 
   nb::class_<F::Surface> surface(mod, "Surface",
                                  "A closed-form surface (cpp/surfaces.hpp): plane, sphere, cylinder.");
-  surface.def(nb::init<>())
-      .def_rw("kind", &F::Surface::kind, "SURFACE_NONE, _PLANE, _SPHERE or _CYLINDER.")
-      .def_rw("offset", &F::Surface::offset, "Plane: b of φ = a·x + b.")
-      .def_rw("gradient_norm", &F::Surface::gradient_norm, "Plane: ‖a‖.")
-      .def_rw("radius", &F::Surface::radius, "Sphere, cylinder: the radius [m].");
-  array(surface, "vector", &F::Surface::vector, "Plane: a; sphere: the centre; cylinder: a point.");
-  array(surface, "axis", &F::Surface::axis, "Plane: a/‖a‖; cylinder: the unit axis.");
+  surface.def(nb::init<>());
+  HIC_BIND_FIELDS(F::Surface, surface, HIC_SURFACE_FIELDS)
 
-  nb::class_<S::ContactParams> contact(mod, "ContactParams",
-                                       "hic.control.contact.ContactDetection in control ticks.");
-  contact.def(nb::init<>())
-      .def_rw("on_threshold", &S::ContactParams::on_threshold)
-      .def_rw("off_threshold", &S::ContactParams::off_threshold)
-      .def_rw("noise_factor", &S::ContactParams::noise_factor)
-      .def_rw("has_noise_std", &S::ContactParams::has_noise_std)
-      .def_rw("noise_std", &S::ContactParams::noise_std)
-      .def_rw("dwell_ticks", &S::ContactParams::dwell_ticks)
-      .def_rw("smoothing", &S::ContactParams::smoothing)
-      .def_rw("has_gate", &S::ContactParams::has_gate)
-      .def_rw("gate", &S::ContactParams::gate)
-      .def_rw("auto_tare", &S::ContactParams::auto_tare)
-      .def_rw("tare_max_samples", &S::ContactParams::tare_max_samples)
-      .def_rw("force_in_free_motion", &S::ContactParams::force_in_free_motion);
+  nb::class_<C::ContactParams> contact(
+      mod, "ContactParams",
+      "hic.control.contact.ContactDetection and its DetectorTiming (cpp/contact.hpp).");
+  contact.def(nb::init<>());
+  HIC_BIND_FIELDS(C::ContactParams, contact, HIC_CONTACT_PARAMS)
+
+  nb::class_<hic::laws::LawParams> law(mod, "LawParams",
+                                       "hic.control.step.LawDescription's Q-filter (cpp/laws.hpp).");
+  law.def(nb::init<>());
+  HIC_BIND_FIELDS(hic::laws::LawParams, law, HIC_LAW_PARAMS)
+
+  nb::class_<hic::torque::PostureParams> posture(
+      mod, "PostureParams", "hic.control.posture.NullSpacePosture (cpp/torque.hpp).");
+  posture.def(nb::init<>());
+  HIC_BIND_FIELDS(hic::torque::PostureParams, posture, HIC_POSTURE_PARAMS)
 
   nb::class_<S::Params> params(mod, "Params",
                                "Every constant of one compiled step (a StepDescription).");
@@ -112,6 +141,8 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("rotating_frame_terms", &S::Params::rotating_frame_terms)
       .def_rw("surface", &S::Params::surface)
       .def_rw("dob", &S::Params::dob)
+      .def_rw("law", &S::Params::law)
+      .def_rw("has_posture", &S::Params::has_posture)
       .def_rw("posture", &S::Params::posture)
       .def_rw("max_task_inertia", &S::Params::max_task_inertia)
       .def_rw("alpha", &S::Params::alpha)
@@ -119,26 +150,15 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("contact", &S::Params::contact)
       .def_rw("control_period", &S::Params::control_period)
       .def_rw("normal_only_feedback", &S::Params::normal_only_feedback);
-  array(params, "q_numerator", &S::Params::q_numerator, "b0, b1, b2 of the Q-filter.");
-  array(params, "q_denominator", &S::Params::q_denominator, "1, a1, a2 of the Q-filter.");
   array(params, "damping_free", &S::Params::damping_free, "B_d out of contact (m used).");
   array(params, "damping_contact", &S::Params::damping_contact, "B_d in contact (m used).");
   array(params, "stiffness", &S::Params::stiffness, "K_d (m used).");
   array(params, "effort_limit", &S::Params::effort_limit, "Actuator limits (nv used).");
-  array(params, "posture_configuration", &S::Params::posture_configuration, "q_0 (nv used).");
-  array(params, "posture_stiffness", &S::Params::posture_stiffness, "K_q (nv used).");
-  array(params, "posture_damping", &S::Params::posture_damping, "D_q (nv used).");
 
-  nb::class_<S::DetectorState> detector(mod, "DetectorState", "The contact detector's memory.");
-  detector.def(nb::init<>())
-      .def_rw("in_contact", &S::DetectorState::in_contact)
-      .def_rw("candidate_ticks", &S::DetectorState::candidate_ticks)
-      .def_rw("filtered", &S::DetectorState::filtered)
-      .def_rw("variance", &S::DetectorState::variance)
-      .def_rw("samples", &S::DetectorState::samples)
-      .def_rw("tared", &S::DetectorState::tared);
-  array(detector, "bias", &S::DetectorState::bias, "The running bias (k used) [N].");
-  array(detector, "fixed_bias", &S::DetectorState::fixed_bias, "The tare's bias (k used) [N].");
+  nb::class_<C::DetectorState> detector(mod, "DetectorState",
+                                        "The contact detector's memory (cpp/contact.hpp).");
+  detector.def(nb::init<>());
+  HIC_BIND_FIELDS(C::DetectorState, detector, HIC_DETECTOR_STATE)
   plain_data(detector);
 
   nb::class_<S::State> state(mod, "State", "What a compiled step remembers between ticks.");

@@ -1,21 +1,21 @@
 // The compiled step's typed parameters, state and results, bound to Python
-// by module.cpp (hic._core.Params, State, Output): Python fills Params once
-// from a hic.control.step.StepDescription, reads State for StepState and
-// reads Output through numpy views.
+// by step_bindings.cpp (hic._core.Params, State, Output): Python fills Params
+// once from a hic.control.step.StepDescription, reads State for StepState and
+// reads Output through numpy views. Each concept's own parameters and state
+// (ContactParams, DetectorState, Surface, LawParams, PostureParams) live in
+// the concept's header, declared once by a field list (fields.hpp).
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "contact.hpp"
+#include "dimensions.hpp"
+#include "laws.hpp"
 #include "surfaces.hpp"
+#include "torque.hpp"
 
 namespace hic::step {
-
-// Largest number of joint velocities (and, doubled, of configuration entries).
-inline constexpr int NV_MAX = 32;
-inline constexpr int NQ_MAX = 2 * NV_MAX;
-inline constexpr int M_MAX = 6;  // task dimension
-inline constexpr int K_MAX = 3;  // force dimension
 
 // What step_core returns.
 enum Status : int {
@@ -34,25 +34,6 @@ enum Status : int {
 inline constexpr double FORCE_SQUARED_FAST = (1e6 * (1.0 - 1e-9)) * (1e6 * (1.0 - 1e-9));
 // |R Rᵀ - I| and the handedness error allowed for a reference rotation.
 inline constexpr double ROTATION_TOLERANCE = 1e-6;
-// The contact thresholds' factors (hic.control.contact BEHIND_SURFACE_FACTOR, OFF_FACTOR).
-inline constexpr double BEHIND_SURFACE_FACTOR = 0.4;
-inline constexpr double OFF_FACTOR = 0.2;
-
-// hic.control.contact.ContactDetection in control ticks.
-struct ContactParams {
-  double on_threshold = 0.0;   // [N]
-  double off_threshold = 0.0;  // [N]
-  double noise_factor = 0.0;
-  bool has_noise_std = false;
-  double noise_std = 0.0;      // [N], if has_noise_std
-  int dwell_ticks = 0;
-  double smoothing = 1.0;
-  bool has_gate = false;
-  double gate = 0.0;           // distance_gate_m [m], if has_gate
-  bool auto_tare = false;
-  int tare_max_samples = 1;
-  bool force_in_free_motion = false;
-};
 
 // Every constant of one step (hic.control.step.StepDescription).
 struct Params {
@@ -61,41 +42,26 @@ struct Params {
   bool rotating_frame_terms = false;
   hic::surfaces::Surface surface;
   bool dob = false;                 // the DOB law, else the model-based one
-  bool posture = false;
+  hic::laws::LawParams law;         // the DOB's Q-filter
+  bool has_posture = false;
+  hic::torque::PostureParams posture;
   double max_task_inertia = 0.0;    // [kg]; inf: no cap
   double alpha = 0.0;
   double min_tangential_speed = 0.0;
-  ContactParams contact;
+  hic::contact::ContactParams contact;
   double control_period = 0.0;      // [s]
-  double q_numerator[3] = {0.0, 0.0, 0.0};    // b0, b1, b2
-  double q_denominator[3] = {1.0, 0.0, 0.0};  // 1, a1, a2
   double damping_free[M_MAX] = {};
   double damping_contact[M_MAX] = {};
   double stiffness[M_MAX] = {};
   double effort_limit[NV_MAX] = {};
-  double posture_configuration[NV_MAX] = {};
-  double posture_stiffness[NV_MAX] = {};
-  double posture_damping[NV_MAX] = {};
   bool normal_only_feedback = false;
-};
-
-// The contact detector's memory (hic.control.contact._DetectorState and the tare).
-struct DetectorState {
-  bool in_contact = false;
-  int candidate_ticks = 0;
-  double filtered = 0.0;
-  double bias[K_MAX] = {};
-  double variance = 0.0;
-  int samples = 0;
-  bool tared = false;
-  double fixed_bias[K_MAX] = {};
 };
 
 // What the step remembers between ticks.
 struct State {
   bool has_tangent = false;
   double tangent[K_MAX] = {};
-  DetectorState detector;
+  hic::contact::DetectorState detector;
   // The DOB: ẋ and the applied task force of the last step, Q f_dist, the Q-filter's state.
   bool has_previous = false;
   double previous_velocity[M_MAX] = {};

@@ -3,6 +3,8 @@
 // implementation for the control step (step.cpp) and the plant (plant.cpp).
 #pragma once
 
+#include "fields.hpp"
+
 namespace hic::surfaces {
 
 // Surface::kind.
@@ -15,18 +17,18 @@ inline constexpr int CYLINDER = 3;
 // undefined (hic.model.surfaces._GRADIENT_EPS).
 inline constexpr double GRADIENT_EPS = 1e-12;
 
+// One struct for the three kinds (fields.hpp): hic.control.backends.native
+// fills it by name from a Plane, Sphere or Cylinder (native_surface).
+#define HIC_SURFACE_FIELDS(FIELD, ARRAY)                                                  \
+  FIELD(int, kind, NONE, "SURFACE_NONE, _PLANE, _SPHERE or _CYLINDER.")                   \
+  ARRAY(double, vector, 3, "Plane: a of φ = a·x + b; sphere: the centre; cylinder: a point.") \
+  FIELD(double, offset, 0.0, "Plane: b.")                                                 \
+  FIELD(double, gradient_norm, 1.0, "Plane: ‖a‖ (Plane.gradient_norm).")                  \
+  ARRAY(double, axis, 3, "Plane: a/‖a‖ (Plane.unit_normal); cylinder: the unit axis.")    \
+  FIELD(double, radius, 0.0, "Sphere and cylinder: the radius [m].")
+
 struct Surface {
-  int kind = NONE;
-  // Plane: a of φ = a·x + b; sphere: the centre; cylinder: a point of the axis.
-  double vector[3] = {0.0, 0.0, 0.0};
-  // Plane: b.
-  double offset = 0.0;
-  // Plane: ‖a‖ (Plane.gradient_norm).
-  double gradient_norm = 1.0;
-  // Plane: a/‖a‖ (Plane.unit_normal); cylinder: the unit axis.
-  double axis[3] = {0.0, 0.0, 0.0};
-  // Sphere and cylinder: the radius [m].
-  double radius = 0.0;
+  HIC_DECLARE_FIELDS(HIC_SURFACE_FIELDS)
   // Plane: the normal does not turn (Surface.flat).
   bool flat() const { return kind == PLANE; }
 };

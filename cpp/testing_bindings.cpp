@@ -74,8 +74,8 @@ void bind_testing(nb::module_& parent) {
                                          k, rate.data());
     return rate;
   });
-  mod.def("propose_contact", [](const hic::step::ContactParams& p,
-                                const hic::step::DetectorState& s, const Vec& force,
+  mod.def("propose_contact", [](const hic::contact::ContactParams& p,
+                                const hic::contact::DetectorState& s, const Vec& force,
                                 const Vec& normal, double distance) {
     hic::contact::Decision d;
     hic::contact::propose(p, s, force.data(), normal.data(), distance, size(force), &d);

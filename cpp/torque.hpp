@@ -2,7 +2,22 @@
 // priority saturation (hic.control.saturation).
 #pragma once
 
+#include "dimensions.hpp"
+#include "fields.hpp"
+
 namespace hic::torque {
+
+// hic.control.posture.NullSpacePosture (on joints whose configuration is a
+// vector), field by field under the Python names (fields.hpp):
+// hic.control.backends.native fills it by name.
+#define HIC_POSTURE_PARAMS(FIELD, ARRAY)                                         \
+  ARRAY(double, configuration, hic::step::NV_MAX, "q_0 (nv used).")               \
+  ARRAY(double, stiffness, hic::step::NV_MAX, "K_q (nv used) [1/s²].")            \
+  ARRAY(double, damping, hic::step::NV_MAX, "D_q (nv used) [1/s].")
+
+struct PostureParams {
+  HIC_DECLARE_FIELDS(HIC_POSTURE_PARAMS)
+};
 
 // τ_0 = M (K_q (q_0 − q) − D_q q̇) + h, the posture's torque (NullSpacePosture.compute_torque
 // before the projection). M is nv x nv row-major.

@@ -55,83 +55,144 @@ class Surface:
     @kind.setter
     def kind(self, arg: int, /) -> None: ...
     @property
+    def vector(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Plane: a of φ = a·x + b; sphere: the centre; cylinder: a point."""
+
+    @property
     def offset(self) -> float:
-        """Plane: b of φ = a·x + b."""
+        """Plane: b."""
 
     @offset.setter
     def offset(self, arg: float, /) -> None: ...
     @property
     def gradient_norm(self) -> float:
-        """Plane: ‖a‖."""
+        """Plane: ‖a‖ (Plane.gradient_norm)."""
 
     @gradient_norm.setter
     def gradient_norm(self, arg: float, /) -> None: ...
     @property
+    def axis(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Plane: a/‖a‖ (Plane.unit_normal); cylinder: the unit axis."""
+
+    @property
     def radius(self) -> float:
-        """Sphere, cylinder: the radius [m]."""
+        """Sphere and cylinder: the radius [m]."""
 
     @radius.setter
     def radius(self, arg: float, /) -> None: ...
-    @property
-    def vector(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """Plane: a; sphere: the centre; cylinder: a point."""
 
-    @property
-    def axis(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """Plane: a/‖a‖; cylinder: the unit axis."""
+    FIELDS: tuple = ...
 
 class ContactParams:
-    """hic.control.contact.ContactDetection in control ticks."""
+    """hic.control.contact.ContactDetection and its DetectorTiming (cpp/contact.hpp)."""
 
     def __init__(self) -> None: ...
     @property
-    def on_threshold(self) -> float: ...
+    def on_threshold(self) -> float:
+        """Floor of the on-threshold [N]."""
+
     @on_threshold.setter
     def on_threshold(self, arg: float, /) -> None: ...
     @property
-    def off_threshold(self) -> float: ...
+    def off_threshold(self) -> float:
+        """Floor of the off-threshold [N]."""
+
     @off_threshold.setter
     def off_threshold(self, arg: float, /) -> None: ...
     @property
-    def noise_factor(self) -> float: ...
+    def noise_factor(self) -> float:
+        """The thresholds' multiple of the noise σ̂."""
+
     @noise_factor.setter
     def noise_factor(self, arg: float, /) -> None: ...
     @property
-    def has_noise_std(self) -> bool: ...
+    def has_noise_std(self) -> bool:
+        """A known noise_std (else estimated)."""
+
     @has_noise_std.setter
     def has_noise_std(self, arg: bool, /) -> None: ...
     @property
-    def noise_std(self) -> float: ...
+    def noise_std(self) -> float:
+        """The known sensor noise σ [N], if has_noise_std."""
+
     @noise_std.setter
     def noise_std(self, arg: float, /) -> None: ...
     @property
-    def dwell_ticks(self) -> int: ...
+    def dwell_ticks(self) -> int:
+        """Ticks a new state must hold before S switches."""
+
     @dwell_ticks.setter
     def dwell_ticks(self, arg: int, /) -> None: ...
     @property
-    def smoothing(self) -> float: ...
+    def smoothing(self) -> float:
+        """The low-pass's gain per tick (1: no filter)."""
+
     @smoothing.setter
     def smoothing(self, arg: float, /) -> None: ...
     @property
-    def has_gate(self) -> bool: ...
-    @has_gate.setter
-    def has_gate(self, arg: bool, /) -> None: ...
+    def has_distance_gate_m(self) -> bool:
+        """A distance gate."""
+
+    @has_distance_gate_m.setter
+    def has_distance_gate_m(self, arg: bool, /) -> None: ...
     @property
-    def gate(self) -> float: ...
-    @gate.setter
-    def gate(self, arg: float, /) -> None: ...
+    def distance_gate_m(self) -> float:
+        """The gate [m], if has_distance_gate_m."""
+
+    @distance_gate_m.setter
+    def distance_gate_m(self, arg: float, /) -> None: ...
     @property
-    def auto_tare(self) -> bool: ...
+    def auto_tare(self) -> bool:
+        """Estimate the bias farther than the gate."""
+
     @auto_tare.setter
     def auto_tare(self, arg: bool, /) -> None: ...
     @property
-    def tare_max_samples(self) -> int: ...
+    def tare_max_samples(self) -> int:
+        """Samples of the running mean's memory."""
+
     @tare_max_samples.setter
     def tare_max_samples(self, arg: int, /) -> None: ...
     @property
-    def force_in_free_motion(self) -> bool: ...
+    def force_in_free_motion(self) -> bool:
+        """Feed the force to the loop also while σ = 0."""
+
     @force_in_free_motion.setter
     def force_in_free_motion(self, arg: bool, /) -> None: ...
+
+    FIELDS: tuple = ...
+
+class LawParams:
+    """hic.control.step.LawDescription's Q-filter (cpp/laws.hpp)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def q_numerator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """(b0, b1, b2) of the Q-filter of Eq. (19) (DOB)."""
+
+    @property
+    def q_denominator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """(1, a1, a2) of the same (DOB)."""
+
+    FIELDS: tuple = ("q_numerator", "q_denominator")
+
+class PostureParams:
+    """hic.control.posture.NullSpacePosture (cpp/torque.hpp)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def configuration(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """q_0 (nv used)."""
+
+    @property
+    def stiffness(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """K_q (nv used) [1/s²]."""
+
+    @property
+    def damping(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """D_q (nv used) [1/s]."""
+
+    FIELDS: tuple = ("configuration", "stiffness", "damping")
 
 class Params:
     """Every constant of one compiled step (a StepDescription)."""
@@ -174,9 +235,17 @@ class Params:
     @dob.setter
     def dob(self, arg: bool, /) -> None: ...
     @property
-    def posture(self) -> bool: ...
+    def law(self) -> LawParams: ...
+    @law.setter
+    def law(self, arg: LawParams, /) -> None: ...
+    @property
+    def has_posture(self) -> bool: ...
+    @has_posture.setter
+    def has_posture(self, arg: bool, /) -> None: ...
+    @property
+    def posture(self) -> PostureParams: ...
     @posture.setter
-    def posture(self, arg: bool, /) -> None: ...
+    def posture(self, arg: PostureParams, /) -> None: ...
     @property
     def max_task_inertia(self) -> float: ...
     @max_task_inertia.setter
@@ -202,14 +271,6 @@ class Params:
     @normal_only_feedback.setter
     def normal_only_feedback(self, arg: bool, /) -> None: ...
     @property
-    def q_numerator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """b0, b1, b2 of the Q-filter."""
-
-    @property
-    def q_denominator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """1, a1, a2 of the Q-filter."""
-
-    @property
     def damping_free(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """B_d out of contact (m used)."""
 
@@ -225,53 +286,55 @@ class Params:
     def effort_limit(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """Actuator limits (nv used)."""
 
-    @property
-    def posture_configuration(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """q_0 (nv used)."""
-
-    @property
-    def posture_stiffness(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """K_q (nv used)."""
-
-    @property
-    def posture_damping(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
-        """D_q (nv used)."""
-
 class DetectorState:
-    """The contact detector's memory."""
+    """The contact detector's memory (cpp/contact.hpp)."""
 
     def __init__(self) -> None: ...
     @property
-    def in_contact(self) -> bool: ...
+    def in_contact(self) -> bool:
+        """σ at the last committed step."""
+
     @in_contact.setter
     def in_contact(self, arg: bool, /) -> None: ...
     @property
-    def candidate_ticks(self) -> int: ...
+    def candidate_ticks(self) -> int:
+        """Ticks the wanted state has differed from σ."""
+
     @candidate_ticks.setter
     def candidate_ticks(self, arg: int, /) -> None: ...
     @property
-    def filtered(self) -> float: ...
+    def filtered(self) -> float:
+        """The low-passed λ [N]."""
+
     @filtered.setter
     def filtered(self, arg: float, /) -> None: ...
-    @property
-    def variance(self) -> float: ...
-    @variance.setter
-    def variance(self, arg: float, /) -> None: ...
-    @property
-    def samples(self) -> int: ...
-    @samples.setter
-    def samples(self, arg: int, /) -> None: ...
-    @property
-    def tared(self) -> bool: ...
-    @tared.setter
-    def tared(self, arg: bool, /) -> None: ...
     @property
     def bias(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """The running bias (k used) [N]."""
 
     @property
+    def variance(self) -> float:
+        """The running variance [N²]."""
+
+    @variance.setter
+    def variance(self, arg: float, /) -> None: ...
+    @property
+    def samples(self) -> int:
+        """Samples behind the bias and variance."""
+
+    @samples.setter
+    def samples(self, arg: int, /) -> None: ...
+    @property
+    def tared(self) -> bool:
+        """The bias fixed by a tare."""
+
+    @tared.setter
+    def tared(self, arg: bool, /) -> None: ...
+    @property
     def fixed_bias(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """The tare's bias (k used) [N]."""
+
+    FIELDS: tuple = ...
 
     def snapshot(self) -> bytes:
         """The state's bytes."""

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from hic import _core
-from hic.control.backends.native import native_params, native_surface
+from hic.control.backends.native import fill, native_params, native_surface
 from hic.control.constraint_frame import (
     compute_constraint_rotation,
     compute_constraint_rotation_rate,
@@ -119,18 +119,7 @@ def test_contact_detection():
 
 
 def _contact_params(params: ContactDetection, period: float):
-    timing = params.timing(period)
-    native = _core.ContactParams()
-    native.on_threshold, native.off_threshold = params.on_threshold, params.off_threshold
-    native.noise_factor = params.noise_factor
-    native.has_noise_std = params.noise_std is not None
-    native.noise_std = params.noise_std or 0.0
-    native.dwell_ticks, native.smoothing = timing.dwell_ticks, timing.smoothing
-    native.has_gate = params.distance_gate_m is not None
-    native.gate = params.distance_gate_m or 0.0
-    native.auto_tare, native.tare_max_samples = params.auto_tare, timing.tare_max_samples
-    native.force_in_free_motion = params.force_in_free_motion
-    return native
+    return fill(_core.ContactParams(), params, params.timing(period))
 
 
 @pytest.mark.parametrize("m", [2, 3, 6])

@@ -23,19 +23,25 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 import pinocchio as pin
 
 from hic.control.backends import native_shell
 from hic.control.backends.native_available import AVAILABLE
+from hic.control.backends.native_structs import (
+    UnfilledNativeField,
+    fill,
+    native_params,
+    native_surface,
+)
 from hic.control.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.control.force_hold import ForceHold
 from hic.control.selection import Selection, compute_selection
 from hic.control.step import StepBackend, StepDescription, StepState
 from hic.model.description_checks import CONTINUOUS_JOINTS, PRISMATIC_JOINTS, REVOLUTE_JOINTS
-from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.model.surfaces import Cylinder, Plane, Sphere
 from hic.model.task_space import TaskAxes
 
 if TYPE_CHECKING:
@@ -138,81 +144,6 @@ def _read_only_selection(m: int, normal_row: int, in_contact: bool) -> Selection
     for diagonal in selection:
         diagonal.setflags(write=False)
     return selection
-
-
-def native_surface(surface: Surface | None) -> Any:
-    """The ``hic._core.Surface`` of a Plane, Sphere or Cylinder (no surface for None).
-
-    The one description of a surface that the compiled step and the
-    compiled plant (:mod:`hic.sim.compiled_rk4`) share (``cpp/surfaces.hpp``).
-    """
-    from hic import _core
-
-    native = _core.Surface()
-    if type(surface) is Plane:
-        native.kind = _core.SURFACE_PLANE
-        native.vector[:] = surface.coefficients
-        native.offset = surface.offset
-        native.gradient_norm = surface.gradient_norm
-        native.axis[:] = surface.unit_normal
-    elif type(surface) is Sphere:
-        native.kind = _core.SURFACE_SPHERE
-        native.vector[:] = surface.center
-        native.radius = surface.radius
-    elif type(surface) is Cylinder:
-        native.kind = _core.SURFACE_CYLINDER
-        native.vector[:] = surface.point
-        native.axis[:] = surface.axis
-        native.radius = surface.radius
-    else:
-        native.kind = _core.SURFACE_NONE
-    return native
-
-
-def native_params(description: StepDescription) -> Any:
-    """The ``hic._core.Params`` of a description (every constant of the step)."""
-    from hic import _core
-
-    d, robot = description, description.robot
-    m, nv = d.task_dimension, robot.nv
-    p = _core.Params()
-    p.m, p.k, p.nv, p.nq, p.normal_row = m, d.force_dimension, nv, robot.nq, d.normal_row
-    p.pose = robot.task_axes is TaskAxes.POSE
-    p.rotating_frame_terms = d.rotating_frame_terms
-    p.surface = native_surface(d.surface)
-    p.dob = d.law.kind == "dob"
-    if p.dob:
-        p.q_numerator[:] = d.law.q_numerator
-        p.q_denominator[:] = d.law.q_denominator
-    p.control_period = d.control_period
-    p.max_task_inertia = robot.max_task_inertia
-    p.alpha = d.alpha
-    p.min_tangential_speed = d.min_tangential_speed
-    contact, timing = d.contact, d.contact_timing
-    c = _core.ContactParams()
-    c.on_threshold, c.off_threshold = contact.on_threshold, contact.off_threshold
-    c.noise_factor = contact.noise_factor
-    c.has_noise_std = contact.noise_std is not None
-    c.noise_std = contact.noise_std or 0.0
-    c.dwell_ticks = timing.dwell_ticks
-    c.smoothing = timing.smoothing
-    c.has_gate = contact.distance_gate_m is not None
-    c.gate = contact.distance_gate_m or 0.0
-    c.auto_tare = contact.auto_tare
-    c.tare_max_samples = timing.tare_max_samples
-    c.force_in_free_motion = contact.force_in_free_motion
-    p.contact = c
-    p.damping_free[:m] = d.damping_free
-    p.damping_contact[:m] = d.damping_contact
-    p.stiffness[:m] = d.stiffness
-    p.effort_limit[:nv] = d.effort_limit
-    p.posture = d.posture is not None
-    if d.posture is not None:
-        p.posture_configuration[:nv] = d.posture.configuration
-        p.posture_stiffness[:nv] = d.posture.stiffness
-        p.posture_damping[:nv] = d.posture.damping
-    p.normal_only_feedback = d.normal_only_feedback
-    return p
 
 
 class NativeStep(StepBackend):
@@ -384,6 +315,8 @@ class NativeStep(StepBackend):
 
 __all__ = [
     "NativeStep",
+    "UnfilledNativeField",
+    "fill",
     "model_description",
     "native_params",
     "native_surface",

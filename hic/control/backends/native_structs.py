@@ -1,0 +1,165 @@
+"""The compiled step's ``hic._core`` parameter structs, filled by name from Python parameters.
+
+Each concept's C++ struct (``cpp/contact.hpp`` ContactParams,
+``cpp/surfaces.hpp`` Surface, ``cpp/laws.hpp`` LawParams,
+``cpp/torque.hpp`` PostureParams) is declared once by a field list whose
+names are the Python parameters' names, and is bound with ``FIELDS``, those
+names in order. :func:`fill` copies them generically, so adding an option
+to a concept touches its Python module and its C++ header and source, not
+this file.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+import numpy as np
+
+from hic.control.step import StepDescription
+from hic.exceptions import HicError
+from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
+from hic.model.task_space import TaskAxes
+
+
+class UnfilledNativeField(HicError, TypeError):
+    """A field of a ``hic._core`` parameter struct that no Python parameter provides.
+
+    Every field of the C++ struct must come from a same-named attribute of
+    the Python parameters (:func:`fill`), so that an option added on one
+    side only cannot silently stay at its C++ default.
+
+    Attributes:
+        struct: The ``hic._core`` struct's name.
+        field: The field no source has.
+        sources: The names of the sources' types.
+    """
+
+    def __init__(self, struct: str, field: str, sources: tuple[str, ...]) -> None:
+        self.struct, self.field, self.sources = struct, field, sources
+        super().__init__(
+            f"hic._core.{struct}.{field} has no same-named parameter in "
+            f"{', '.join(sources) or 'no source'}: add it to the Python parameters "
+            "(or rename the C++ field to the Python name)"
+        )
+
+
+_MISSING = object()
+
+
+def _lookup(source: object, name: str) -> object:
+    if isinstance(source, Mapping):
+        return source.get(name, _MISSING)
+    return getattr(source, name, _MISSING)
+
+
+def fill(native: Any, *sources: object, unused: Iterable[str] = ()) -> Any:
+    """Set every field of a ``hic._core`` struct from the Python parameters, by name.
+
+    Each name of ``type(native).FIELDS`` (the C++ field list, fields.hpp)
+    takes the value of the same-named attribute (or key, for a mapping) of
+    the first source that has it. A None-able Python ``x`` is the C++
+    ``has_x`` and ``x``: ``has_x = x is not None`` and ``x`` is 0 when None.
+    Array fields (numpy views) get the value in their leading entries.
+
+    Args:
+        native: A ``hic._core`` struct with ``FIELDS`` (ContactParams,
+            Surface, LawParams, PostureParams).
+        sources: Parameter objects or mappings, looked up in order.
+        unused: Fields that keep their C++ default (a surface kind's
+            fields that another kind uses).
+
+    Returns:
+        ``native``, filled.
+
+    Raises:
+        UnfilledNativeField: If a field is in no source.
+    """
+    fields = type(native).FIELDS
+    skip = set(unused)
+    for name in fields:
+        if name in skip or (name.startswith("has_") and name[4:] in fields):
+            continue  # a default kept, or derived with its value below
+        value = next(
+            (v for v in (_lookup(source, name) for source in sources) if v is not _MISSING),
+            _MISSING,
+        )
+        if value is _MISSING:
+            raise UnfilledNativeField(
+                type(native).__name__, name, tuple(type(s).__name__ for s in sources)
+            )
+        if f"has_{name}" in fields:
+            setattr(native, f"has_{name}", value is not None)
+            value = 0 if value is None else value
+        target = getattr(native, name)
+        if isinstance(target, np.ndarray):
+            values = np.asarray(value, dtype=float).ravel()
+            target[: values.size] = values
+        else:
+            setattr(native, name, value)
+    return native
+
+
+# The C++ Surface is one struct for the three kinds (cpp/surfaces.hpp): for
+# each kind, its constant, the fields it names differently (C++: Python) and
+# the ones it does not use (their C++ default stays).
+_SURFACE_KINDS: dict[type[Surface], tuple[str, dict[str, str], tuple[str, ...]]] = {
+    Plane: ("SURFACE_PLANE", {"vector": "coefficients", "axis": "unit_normal"}, ("radius",)),
+    Sphere: ("SURFACE_SPHERE", {"vector": "center"}, ("offset", "gradient_norm", "axis")),
+    Cylinder: ("SURFACE_CYLINDER", {"vector": "point"}, ("offset", "gradient_norm")),
+}
+
+
+def native_surface(surface: Surface | None) -> Any:
+    """The ``hic._core.Surface`` of a Plane, Sphere or Cylinder (no surface for None).
+
+    The one description of a surface that the compiled step and the
+    compiled plant (:mod:`hic.sim.compiled_rk4`) share (``cpp/surfaces.hpp``).
+    """
+    from hic import _core
+
+    native = _core.Surface()
+    entry = None if surface is None else _SURFACE_KINDS.get(type(surface))
+    if entry is None:
+        native.kind = _core.SURFACE_NONE
+        return native
+    kind, renamed, unused = entry
+    values = {"kind": getattr(_core, kind)} | {c: getattr(surface, p) for c, p in renamed.items()}
+    return fill(native, values, surface, unused=unused)
+
+
+def native_params(description: StepDescription) -> Any:
+    """The ``hic._core.Params`` of a description (every constant of the step).
+
+    The concepts' own structs (contact, surface, law, posture) are filled
+    by name from their Python parameters (:func:`fill`); the rest is the
+    step's shape and gains.
+    """
+    from hic import _core
+
+    d, robot = description, description.robot
+    m, nv = d.task_dimension, robot.nv
+    p = _core.Params()
+    p.m, p.k, p.nv, p.nq, p.normal_row = m, d.force_dimension, nv, robot.nq, d.normal_row
+    p.pose = robot.task_axes is TaskAxes.POSE
+    p.rotating_frame_terms = d.rotating_frame_terms
+    p.surface = native_surface(d.surface)
+    p.dob = d.law.kind == "dob"
+    p.law = fill(_core.LawParams(), d.law)
+    p.control_period = d.control_period
+    p.max_task_inertia = robot.max_task_inertia
+    p.alpha = d.alpha
+    p.min_tangential_speed = d.min_tangential_speed
+    p.contact = fill(_core.ContactParams(), d.contact, d.contact_timing)
+    p.damping_free[:m] = d.damping_free
+    p.damping_contact[:m] = d.damping_contact
+    p.stiffness[:m] = d.stiffness
+    p.effort_limit[:nv] = d.effort_limit
+    p.has_posture = d.posture is not None
+    if d.posture is not None:
+        p.posture = fill(_core.PostureParams(), d.posture)
+    p.normal_only_feedback = d.normal_only_feedback
+    return p
+
+
+__all__ = ["UnfilledNativeField", "fill", "native_params", "native_surface"]
