@@ -8,6 +8,7 @@ an error at construction, not a silent zero.
 
 from __future__ import annotations
 
+import dataclasses
 from types import SimpleNamespace
 
 import numpy as np
@@ -76,6 +77,23 @@ def test_every_contact_field_is_its_python_parameter(name):
     description = _description(CONTACTS[name])
     native = native_params(description).contact
     _assert_filled(native, description.contact, description.contact_timing)
+
+
+CONTACT_IN_OTHER_FORM = {
+    "dwell_s": "dwell_ticks",  # DetectorTiming, in control ticks
+    "filter_cutoff_hz": "smoothing",
+    "tare_time_constant_s": "tare_max_samples",
+    "max_force_hold_s": "ForceHold of the native step (Python)",
+}
+"""The ContactDetection fields the compiled detector takes in another form."""
+
+
+def test_every_contact_parameter_reaches_the_compiled_detector():
+    """The reverse direction: a new ContactDetection field must be in ContactParams too."""
+    names = {field.name for field in dataclasses.fields(ContactDetection)}
+    assert names - set(CONTACT_IN_OTHER_FORM) <= set(_core.ContactParams.FIELDS)
+    timing = set(ContactDetection().timing(1e-3)._fields)
+    assert timing <= set(_core.ContactParams.FIELDS)
 
 
 def test_a_none_parameter_clears_its_has_flag():
