@@ -4,10 +4,8 @@ from __future__ import annotations
 
 import csv
 import os
-import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
@@ -90,12 +88,33 @@ def test_a_failed_cell_does_not_stop_the_sweep(tmp_path):
     assert rows[60.0]["outcome"] == "settled"
 
 
+INTERRUPT_AFTER = 2
+"""Cells recorded before the interrupted run gets its Ctrl-C."""
+INTERRUPTING_CLI = """
+import signal, sys
+from hic.apps.cli import main
+from hic.apps.sweep.results import ResultStore
+
+after = int(sys.argv[1])
+add = ResultStore.add
+
+def add_then_interrupt(self, row):
+    add(self, row)
+    if len(self.rows) == after:  # a known cell, not a moment: Ctrl-C right after it is recorded
+        signal.raise_signal(signal.SIGINT)
+
+ResultStore.add = add_then_interrupt
+sys.exit(main(sys.argv[2:]))
+"""
+"""The CLI in a process whose sweep gets SIGINT as soon as ``after`` cells are in its table."""
+
+
 def test_cli_interrupted_then_resumed(tmp_path):
+    # Deterministic: the SIGINT is raised by the CLI process itself right after its
+    # INTERRUPT_AFTER-th cell is recorded (signal.raise_signal runs the handler at once),
+    # not sent by this test after watching the file for a while.
     out = tmp_path / "sweep"
-    command = [
-        sys.executable,
-        "-m",
-        "hic",
+    arguments = [
         "sweep",
         "paper",
         *CLI_GRID,
@@ -106,24 +125,27 @@ def test_cli_interrupted_then_resumed(tmp_path):
         "--no-figures",
         "--quiet",
     ]
-    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        deadline = time.monotonic() + TIMEOUT_S
-        while not (out / "cells.csv").exists() or len(csv_keys(out)) < 2:
-            assert process.poll() is None, process.communicate()
-            assert time.monotonic() < deadline, "no cell finished in time"
-            time.sleep(0.05)
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=TIMEOUT_S)
-    finally:
-        if process.poll() is None:
-            process.kill()
-            process.wait()
+    interrupted = subprocess.run(
+        [sys.executable, "-c", INTERRUPTING_CLI, str(INTERRUPT_AFTER), *arguments],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+        check=False,
+    )
+    assert interrupted.returncode == 130, interrupted.stderr
+    assert "resume" in interrupted.stderr
     done = len(csv_keys(out))
-    assert process.returncode == 130, stderr
-    assert "resume" in stderr
-    assert 2 <= done < 6
-    rerun = subprocess.run(command, capture_output=True, text=True, timeout=TIMEOUT_S, check=False)
+    assert done == INTERRUPT_AFTER
+    assert (
+        load_results(out).num_rows == INTERRUPT_AFTER
+    )  # the Parquet file is written on the way out
+    rerun = subprocess.run(
+        [sys.executable, "-m", "hic", *arguments],
+        capture_output=True,
+        text=True,
+        timeout=TIMEOUT_S,
+        check=False,
+    )
     assert rerun.returncode == 0, rerun.stderr
     assert f"ran {6 - done} cells ({done} already done)" in rerun.stdout
     keys = csv_keys(out)
