@@ -108,8 +108,8 @@ void bind_step_types(nb::module_& mod) {
       .value("BAD_FORCE", S::STATUS_BAD_FORCE)
       .value("BAD_SHAPE", S::STATUS_BAD_SHAPE);
 
-  nb::class_<F::Surface> surface(mod, "Surface",
-                                 "A closed-form surface (cpp/surfaces.hpp): plane, sphere, cylinder.");
+  nb::class_<F::Surface> surface(
+      mod, "Surface", "A closed-form surface (cpp/surfaces.hpp): plane, sphere, cylinder.");
   surface.def(nb::init<>());
   HIC_BIND_FIELDS(F::Surface, surface, HIC_SURFACE_FIELDS)
 
@@ -119,8 +119,8 @@ void bind_step_types(nb::module_& mod) {
   contact.def(nb::init<>());
   HIC_BIND_FIELDS(C::ContactParams, contact, HIC_CONTACT_PARAMS)
 
-  nb::class_<hic::laws::LawParams> law(mod, "LawParams",
-                                       "hic.control.step.LawDescription's Q-filter (cpp/laws.hpp).");
+  nb::class_<hic::laws::LawParams> law(
+      mod, "LawParams", "hic.control.step.LawDescription's Q-filter (cpp/laws.hpp).");
   law.def(nb::init<>());
   HIC_BIND_FIELDS(hic::laws::LawParams, law, HIC_LAW_PARAMS)
 
