@@ -47,10 +47,16 @@ class UnfilledNativeField(HicError, TypeError):
 _MISSING = object()
 
 
-def _lookup(source: object, name: str) -> object:
-    if isinstance(source, Mapping):
-        return source.get(name, _MISSING)
-    return getattr(source, name, _MISSING)
+def _first_value(name: str, sources: tuple[object, ...]) -> object:
+    """The attribute (or key, of a mapping) ``name`` of the first source with it, else _MISSING."""
+    for source in sources:
+        if isinstance(source, Mapping):
+            value = source.get(name, _MISSING)
+        else:
+            value = getattr(source, name, _MISSING)
+        if value is not _MISSING:
+            return value
+    return _MISSING
 
 
 def fill(native: Any, *sources: object, unused: Iterable[str] = ()) -> Any:
@@ -80,10 +86,7 @@ def fill(native: Any, *sources: object, unused: Iterable[str] = ()) -> Any:
     for name in fields:
         if name in skip or (name.startswith("has_") and name[4:] in fields):
             continue  # a default kept, or derived with its value below
-        value = next(
-            (v for v in (_lookup(source, name) for source in sources) if v is not _MISSING),
-            _MISSING,
-        )
+        value = _first_value(name, sources)
         if value is _MISSING:
             raise UnfilledNativeField(
                 type(native).__name__, name, tuple(type(s).__name__ for s in sources)
