@@ -84,3 +84,12 @@ def test_the_limit_is_at_min_impact_ticks_periods():
     at_limit = INERTIA * (math.pi / (MIN_IMPACT_TICKS * PERIOD)) ** 2
     assert describe_impact_limit(at_limit * 0.999, INERTIA, PERIOD) is None
     assert describe_impact_limit(at_limit * 1.001, INERTIA, PERIOD) is not None
+
+
+def test_the_message_prints_the_duration_and_period_in_milliseconds():
+    # Numbers whose printed digits change with any other scale than 1e3 ms per s.
+    slow = describe_impact_limit(1.0, 100.0, 20.0)  # a 31.4 s impact against 20 s periods
+    assert f"= {math.pi * 10.0 * 1e3:.2f} ms, under" in slow
+    assert "lasts π√(W_nn/k_e) = 31415.93 ms" in slow
+    odd_period = describe_impact_limit(1e7, INERTIA, 1.2345e-3)
+    assert "control periods of 1.23 ms" in odd_period
