@@ -206,3 +206,61 @@ def test_step_check_agrees_with_controller_check(damping, law, stiffness, cutoff
     normal = damping if np.ndim(damping) == 0 else damping[controller.normal_row]
     if by_step is not None:
         assert by_step.startswith(f"damping_force = {normal:.3g} N s/m")
+
+
+# ---------------------------------------------- the DOB's pre-warp and laws without parameters
+PREWARP_B = 14.4
+"""B_fd stable with the pre-warped 60 Hz Q-filter (from 14.08) and not without (from 14.77)."""
+
+
+def test_both_checks_use_the_dob_prewarp_setting():
+    def controller(prewarp):
+        c = _controller(PREWARP_B, "dob")
+        c.law.params = hic.ObserverParams(prewarp=prewarp)
+        return c
+
+    def description(prewarp):
+        d = _description(PREWARP_B, "dob")
+        d.law.prototype.params = hic.ObserverParams(prewarp=prewarp)
+        return d
+
+    assert check_controller_contact(controller(True), PAPER_INERTIA) is None
+    assert check_controller_contact(controller(False), PAPER_INERTIA) is not None
+    assert check_step_contact(description(True), STIFFNESS, PAPER_INERTIA) is None
+    assert check_step_contact(description(False), STIFFNESS, PAPER_INERTIA) is not None
+
+
+def test_a_dob_without_observer_parameters_is_checked_at_the_pre_warped_60_hz():
+    controller = _controller(PREWARP_B, "dob")
+    controller.law = SimpleNamespace(name="dob")  # no params
+    assert check_controller_contact(controller, PAPER_INERTIA) is None
+    controller.gains = hic.ImpedanceGains(alpha=0.8, damping_force=BETWEEN_B)
+    assert "Q 60 Hz" in check_controller_contact(controller, PAPER_INERTIA)
+    description = _description(PREWARP_B, "dob")
+    description.law.prototype = SimpleNamespace()  # no params
+    assert check_step_contact(description, STIFFNESS, PAPER_INERTIA) is None
+    description = _description(BETWEEN_B, "dob")
+    description.law.prototype = SimpleNamespace()
+    assert "Q 60 Hz" in check_step_contact(description, STIFFNESS, PAPER_INERTIA)
+
+
+def test_a_law_without_a_name_or_a_controller_without_an_estimate_is_not_checked():
+    nameless = _controller(UNSTABLE_B)
+    nameless.law = SimpleNamespace()  # a user's law: no name
+    assert check_controller_contact(nameless, PAPER_INERTIA) is None
+    no_estimate = _controller(UNSTABLE_B)
+    del no_estimate.environment_stiffness
+    assert check_controller_contact(no_estimate, PAPER_INERTIA) is None
+
+
+@pytest.mark.parametrize("stiffness", [0.0, -1e5, (0.0, 1e5)])
+def test_step_check_refuses_a_bad_stiffness_naming_it(stiffness):
+    with pytest.raises(InvalidGains, match=r"^environment_stiffness"):
+        check_step_contact(_description(STABLE_B), stiffness, PAPER_INERTIA)
+
+
+def test_stiffness_estimate_errors_show_the_value():
+    with pytest.raises(InvalidParameter, match=r"got \(100000\.0, 10000\.0\)"):
+        stiffness_estimate((1e5, 1e4))
+    with pytest.raises(InvalidParameter, match=r"got \(1\.0, 2\.0, 3\.0\)"):
+        stiffness_estimate((1.0, 2.0, 3.0))
