@@ -17,7 +17,7 @@ import pytest
 from hic.control.gains import force_damping_for_ratio
 from hic.control.stability import ContactLoop, contact_stability, design_force_damping
 from hic.control.stability.loop import _spectrum
-from hic.exceptions import ContactStabilityWarning
+from hic.exceptions import ContactStabilityWarning, UnstableContact
 
 PERIOD = 0.002
 """The paper's control period [s]."""
@@ -151,3 +151,22 @@ def test_the_reported_margin_is_the_verification_samples_worst_too():
     radius, ratio = _spectrum(loop, k, alpha, design.damping_force, w)
     assert float(1.0 - radius.max()) >= design.margin - EXACT_ATOL
     assert float(ratio.min()) >= design.damping_ratio - EXACT_ATOL
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="real bug, reported on issue 19: the samples miss the wall k_e = W_nn (π/T)² "
+    "whose sampled oscillation is at Nyquist, where no B_fd is stable",
+)
+def test_a_range_across_the_nyquist_wall_has_no_stable_design():
+    # k_e = 0.3 (π / 2 ms)² = 7.4e5 N/m is inside the range: the loop there is at best
+    # marginal for every B_fd (tests/test_stability.py), so no design holds on the range.
+    stiffness, inertia = (1e5, 2e6), (0.3, 0.6)
+    try:
+        design = _quiet_design(0.2, ALPHA, stiffness, inertia, PERIOD)
+    except UnstableContact:
+        return
+    _, margin = _worst(
+        "model_based", np.geomspace(*stiffness, 2001), np.array(inertia), design.damping_force
+    )
+    assert margin >= design.margin - FINE_ATOL
