@@ -8,6 +8,8 @@ spread is 3 N, so σ̂ = 3 N and σ̂² = 9 N² differ, and the thresholds
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pytest
 
@@ -28,6 +30,16 @@ BIAS = np.array([0.5, -1.0, 2.0])
 """The sensor's bias [N]."""
 CLEAR = -0.1
 """A signed distance well beyond the distance gate: the automatic tare runs [m]."""
+BACKENDS = [
+    "python",
+    pytest.param(
+        "native",
+        marks=pytest.mark.skipif(
+            importlib.util.find_spec("hic._core") is None, reason="hic._core is not built"
+        ),
+    ),
+]
+"""Both step backends (the compiled one where the extension is built)."""
 
 
 def _samples(n: int = 400, dimension: int = 3, seed: int = 0) -> np.ndarray:
@@ -125,7 +137,7 @@ def test_proposing_without_commit_changes_nothing():
 
 
 # ------------------------------------------------ the controller's tare, both backends
-@pytest.mark.parametrize("backend", ["python", "native"])
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_controller_tare_noise_is_the_spread(backend):
     robot = hic.load_robot("planar_2link")
     controller = hic.HybridImpedanceController(robot, PAPER_SURFACE, backend=backend)
@@ -136,7 +148,7 @@ def test_controller_tare_noise_is_the_spread(backend):
     assert state.noise_std == pytest.approx(SPREAD, abs=1e-9)
 
 
-@pytest.mark.parametrize("backend", ["python", "native"])
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_controller_auto_tare_noise_is_the_spread(backend):
     robot = hic.load_robot("planar_2link")
     controller = hic.HybridImpedanceController(robot, PAPER_SURFACE, backend=backend)
