@@ -260,7 +260,11 @@ def test_step_check_refuses_a_bad_stiffness_naming_it(stiffness):
 
 
 def test_stiffness_estimate_errors_show_the_value():
-    with pytest.raises(InvalidParameter, match=r"got \(100000\.0, 10000\.0\)"):
+    with pytest.raises(
+        InvalidParameter, match=r"^environment_stiffness: .*got \(100000\.0, 10000\.0\)"
+    ):
         stiffness_estimate((1e5, 1e4))
-    with pytest.raises(InvalidParameter, match=r"got \(1\.0, 2\.0, 3\.0\)"):
+    with pytest.raises(
+        InvalidParameter, match=r"^environment_stiffness: .*got \(1\.0, 2\.0, 3\.0\)"
+    ):
         stiffness_estimate((1.0, 2.0, 3.0))
