@@ -29,7 +29,7 @@ import functools
 import math
 import weakref
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -42,7 +42,42 @@ from hic.exceptions import InvalidInput, NonFiniteResult, SingularConfiguration
 from hic.model.task_space import TaskDynamics
 
 if TYPE_CHECKING:
-    from hic.control.backends.native import NativeStep
+    from hic.control.force_hold import ForceHold
+    from hic.control.step import StepDescription
+
+
+class NativeStep(Protocol):
+    """What the shell reads of :class:`hic.control.backends.native.NativeStep`.
+
+    (A protocol, so that the shell, which the backend builds on, does not
+    import it.)
+    """
+
+    description: StepDescription
+    force_hold: ForceHold
+    pose: bool
+    flat: Any
+    force_last: np.ndarray
+    output_constants: dict[str, Any]
+    selections: dict[bool, Selection]
+    _native: Any
+    _shell: Any
+
+    def run_trusted(
+        self,
+        q: np.ndarray,
+        v: np.ndarray,
+        force: np.ndarray,
+        position_desired: np.ndarray,
+        velocity_desired: np.ndarray,
+        acceleration_desired: np.ndarray,
+        force_desired: float,
+        rotation_desired: np.ndarray | None,
+    ) -> tuple[int, bool, bool, float, bool, float, bool]:
+        """Pinocchio, then the step, on validated inputs."""
+
+    def position_at(self, q: np.ndarray) -> np.ndarray:
+        """The end effector's position at ``q`` [m]."""
 
 
 class LazyControlOutput(ControlOutput):
