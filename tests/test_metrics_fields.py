@@ -109,3 +109,24 @@ def test_to_dict_is_the_fields():
     data = metrics.to_dict()
     assert set(data) == set(RunMetrics.__dataclass_fields__)
     assert data["contact_switches"] == 1 and data["peak_force_n"] == 20.0
+
+
+def test_the_impact_speed_at_a_contact_on_the_second_tick():
+    log = _log([0, 1, 1], [0.0, 20.0, 20.0])
+    log.position[1, 1] = 0.004  # 4 mm along n̂ in one period
+    assert compute_metrics(log).impact_speed_m_s == pytest.approx(0.004 / PERIOD)
+
+
+def test_the_tangential_error_is_the_largest_of_the_ticks_not_their_sum():
+    error = np.zeros((4, 2))
+    error[1] = [0.003, 0.0]  # tangential (t̂ is x here)
+    error[2] = [0.004, 0.1]  # the normal part is ignored
+    metrics = compute_metrics(_log([0, 1, 1, 1], [0.0, 20.0, 20.0, 20.0], error=error))
+    assert metrics.max_tangential_error_contact_m == pytest.approx(0.004)
+
+
+def test_a_steady_interval_includes_a_tick_at_its_start():
+    force = np.array([0.0, 20.0, 26.0, 20.0, 20.0, 20.0])
+    log = _log(force > 0.0, force)
+    metrics = compute_metrics(log, steady_interval_s=(float(log.time[2]), float(log.time[4])))
+    assert metrics.steady_force_error_n == pytest.approx(6.0)

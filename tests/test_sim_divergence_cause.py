@@ -16,7 +16,7 @@ import pytest
 
 from hic.model.inverse_kinematics import solve_position_ik
 from hic.model.loading import load_robot
-from hic.model.surfaces import Plane
+from hic.model.surfaces import Plane, Sphere
 from hic.sim.divergence import likely_cause
 from hic.sim.environment import SpringEnvironment
 from hic.sim.integrators import (
@@ -153,3 +153,17 @@ def test_an_unknown_inertia_says_so(arm):
     q = np.full_like(arm[2], np.nan)
     message = _cause(arm, SpringEnvironment(PLANE, 1e12), "rk4", 2, q=q)
     assert "gives ω dt = √(k_e/W_nn)·dt = unknown at the substep" in message
+
+
+def test_a_curved_wall_uses_its_normal_at_the_end_effector(arm):
+    # On a sphere the normal depends on the point: W_nn is taken along it.
+    model, frame, q, position, _, _ = arm
+    center = position + 0.2 * np.array([1.0, 0.2, 0.0]) / np.linalg.norm([1.0, 0.2, 0.0])
+    sphere = Sphere(center, 0.2)
+    data = model.createData()
+    jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+    mobility = jacobian @ np.linalg.inv(pin.crba(model, data, q)) @ jacobian.T
+    normal = sphere.normal(position)
+    inertia = 1.0 / float(normal @ mobility @ normal)
+    message = _cause(arm, SpringEnvironment(sphere, 1e10), "rk4", 4)
+    assert f"√(1e+10 N/m / {inertia:.3g} kg)" in message
