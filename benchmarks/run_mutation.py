@@ -42,11 +42,13 @@ EQUIVALENT = HERE / "equivalent.txt"
 ENTRY = HERE / "mutmut_entry.py"
 
 
-def load_modules() -> tuple[dict[str, list[str]], dict[str, object]]:
-    """``{module path: its test files}`` and the shared mutmut settings."""
+def load_modules() -> tuple[dict[str, list[str]], dict[str, list[str]], dict[str, object]]:
+    """``{module path: its test files}`` of the scored set and of the extra modules, and
+    the shared mutmut settings."""
     document = tomllib.loads(MODULES.read_text())
     modules = {entry["path"]: list(entry["tests"]) for entry in document["module"]}
-    return modules, dict(document.get("mutmut", {}))
+    extra = {entry["path"]: list(entry["tests"]) for entry in document.get("extra", [])}
+    return modules, extra, dict(document.get("mutmut", {}))
 
 
 def equivalent_mutants() -> set[str]:
@@ -148,9 +150,12 @@ def main() -> int:
     parser.add_argument("--max-children", type=int, default=0, help="mutmut's parallel tests")
     parser.add_argument("--show-survivors", action="store_true", help="print their diffs")
     parser.add_argument("--json", type=Path, help="write the results here")
+    parser.add_argument("--extra", action="store_true", help="allow the [[extra]] modules")
     args = parser.parse_args()
-    modules, settings = load_modules()
+    modules, extra, settings = load_modules()
     chosen = args.modules or list(modules)
+    if args.extra:
+        modules = {**modules, **extra}
     unknown = [m for m in chosen if m not in modules]
     if unknown:
         parser.error(f"not in {MODULES.relative_to(ROOT)}: {unknown}")

@@ -167,3 +167,32 @@ def test_a_curved_wall_uses_its_normal_at_the_end_effector(arm):
     inertia = 1.0 / float(normal @ mobility @ normal)
     message = _cause(arm, SpringEnvironment(sphere, 1e10), "rk4", 4)
     assert f"√(1e+10 N/m / {inertia:.3g} kg)" in message
+
+
+def test_a_heavy_contact_mode_is_still_known(arm):
+    # Nearly stretched, pushing along the arm: W_nn is many kg (mobility well below 1/kg).
+    model, frame = arm[0], arm[1]
+    q = np.array([0.0, 0.15])
+    data = model.createData()
+    pin.framesForwardKinematics(model, data, q)
+    position = data.oMf[frame].translation.copy()
+    along = position / np.linalg.norm(position)
+    wall = Plane(along, -float(along @ position))
+    jacobian = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+    mobility = float(
+        along @ jacobian @ np.linalg.inv(pin.crba(model, data, q)) @ jacobian.T @ along
+    )
+    assert mobility < 1.0  # the premise: W_nn > 1 kg
+    message = likely_cause(
+        model,
+        data,
+        frame,
+        SpringEnvironment(wall, 1e12),
+        q,
+        position,
+        integrator="rk4",
+        substeps=2,
+        held=HELD,
+        dt=HELD / 2,
+    )
+    assert f"/ {1.0 / mobility:.3g} kg)" in message
