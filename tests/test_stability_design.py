@@ -153,12 +153,9 @@ def test_the_reported_margin_is_the_verification_samples_worst_too():
     assert float(ratio.min()) >= design.damping_ratio - EXACT_ATOL
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="real bug, reported on issue 19: the samples miss the wall k_e = W_nn (π/T)² "
-    "whose sampled oscillation is at Nyquist, where no B_fd is stable",
-)
 def test_a_range_across_the_nyquist_wall_has_no_stable_design():
+    # It was a bug (issue 19): the design's log-spaced samples stepped over the
+    # wall and reported a margin the range does not have.
     # k_e = 0.3 (π / 2 ms)² = 7.4e5 N/m is inside the range: the loop there is at best
     # marginal for every B_fd (tests/test_stability.py), so no design holds on the range.
     stiffness, inertia = (1e5, 2e6), (0.3, 0.6)

@@ -37,6 +37,27 @@ class ForceDampingDesign:
     achieved: bool
 
 
+def _nyquist_walls(
+    stiffness: np.ndarray, inertia: np.ndarray, control_period: float
+) -> list[tuple[float, float]]:
+    """The (k_e, W_nn) pairs of the ranges where the wall rings at the Nyquist rate.
+
+    At k_e = W_nn (π/T)² the free oscillation √(k_e/W_nn) of the arm on the
+    wall is π/T: the sampled loop has a pole at −1 that no B_fd moves inside
+    the unit circle (:mod:`hic.control.stability.loop`). A log-spaced sample
+    of a k_e range steps over that point, and a design on the samples would
+    report a margin the range does not have; so each W_nn sample's wall
+    inside the k_e range is a sample too.
+    """
+    low, high = float(stiffness.min()), float(stiffness.max())
+    walls = []
+    for w in inertia:
+        k_wall = float(w) * (np.pi / control_period) ** 2
+        if low < k_wall < high:
+            walls.append((k_wall, float(w)))
+    return walls
+
+
 def _design(
     damping_ratio: float,
     alpha: float,
@@ -77,6 +98,9 @@ def _design(
     dense_k = _range_samples("environment_stiffness", environment_stiffness, 12.0, 25)
     dense_w = _range_samples("normal_inertia", normal_inertia, 8.0, 9)
     dense = _WorstCase(loop, np.repeat(dense_k, dense_w.size), np.tile(dense_w, dense_k.size))
+    for wall_k, wall_w in _nyquist_walls(stiffness, dense_w, control_period):
+        worst.add(wall_k, wall_w)  # samples between them would step over it
+        dense.add(wall_k, wall_w)
     scale = _damping_scale(loop, float(stiffness.max()), float(inertia.max()))
     grid = scale * np.logspace(-6.0, 3.0, 9 * _SEARCH_PER_DECADE + 1)
     for _ in range(4):  # design on the samples, verify on the dense ones
