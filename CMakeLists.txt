@@ -1,11 +1,39 @@
 # The compiled control step, hic._core (cpp/): built by scikit-build-core.
 #
-# Pinocchio is used header-only: the headers come from the `libpinocchio`
-# wheel in the build environment (with Eigen from `cmeel-eigen` and Boost
-# from `cmeel-boost`); the module rebuilds the robot's model itself, so it
-# links no Pinocchio library and does not depend on the installed pin's ABI.
+# Pinocchio's headers come from the `libpinocchio` wheel in the build
+# environment (with Eigen from `cmeel-eigen` and Boost from `cmeel-boost`).
+# Its algorithms are not compiled here: the module links that wheel's
+# libpinocchio_default, which holds their explicit instantiations for
+# pinocchio::Model (PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION turns the
+# headers' `extern template` declarations on; the calls pass Eigen::Ref and
+# Matrix6x, the instantiated argument types). That halves the build, and ties
+# the module to the exact libpinocchio it was built against (the library has
+# no versioned soname): pyproject.toml pins the same version for the build
+# and at run time. The module still rebuilds the robot's model itself, so it
+# shares no C++ object with pin's Python bindings.
 cmake_minimum_required(VERSION 3.18...3.31)
-project(hic LANGUAGES CXX)
+project(hic LANGUAGES NONE)
+
+# Without a C++ compiler, say what to install rather than CMake's "No
+# CMAKE_CXX_COMPILER could be found".
+include(CheckLanguage)
+check_language(CXX)
+if(NOT CMAKE_CXX_COMPILER)
+  message(FATAL_ERROR
+    "hic: building the extension hic._core needs a C++17 compiler, and none was found.\n"
+    "Install g++ (Debian/Ubuntu: `apt-get install g++`, or `build-essential`; "
+    "Fedora: `dnf install gcc-c++`) or clang++ (`apt-get install clang`), or point CXX at one, "
+    "then run pip again.")
+endif()
+enable_language(CXX)
+
+# ccache, where it is installed, for rebuilds in a fresh build directory.
+if(NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(HIC_CCACHE ccache)
+  if(HIC_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER "${HIC_CCACHE}")
+  endif()
+endif()
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -16,7 +44,7 @@ endif()
 find_package(Python 3.10 REQUIRED COMPONENTS Interpreter Development.Module)
 find_package(nanobind CONFIG REQUIRED)
 
-# Where pip installed the header-only dependencies of the build.
+# Where pip installed Pinocchio, Eigen and Boost for the build.
 function(hic_locate out distribution relative)
   execute_process(
     COMMAND "${Python_EXECUTABLE}" -c
@@ -33,19 +61,27 @@ get_filename_component(HIC_PINOCCHIO_INCLUDE "${HIC_PINOCCHIO_INCLUDE}" DIRECTOR
 hic_locate(HIC_EIGEN_INCLUDE cmeel-eigen cmeel.prefix/include/eigen3)
 hic_locate(HIC_BOOST_INCLUDE cmeel-boost cmeel.prefix/include/boost)
 get_filename_component(HIC_BOOST_INCLUDE "${HIC_BOOST_INCLUDE}" DIRECTORY)
+hic_locate(HIC_PINOCCHIO_LIBRARY libpinocchio cmeel.prefix/lib/libpinocchio_default.so)
 
 # One file per concept of the step (cpp/step.hpp lists them); module.cpp
-# and plant.cpp are the only Pinocchio-including (slow) units.
+# and plant.cpp are the only units that call Pinocchio's algorithms (the
+# slow ones: about 90 s and 45 s of CPU).
 nanobind_add_module(_core NOMINSIZE
   cpp/module.cpp cpp/model.cpp cpp/step.cpp cpp/step_bindings.cpp cpp/testing_bindings.cpp
   cpp/linalg.cpp cpp/surfaces.cpp cpp/frame.cpp cpp/contact.cpp cpp/laws.cpp cpp/torque.cpp
   cpp/rotation.cpp cpp/step_shell.cpp cpp/plant.cpp cpp/plant_bindings.cpp)
 target_include_directories(_core SYSTEM PRIVATE
   "${HIC_PINOCCHIO_INCLUDE}" "${HIC_EIGEN_INCLUDE}" "${HIC_BOOST_INCLUDE}")
-# Pinocchio's joint variant needs Boost.MPL's larger lists (as its CMake config sets).
+# Pinocchio's joint variant needs Boost.MPL's larger lists, and its algorithms
+# come from libpinocchio_default: the definitions its CMake config exports
+# (its PINOCCHIO_WITH_COLLISION only changes the geometry headers, unused here).
 target_compile_definitions(_core PRIVATE
   BOOST_MPL_LIMIT_LIST_SIZE=30 BOOST_MPL_LIMIT_VECTOR_SIZE=30
-  BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12)
+  BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS BOOST_FUSION_INVOKE_MAX_ARITY=12
+  PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION)
+target_link_libraries(_core PRIVATE "${HIC_PINOCCHIO_LIBRARY}")
+# Installed, hic/_core.so finds it in the libpinocchio wheel's site-packages/cmeel.prefix/lib.
+set_target_properties(_core PROPERTIES INSTALL_RPATH "$ORIGIN/../cmeel.prefix/lib")
 # The same arithmetic as the Python reference, in the same order: no fused
 # multiply-adds, no fast-math.
 set(HIC_OPTIMIZATION -O3 -ffp-contract=off -fno-math-errno)

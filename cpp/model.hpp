@@ -1,7 +1,7 @@
 // The robot's Pinocchio model, rebuilt in C++ from what Python passes.
 //
-// hic._core uses Pinocchio header-only, so it cannot share the Python
-// model's C++ object (that would tie it to the installed pin's ABI): Python
+// hic._core does not share the Python model's C++ object (that would tie it
+// to the C++ types of pin's Python bindings): Python
 // (hic/_fast_step.py: model_description) lists the model joint by joint and
 // build() adds the same joints, bodies, armature, gravity and one frame.
 #pragma once

@@ -1,8 +1,8 @@
 // hic._core: the compiled control step, Pinocchio calls included, in one call.
 //
 // `Step` owns a copy of the robot's Pinocchio model (rebuilt joint by joint
-// from what Python passes, so this module is header-only Pinocchio and does
-// not depend on the ABI of the installed `pin`), its Data, and the step's
+// from what Python passes; the algorithms are libpinocchio_default's
+// instantiations, CMakeLists.txt says why), its Data, and the step's
 // typed Params, State and Output (step_types.hpp). `Step.call` checks the
 // inputs' shapes, runs the floor's Pinocchio route
 //
@@ -74,7 +74,7 @@ class Step : public hic::shell::Kernel {
       throw std::invalid_argument("Step: m must be 2, 3 or 6, k 2 or 3, normal_row k - 1");
     zero_ = Eigen::VectorXd::Zero(model_.nv);
     minv_ = Eigen::MatrixXd::Zero(model_.nv, model_.nv);
-    jacobian_ = Eigen::MatrixXd::Zero(6, model_.nv);  // getFrameJacobian writes the support only
+    jacobian_ = pin::Data::Matrix6x::Zero(6, model_.nv);  // getFrameJacobian writes the support only
     mass_ = Eigen::MatrixXd::Zero(model_.nv, model_.nv);
     identity_ = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>::Identity();
   }
@@ -140,7 +140,7 @@ class Step : public hic::shell::Kernel {
     if (mass) {
       // A posture needs M: crba (the upper triangle), then M⁻¹ from its sparse
       // Cholesky factor, as the reference step does, instead of a second pass.
-      pin::crba(model_, data_, q);
+      pin::crba(model_, data_, Eigen::Ref<const Eigen::VectorXd>(q));
       mass_ = data_.M;
       mass_.triangularView<Eigen::StrictlyLower>() = mass_.transpose();
       pin::cholesky::decompose(model_, data_);
@@ -169,7 +169,7 @@ class Step : public hic::shell::Kernel {
   pin::Data data_;
   pin::FrameIndex frame_ = 0;
   Eigen::VectorXd zero_;
-  Eigen::MatrixXd jacobian_;
+  pin::Data::Matrix6x jacobian_;  // the type of libpinocchio's instantiation
   Eigen::Matrix<double, 6, 1> drift_;
   Eigen::MatrixXd mass_;
   Eigen::MatrixXd minv_;

@@ -47,6 +47,10 @@ double py_min(double a, double b) { return b < a ? b : a; }
 
 }  // namespace
 
+// Pinocchio's algorithms taken as Eigen::Ref: the arguments of the
+// instantiations in libpinocchio_default (CMakeLists.txt), not compiled here.
+using Ref = Eigen::Ref<const Eigen::VectorXd>;
+
 struct Rk4::State {
   pin::Model model;
   pin::Data data;
@@ -256,7 +260,7 @@ int Rk4::steps(const double* tau, double dt, std::int64_t count) {
   bool contact = s.in_contact;
   for (std::int64_t i = 0; i < count; ++i) {
     for (int stage = 1; stage <= 4; ++stage) {
-      s.stage_update(pin::aba(s.model, s.data, s.qs, s.vs, s.total), stage, dt);
+      s.stage_update(pin::aba(s.model, s.data, Ref(s.qs), Ref(s.vs), Ref(s.total)), stage, dt);
       if (contact)
         s.frame_jacobian();
       else
