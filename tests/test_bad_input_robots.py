@@ -9,7 +9,6 @@ torque and left the controller as it was.
 from __future__ import annotations
 
 import math
-import time
 import warnings
 from pathlib import Path
 
@@ -17,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import hic.model.loading
 from hic.control.controller import HybridImpedanceController
 from hic.control.reference import TaskReference
 from hic.exceptions import (
@@ -315,12 +315,22 @@ def test_gravity_must_be_numbers(gravity):
     refused(InvalidInput, r"^gravity", lambda: load_robot("planar_2link", gravity=gravity))
 
 
-def test_floating_base_robots_are_refused_before_loading():
-    start = time.perf_counter()
+@pytest.fixture
+def nothing_parsed(monkeypatch):
+    """Every URDF parser hic could call fails the test: what follows reads metadata only."""
+
+    def parse(*args, **kwargs):  # type: ignore[no-untyped-def]
+        raise AssertionError("a URDF was parsed")
+
+    monkeypatch.setattr(pin, "buildModelFromUrdf", parse)
+    monkeypatch.setattr(pin, "buildModelsFromUrdf", parse)
+    monkeypatch.setattr(hic.model.loading, "_load_example_robot_data", parse)
+
+
+def test_floating_base_robots_are_refused_before_loading(nothing_parsed):
     refused(
         RobotDescriptionError, r"floating-base.*JointModelFreeFlyer", lambda: load_robot("solo12")
     )
-    assert time.perf_counter() - start < 0.5  # from the metadata: nothing parsed
 
 
 def test_a_refused_example_robot_data_robot_names_its_joint():
@@ -331,10 +341,8 @@ def test_a_refused_example_robot_data_robot_names_its_joint():
     )
 
 
-def test_available_robots_lists_only_what_load_robot_accepts():
-    start = time.perf_counter()
-    names = available_robots()
-    assert time.perf_counter() - start < 0.1
+def test_available_robots_lists_only_what_load_robot_accepts(nothing_parsed):
+    names = available_robots()  # from the metadata: no URDF parsed
     for accepted in ("planar_2link", "ur5", "panda", "kinova", "z1", "xarm7"):
         assert accepted in names
     for floating in ("anymal", "solo12", "talos", "go2", "cassie"):

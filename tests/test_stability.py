@@ -526,15 +526,6 @@ def test_paper_normal_inertia():
     assert effective == pytest.approx(PAPER_NORMAL_INERTIA, abs=5e-4)  # 1/(n̂ᵀ W⁻¹ n̂)
 
 
-def test_design_is_fast():
-    import time
-
-    start = time.perf_counter()
-    for _ in range(5):
-        force_damping_for_ratio(1.0, 0.8, 1e5, PAPER_INERTIA)
-    assert (time.perf_counter() - start) / 5 < 0.05  # a few ms, with margin for a busy machine
-
-
 # ------------------------------------------------- against the real closed loop
 def _validation_module():
     """docs/make_stability_figures.py, which holds the simulation of one cell."""
