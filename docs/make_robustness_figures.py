@@ -26,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 import hic
+import hic.control.backends.python
 import hic.control.controller
 import hic.logs
 import hic.sim
@@ -60,6 +61,7 @@ def run(
     jitter: float = 0.0,
     duration: float = 3.0,
     control_rate_hz: float = 500.0,
+    backend: str = "auto",
 ) -> tuple[hic.SimulationLog, hic.logs.RunMetrics]:
     """One run of the paper's setup with the given fault and settings."""
     config = StudyConfig(
@@ -76,6 +78,7 @@ def run(
         law,
         control_period=config.control_period,
         contact_detection=detection,
+        backend=backend,
     )
     plant = hic.Plant(
         robot,
@@ -178,14 +181,15 @@ def main() -> None:
     inertia = first_contact_inertia(StudyConfig())  # W_nn = 1/(n̂ᵀ W⁻¹ n̂), 0.369 kg
     figure, axes = plt.subplots(len(faults), 2, figsize=(12, 2.2 * len(faults)), sharex=True)
     results: dict[str, dict[str, object]] = {}
-    original = hic.control.controller.compute_saturated_torque
+    original = hic.control.backends.python.compute_saturated_torque
     for row, (name, before, after) in enumerate(faults):
         results[name] = {}
         for column, case in enumerate(CASES):
             for label, settings in (("before", before), ("after", after)):
                 settings = dict(settings)
-                if settings.pop("clip", False):
-                    hic.control.controller.compute_saturated_torque = _clip
+                if settings.pop("clip", False):  # per-joint clipping: the readable step's
+                    hic.control.backends.python.compute_saturated_torque = _clip
+                    settings["backend"] = "python"
                 if settings.pop("design", False):
                     settings["damping_force"] = hic.force_damping_for_ratio(
                         1.0,
@@ -203,7 +207,7 @@ def main() -> None:
                     metrics = hic.compute_metrics(log)
                     label += f" (stopped at {log.time[-1]:.2f} s: {type(err).__name__})"
                 finally:
-                    hic.control.controller.compute_saturated_torque = original
+                    hic.control.backends.python.compute_saturated_torque = original
                 results[name][f"{case.name}/{label.split(' (')[0]}"] = {
                     "damping_force": settings.get("damping_force", 100.0),
                     **metrics.to_dict(),

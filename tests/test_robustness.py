@@ -290,19 +290,14 @@ def test_sixty_second_soak_with_a_noisy_biased_sensor(case):
 
 @pytest.mark.parametrize("case", PAPER_CASES, ids=["model-based", "dob"])
 def test_wall_stiffness_step_with_gains_designed_for_the_range(case):
-    # At 500 Hz no B_fd damps a 1e6 N/m wall on the 0.37 kg arm, and for the DOB
-    # with its model error none is even stable over the range: the helper says so.
-    def at_500_hz():
-        return hic.force_damping_for_ratio(
+    # At 500 Hz the range holds the wall k_e = W_nn (π/T)² = 9.1e5 N/m of the
+    # 0.37 kg arm, where the sampled contact rings at the Nyquist rate and no
+    # B_fd is stable, for either law: the helper refuses, naming a period that
+    # would be stable.
+    with pytest.raises(hic.exceptions.UnstableContact, match="would be stable"):
+        hic.force_damping_for_ratio(
             1.0, 0.8, (1e5, 1e6), INERTIA, law=case.law, nominal_inertia_ratio=case.mass_scale
         )
-
-    if case.law == "dob":
-        with pytest.raises(hic.exceptions.UnstableContact, match="would be stable"):
-            at_500_hz()
-    else:
-        with pytest.warns(hic.exceptions.ContactStabilityWarning, match="not reachable"):
-            at_500_hz()
     period = 1.0 / 2000.0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", hic.exceptions.ContactStabilityWarning)  # the DOB: ζ = 0.73
