@@ -102,16 +102,28 @@ class CompiledRk4:
         )
 
 
-def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
-    """True if :class:`CompiledRk4` can run this model against this environment.
+def unsupported_reason(model: pin.Model, environment: SpringEnvironment | None) -> str | None:
+    """Why :class:`CompiledRk4` cannot run this model against this environment, or None.
 
     It needs ``hic._core`` built, every joint a vector space of a kind the
     extension rebuilds (:data:`hic.control.backends.native._JOINT_KINDS`) and no surface
     or a :class:`~hic.model.surfaces.Plane`, :class:`~hic.model.surfaces.Sphere` or
     :class:`~hic.model.surfaces.Cylinder`.
     """
-    if not AVAILABLE or not is_vector_space(model):
-        return False
+    if not AVAILABLE:
+        return "hic._core, the compiled extension, is not built in this install"
+    if not is_vector_space(model):
+        return "joints whose configuration is not a vector space (only revolute or prismatic)"
+    if environment is not None and type(environment.surface) not in (Plane, Sphere, Cylinder):
+        return (
+            f"surface {type(environment.surface).__name__} (only no surface or a Plane, "
+            "Sphere or Cylinder)"
+        )
     if any(model.joints[i].shortname() not in _JOINT_KINDS for i in range(1, model.njoints)):
-        return False
-    return environment is None or type(environment.surface) in (Plane, Sphere, Cylinder)
+        return "joints of a kind hic._core does not rebuild (only 1-dof revolute or prismatic)"
+    return None
+
+
+def supports(model: pin.Model, environment: SpringEnvironment | None) -> bool:
+    """True if :class:`CompiledRk4` can run this model against this environment."""
+    return unsupported_reason(model, environment) is None

@@ -19,7 +19,6 @@ with a :class:`DeprecationWarning`: :func:`backend_from_compiled`.
 
 from __future__ import annotations
 
-import importlib.util
 import warnings
 from typing import NamedTuple
 
@@ -29,10 +28,9 @@ import pinocchio as pin
 from hic._validation import describe
 from hic.control.step import BACKENDS
 from hic.exceptions import InvalidInput
-from hic.model.surfaces import Cylinder, Plane, Sphere
-from hic.sim.compiled_rk4 import CompiledRk4, supports
+from hic.sim.compiled_rk4 import CompiledRk4
+from hic.sim.compiled_rk4 import unsupported_reason as compiled_unsupported_reason
 from hic.sim.environment import SpringEnvironment
-from hic.sim.integrators import is_vector_space
 
 NATIVE_NEEDS = (
     "hic._core built, the RK4 integrator, vector-space 1-dof joints (revolute or prismatic) "
@@ -106,18 +104,7 @@ def unsupported_reason(
     """
     if integrator != "rk4":
         return f"integrator {integrator!r} (the compiled plant runs RK4 only)"
-    if importlib.util.find_spec("hic._core") is None:
-        return "hic._core, the compiled extension, is not built in this install"
-    if not is_vector_space(model):
-        return "joints whose configuration is not a vector space (only revolute or prismatic)"
-    if environment is not None and type(environment.surface) not in (Plane, Sphere, Cylinder):
-        return (
-            f"surface {type(environment.surface).__name__} (only no surface or a Plane, "
-            "Sphere or Cylinder)"
-        )
-    if not supports(model, environment):
-        return "joints of a kind hic._core does not rebuild (only 1-dof revolute or prismatic)"
-    return None
+    return compiled_unsupported_reason(model, environment)
 
 
 def choose_backend(
