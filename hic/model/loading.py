@@ -45,6 +45,12 @@ SHIPPED_ROBOTS: dict[str, ShippedRobot] = {
         task_axes=TaskAxes.XY,
         gravity=(0.0, -9.81, 0.0),
     ),
+    "planar_3link": ShippedRobot(
+        urdf="planar_3link/planar_3link.urdf",
+        end_effector_frame="ee",
+        task_axes=TaskAxes.XY,
+        gravity=(0.0, -9.81, 0.0),
+    ),
 }
 """Robots whose URDF ships with hic."""
 
