@@ -12,12 +12,9 @@ about 2.6×, B_fd T / W_nn rises from 0.6 to 1.6, and near the end of the
 line both laws go into a period-2 oscillation that grows every tick until
 the torques reach the effort limits. No warning is raised.
 
-The script reports, per law: W_nn along the path (from the log's q with the
-robot model), B_fd T / W_nn, the tick at which a period-2 oscillation of a
-joint velocity starts (:func:`period_two_onset`), its growth, the torque
-peaks, λ over the last 0.5 s and the steady force error.
-:func:`build_case` holds the case and :func:`run_case` runs it with any
-gains, so that a variant with other gains reuses both.
+It prints W_nn along the logged path, the onset of the period-2 oscillation
+(:func:`period_two_onset`), torques and force errors per law. A variant with
+other gains reuses :func:`build_case` and :func:`run_case`.
 
     python examples/scheduled_gains_case.py
     python examples/scheduled_gains_case.py --law dob --no-posture
@@ -330,90 +327,58 @@ def analyse(log: hic.SimulationLog, case: Case, law: str) -> CaseReport:
     )
 
 
+def report_cells(report: CaseReport) -> dict[str, str]:
+    """One table column: row name to cell text."""
+    onset, at_onset = report.onset, report.inertia_at_onset
+    ratio = report.damping_force * PERIOD  # B_fd T, divided by W_nn below
+    low, high = report.inertia_line_range
+    error = report.metrics.steady_force_error_n
+    return {
+        "B_fd [N s/m]": f"{report.damping_force:.1f}",
+        "W_nn at the start pose [kg]": f"{report.inertia_start_pose:.3f}",
+        "W_nn line start → end [kg]": (
+            f"{report.inertia_line_start:.3f} → {report.inertia_line_end:.3f}"
+        ),
+        "W_nn on the line, min–max [kg]": f"{low:.3f}–{high:.3f}",
+        "B_fd T / W_nn line start → end": (
+            f"{ratio / report.inertia_line_start:.2f} → {ratio / report.inertia_line_end:.2f}"
+        ),
+        "period-2 onset": "none"
+        if onset is None
+        else f"tick {onset.tick} (t = {onset.time:.3f} s), joint {onset.joint}",
+        "W_nn, B_fd T / W_nn at onset": "–"
+        if at_onset is None
+        else f"{at_onset:.3f} kg, {ratio / at_onset:.2f}",
+        "period-2 amplitude": "–"
+        if onset is None
+        else f"{onset.amplitude:.2g} rad/s, ×{onset.growth_per_tick:.2f}/tick over "
+        f"{onset.run_ticks} ticks, to {onset.peak_amplitude:.2f} rad/s at "
+        f"{onset.peak_time:.3f} s; peak speed {onset.peak_speed:.2f} rad/s",
+        "peak unsaturated τ, abs. [N m] (limits 60/30/10)": " / ".join(
+            f"{value:.1f}" for value in report.peak_torque
+        ),
+        "first tick at an effort limit [s]": "never"
+        if report.first_saturation_time is None
+        else f"{report.first_saturation_time:.3f}",
+        f"λ over the last {STEADY_WINDOW:g} s, min–max [N]": (
+            f"{report.force_steady_range[0]:.2f}–{report.force_steady_range[1]:.2f}"
+        ),
+        "mean λ_d − λ there [N]": f"{report.force_error_mean:.2f}",
+        "steady force error, max abs(λ − λ_d) [N]": "–" if error is None else f"{error:.2f}",
+        "contact losses": str(report.metrics.contact_losses),
+    }
+
+
 def format_table(reports: list[tuple[str, CaseReport]]) -> str:
-    """A Markdown table, one column per labelled run."""
-
-    def onset_text(report: CaseReport) -> str:
-        if report.onset is None:
-            return "none"
-        onset = report.onset
-        return f"tick {onset.tick} (t = {onset.time:.3f} s), joint {onset.joint}"
-
-    def growth_text(report: CaseReport) -> str:
-        if report.onset is None:
-            return "–"
-        onset = report.onset
-        return (
-            f"{onset.amplitude:.2g} rad/s, ×{onset.growth_per_tick:.2f}/tick over "
-            f"{onset.run_ticks} ticks, to {onset.peak_amplitude:.2f} rad/s at "
-            f"{onset.peak_time:.3f} s; peak speed {onset.peak_speed:.2f} rad/s"
-        )
-
-    rows: list[tuple[str, Any]] = [
-        ("B_fd [N s/m]", lambda r: f"{r.damping_force:.1f}"),
-        ("W_nn at the start pose [kg]", lambda r: f"{r.inertia_start_pose:.3f}"),
-        (
-            "W_nn line start → end [kg]",
-            lambda r: f"{r.inertia_line_start:.3f} → {r.inertia_line_end:.3f}",
-        ),
-        (
-            "W_nn on the line, min–max [kg]",
-            lambda r: f"{r.inertia_line_range[0]:.3f}–{r.inertia_line_range[1]:.3f}",
-        ),
-        (
-            "B_fd T / W_nn line start → end",
-            lambda r: (
-                f"{_ratio(r, r.inertia_line_start):.2f} → {_ratio(r, r.inertia_line_end):.2f}"
-            ),
-        ),
-        ("period-2 onset", onset_text),
-        (
-            "W_nn, B_fd T / W_nn at onset",
-            lambda r: (
-                "–"
-                if r.inertia_at_onset is None
-                else f"{r.inertia_at_onset:.3f} kg, {_ratio(r, r.inertia_at_onset):.2f}"
-            ),
-        ),
-        ("period-2 amplitude", growth_text),
-        ("peak unsaturated τ, abs. [N m] (limits 60/30/10)", lambda r: _numbers(r.peak_torque)),
-        (
-            "first tick at an effort limit [s]",
-            lambda r: (
-                "never" if r.first_saturation_time is None else f"{r.first_saturation_time:.3f}"
-            ),
-        ),
-        (
-            f"λ over the last {STEADY_WINDOW:g} s, min–max [N]",
-            lambda r: f"{r.force_steady_range[0]:.2f}–{r.force_steady_range[1]:.2f}",
-        ),
-        ("mean λ_d − λ there [N]", lambda r: f"{r.force_error_mean:.2f}"),
-        (
-            "steady force error, max abs(λ − λ_d) [N]",
-            lambda r: _optional(r.metrics.steady_force_error_n),
-        ),
-        ("contact losses", lambda r: str(r.metrics.contact_losses)),
-    ]
+    """A Markdown table, one column per labelled run (:func:`report_cells`)."""
+    columns = [report_cells(report) for _, report in reports]
     lines = [
         "| | " + " | ".join(label for label, _ in reports) + " |",
         "|---|" + "---|" * len(reports),
     ]
-    for name, cell in rows:
-        lines.append(f"| {name} | " + " | ".join(cell(report) for _, report in reports) + " |")
+    for name in columns[0]:
+        lines.append(f"| {name} | " + " | ".join(column[name] for column in columns) + " |")
     return "\n".join(lines)
-
-
-def _ratio(report: CaseReport, inertia: float) -> float:
-    """B_fd T / W_nn: above about 1.8 the sampled contact mode alone is unstable."""
-    return report.damping_force * PERIOD / inertia
-
-
-def _numbers(values: np.ndarray) -> str:
-    return " / ".join(f"{value:.1f}" for value in values)
-
-
-def _optional(value: float | None) -> str:
-    return "–" if value is None else f"{value:.2f}"
 
 
 def main() -> None:
