@@ -11,6 +11,7 @@
 #include "laws.hpp"
 #include "linalg.hpp"
 #include "rotation.hpp"
+#include "schedule.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
 
@@ -127,6 +128,7 @@ struct Scratch {
   double estimate[M_MAX];          // Q f_dist
   bool has_disturbance = false;
   double tfw[M_MAX];  // Rᵀ f: the task force in the world [N]
+  schedule::Rows rows;  // the gains of this tick (when the schedule is enabled)
 };
 
 // The surface and the constraint frame, Eqs. (2)-(5): R (into out.rotation),
@@ -185,8 +187,14 @@ void contact_and_bracket(const Params& p, const State& st, const Inputs& in,
   matvec(R, in.velocity_desired, vd_c, m, m);
   matvec(R, o.velocity, v_c, m, m);
   matvec(R, err, pe_c, m, m);
-  laws::impedance_force(in_contact ? p.damping_contact : p.damping_free, p.stiffness, p.alpha,
-                        w.s, w.sf, vd_c, v_c, pe_c, in.force_desired, nr, w.force_c, m, w.imp);
+  const double* damping = in_contact ? p.damping_contact : p.damping_free;
+  if (p.schedule.enabled) {  // the gains for this W (hic.control.gain_schedule)
+    schedule::schedule_rows(p.schedule, p.schedule.scheduled || st.safe_mode, o.inertia, R,
+                            damping, p.stiffness, p.control_period, m, nr, in_contact, &w.rows);
+    damping = w.rows.damping;
+  }
+  laws::impedance_force(damping, p.stiffness, p.alpha, w.s, w.sf, vd_c, v_c, pe_c,
+                        in.force_desired, nr, w.force_c, m, w.imp);
 }
 
 // The law: Eq. (14) (model-based) or Eqs. (15)-(19) (DOB), f into
@@ -309,6 +317,16 @@ void commit(const Params& p, State& st, const Inputs& in, const Terms& t, Output
   for (int i = 0; i < m; ++i) o.jacobian_dot_v[i] = t.drift[i];
   for (int i = 0; i < nv; ++i) o.nonlinear_effects[i] = t.nle[i];
   for (int i = 0; i < m; ++i) o.estimate[i] = p.dob ? st.estimate[i] : 0.0;
+  o.unstable_rows = p.schedule.enabled ? w.rows.unstable : 0;
+  if (p.schedule.enabled) {
+    for (int i = 0; i < m; ++i) {
+      o.damping[i] = w.rows.damping[i];
+      o.row_inertia[i] = w.rows.row_inertia[i];
+      o.damping_low[i] = w.rows.low[i];
+      o.damping_high[i] = w.rows.high[i];
+    }
+    o.coupling[0] = w.rows.coupling;
+  }
 }
 
 }  // namespace
@@ -341,7 +359,8 @@ Output::Output(int m, int nv, int nq) {
   double** slots[] = {&tau, &tau_unsaturated, &tau_null, &task_force_c, &rotation,
                       &rotation_rate, &error_world, &velocity, &inertia, &bias_force, &minv_jt,
                       &jacobian, &mass_matrix, &q, &v, &position, &ee_rotation, &jacobian_dot_v,
-                      &nonlinear_effects, &estimate};
+                      &nonlinear_effects, &estimate, &damping, &row_inertia, &damping_low,
+                      &damping_high, &coupling};
   const Field layout[] = {
       {"tau", 0, {nv}},
       {"tau_unsaturated", 0, {nv}},
@@ -363,6 +382,11 @@ Output::Output(int m, int nv, int nq) {
       {"jacobian_dot_v", 0, {m}},
       {"nonlinear_effects", 0, {nv}},
       {"estimate", 0, {m}},
+      {"damping", 0, {m}},
+      {"row_inertia", 0, {m}},
+      {"damping_low", 0, {m}},
+      {"damping_high", 0, {m}},
+      {"coupling", 0, {1}},
   };
   int offset = 0;
   for (const Field& field : layout) {

@@ -129,6 +129,12 @@ void bind_step_types(nb::module_& mod) {
   posture.def(nb::init<>());
   HIC_BIND_FIELDS(hic::torque::PostureParams, posture, HIC_POSTURE_PARAMS)
 
+  nb::class_<hic::schedule::ScheduleParams> schedule(
+      mod, "ScheduleParams", "hic.control.gain_schedule.GainSchedule (cpp/schedule.hpp).");
+  schedule.def(nb::init<>());
+  HIC_BIND_FIELDS(hic::schedule::ScheduleParams, schedule, HIC_SCHEDULE_PARAMS)
+  mod.attr("SCHEDULE_TABLE_MAX") = hic::schedule::TABLE_MAX;
+
   nb::class_<S::Params> params(mod, "Params",
                                "Every constant of one compiled step (a StepDescription).");
   params.def(nb::init<>())
@@ -149,7 +155,8 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("min_tangential_speed", &S::Params::min_tangential_speed)
       .def_rw("contact", &S::Params::contact)
       .def_rw("control_period", &S::Params::control_period)
-      .def_rw("normal_only_feedback", &S::Params::normal_only_feedback);
+      .def_rw("normal_only_feedback", &S::Params::normal_only_feedback)
+      .def_rw("schedule", &S::Params::schedule);
   array(params, "damping_free", &S::Params::damping_free, "B_d out of contact (m used).");
   array(params, "damping_contact", &S::Params::damping_contact, "B_d in contact (m used).");
   array(params, "stiffness", &S::Params::stiffness, "K_d (m used).");
@@ -167,6 +174,7 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("detector", &S::State::detector)
       .def_rw("has_previous", &S::State::has_previous)
       .def_rw("has_applied", &S::State::has_applied)
+      .def_rw("safe_mode", &S::State::safe_mode)
       .def("reset", [](S::State& s) { s = S::State(); }, "Forget everything.");
   array(state, "tangent", &S::State::tangent, "The held tangent (k used).");
   array(state, "previous_velocity", &S::State::previous_velocity, "DOB: ẋ of the last step.");
@@ -204,5 +212,6 @@ void bind_step_types(nb::module_& mod) {
       .def_ro("first_contact", &S::Output::first_contact)
       .def_ro("inertia_regularized", &S::Output::inertia_regularized)
       .def_ro("task_scale", &S::Output::task_scale)
-      .def_ro("force_normal", &S::Output::force_normal);
+      .def_ro("force_normal", &S::Output::force_normal)
+      .def_ro("unstable_rows", &S::Output::unstable_rows);
 }

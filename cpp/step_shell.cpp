@@ -35,10 +35,11 @@ nb::object intern(const char* name) { return nb::steal(PyUnicode_InternFromStrin
 
 // The keys of a LazyControlOutput's fields that change from step to step
 // (hic/control/backends/native_shell.py _output), in this order.
-const char* const OUTPUT_KEYS[] = {"saturated",     "in_contact", "force_normal",
-                                   "task_scale",    "force_held", "contact_gated",
-                                   "_flat",         "_regularized", "_selection"};
-constexpr int OUTPUT_KEY_COUNT = 9;
+const char* const OUTPUT_KEYS[] = {"saturated",     "in_contact",   "force_normal",
+                                   "task_scale",    "force_held",   "contact_gated",
+                                   "_flat",         "_regularized", "_selection",
+                                   "unstable_rows"};
+constexpr int OUTPUT_KEY_COUNT = 10;
 
 class Shell {
  public:
@@ -170,7 +171,7 @@ class Shell {
         nb::float_(o.force_normal), nb::float_(o.task_scale),
         nb::bool_(false),          nb::bool_(o.contact_gated),
         snapshot,                  nb::bool_(o.inertia_regularized),
-        selections_[o.in_contact ? 1 : 0]};
+        selections_[o.in_contact ? 1 : 0], nb::int_(o.unstable_rows)};
     nb::object fields = nb::steal(PyDict_Copy(template_.ptr()));
     if (!fields.is_valid()) throw nb::python_error();
     for (int i = 0; i < OUTPUT_KEY_COUNT; ++i)

@@ -12,6 +12,7 @@
 #include "contact.hpp"
 #include "dimensions.hpp"
 #include "laws.hpp"
+#include "schedule.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
 
@@ -55,6 +56,7 @@ struct Params {
   double stiffness[M_MAX] = {};
   double effort_limit[NV_MAX] = {};
   bool normal_only_feedback = false;
+  hic::schedule::ScheduleParams schedule;  // the gains of each tick (gain_schedule)
 };
 
 // What the step remembers between ticks.
@@ -71,6 +73,7 @@ struct State {
   double z1[M_MAX] = {};
   double z2[M_MAX] = {};
   double force_last[K_MAX] = {};  // the last force the step used
+  bool safe_mode = false;         // scheduled gains from now on (the watchdog's "safe")
 };
 
 // The results of one step, in one contiguous buffer (so that Python copies a
@@ -93,10 +96,12 @@ class Output {
   double *tau, *tau_unsaturated, *tau_null, *task_force_c, *rotation, *rotation_rate;
   double *error_world, *velocity, *inertia, *bias_force, *minv_jt, *jacobian, *mass_matrix;
   double *q, *v, *position, *ee_rotation, *jacobian_dot_v, *nonlinear_effects, *estimate;
+  double *damping, *row_inertia, *damping_low, *damping_high, *coupling;  // gain_schedule
 
   bool in_contact = false, saturated = false, contact_gated = false, first_contact = false;
   bool inertia_regularized = false;
   double task_scale = 1.0, force_normal = 0.0;
+  int unstable_rows = 0;  // bit i: row i's damping outside its stable interval
 
  private:
   double* add(const char* name, std::vector<int> shape);

@@ -12,6 +12,7 @@
 #include "contact.hpp"
 #include "frame.hpp"
 #include "laws.hpp"
+#include "schedule.hpp"
 #include "step.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
@@ -150,4 +151,34 @@ void bind_testing(nb::module_& parent) {
                                                          size(limit), out.data(), scales.data());
     return nb::make_tuple(out, scales, saturated);
   });
+  namespace G = hic::schedule;
+  mod.def("interpolate_log", [](const Vec& values, double start, double step, double x) {
+    return G::interpolate_log(values.data(), size(values), start, step, x);
+  });
+  mod.def("row_inertias", [](const Mat& inertia, const Mat& rotation) {
+    const int m = static_cast<int>(inertia.rows());
+    Vec out(m);
+    const bool ok = G::row_inertias(inertia.data(), rotation.data(), m, out.data());
+    return nb::make_tuple(ok, out);
+  });
+  mod.def("coupled_damping", [](const Mat& inverse_c, const Vec& damping, double period) {
+    return G::coupled_damping(inverse_c.data(), damping.data(), period, size(damping));
+  });
+  mod.def("schedule_rows",
+          [](const G::ScheduleParams& s, bool scheduled, const Mat& inertia, const Mat& rotation,
+             const Vec& damping, const Vec& stiffness, double period, int normal_row,
+             bool in_contact) {
+            const int m = size(damping);
+            G::Rows rows;
+            G::schedule_rows(s, scheduled, inertia.data(), rotation.data(), damping.data(),
+                             stiffness.data(), period, m, normal_row, in_contact, &rows);
+            Vec b(m), w(m), low(m), high(m);
+            for (int i = 0; i < m; ++i) {
+              b[i] = rows.damping[i];
+              w[i] = rows.row_inertia[i];
+              low[i] = rows.low[i];
+              high[i] = rows.high[i];
+            }
+            return nb::make_tuple(b, w, low, high, rows.unstable, rows.coupling);
+          });
 }

@@ -25,6 +25,7 @@ from hic.control.controller import ControlOutput, HybridImpedanceController
 from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
 from hic.control.posture import NullSpacePosture, PostureGains
 from hic.control.reference import TaskReference
+from hic.control.scheduled_gains import ScheduledGains
 from hic.exceptions import HicError
 from hic.logs.io import load_log, save_log
 from hic.logs.log import SimulationLog
@@ -139,6 +140,7 @@ __all__ = [
     "Plant",
     "PostureGains",
     "RobotModel",
+    "ScheduledGains",
     "SimulationLog",
     "Sphere",
     "SpringEnvironment",

@@ -194,6 +194,68 @@ class PostureParams:
 
     FIELDS: tuple = ("configuration", "stiffness", "damping")
 
+class ScheduleParams:
+    """hic.control.gain_schedule.GainSchedule (cpp/schedule.hpp)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def enabled(self) -> bool:
+        """Schedule or check the gains every tick."""
+
+    @enabled.setter
+    def enabled(self, arg: bool, /) -> None: ...
+    @property
+    def scheduled(self) -> bool:
+        """Damping from the schedule (else the fixed B_d, checked)."""
+
+    @scheduled.setter
+    def scheduled(self, arg: bool, /) -> None: ...
+    @property
+    def position_damping_ratio(self) -> float:
+        """ζ_p of the scheduled motion rows."""
+
+    @position_damping_ratio.setter
+    def position_damping_ratio(self, arg: float, /) -> None: ...
+    @property
+    def has_force_table(self) -> bool:
+        """A force-row table (k_e known)."""
+
+    @has_force_table.setter
+    def has_force_table(self, arg: bool, /) -> None: ...
+    @property
+    def table_size(self) -> int:
+        """Samples of the table."""
+
+    @table_size.setter
+    def table_size(self, arg: int, /) -> None: ...
+    @property
+    def log_inertia_start(self) -> float:
+        """Ln W_nn of the first sample."""
+
+    @log_inertia_start.setter
+    def log_inertia_start(self, arg: float, /) -> None: ...
+    @property
+    def log_inertia_step(self) -> float:
+        """Spacing of the samples in ln W_nn."""
+
+    @log_inertia_step.setter
+    def log_inertia_step(self, arg: float, /) -> None: ...
+    @property
+    def log_damping(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Ln of the designed B_fd."""
+
+    @property
+    def log_low(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Ln of the stable interval's lower end."""
+
+    @property
+    def log_high(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """Ln of the stable interval's upper end."""
+
+    FIELDS: tuple = ...
+
+SCHEDULE_TABLE_MAX: int = 64
+
 class Params:
     """Every constant of one compiled step (a StepDescription)."""
 
@@ -270,6 +332,10 @@ class Params:
     def normal_only_feedback(self) -> bool: ...
     @normal_only_feedback.setter
     def normal_only_feedback(self, arg: bool, /) -> None: ...
+    @property
+    def schedule(self) -> ScheduleParams: ...
+    @schedule.setter
+    def schedule(self, arg: ScheduleParams, /) -> None: ...
     @property
     def damping_free(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """B_d out of contact (m used)."""
@@ -365,6 +431,10 @@ class State:
     def has_applied(self) -> bool: ...
     @has_applied.setter
     def has_applied(self, arg: bool, /) -> None: ...
+    @property
+    def safe_mode(self) -> bool: ...
+    @safe_mode.setter
+    def safe_mode(self, arg: bool, /) -> None: ...
     def reset(self) -> None:
         """Forget everything."""
 
@@ -430,6 +500,8 @@ class Output:
     def task_scale(self) -> float: ...
     @property
     def force_normal(self) -> float: ...
+    @property
+    def unstable_rows(self) -> int: ...
 
 class Kernel:
     """The base of hic._core.Step: what a Shell runs."""

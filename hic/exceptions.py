@@ -321,6 +321,27 @@ class ContactStabilityWarning(UserWarning):
     """Contact gains predicted unstable (or poorly damped) at the control period."""
 
 
+class InstabilityDetected(ContactStabilityWarning, HicError):
+    """A growing oscillation or a stall at the torque limits, seen by the watchdog.
+
+    :class:`~hic.control.watchdog.Watchdog` issues it as a warning by default
+    and raises it with ``reaction="raise"`` (it is a :class:`HicError` too).
+
+    Attributes:
+        tick: The control tick at which it was detected (0: the first compute).
+        channel: What grew, e.g. ``"joint 3 velocity"`` or ``"normal force"``.
+        growth_per_tick: Amplitude growth rate [1/tick] (0 for a stall).
+        reason: The evidence, in words.
+    """
+
+    def __init__(self, tick: int, channel: str, growth_per_tick: float, reason: str) -> None:
+        self.tick = int(tick)
+        self.channel = channel
+        self.growth_per_tick = float(growth_per_tick)
+        self.reason = reason
+        super().__init__(f"instability at tick {self.tick} on the {channel}: {reason}")
+
+
 class SensorFaultWarning(UserWarning):
     """A sensor sample was invalid and the controller bridged it (held the last value)."""
 

@@ -39,7 +39,7 @@ class _Lockstep(hic.HybridImpedanceController):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             self.twin = hic.HybridImpedanceController(*args, backend="native", **kwargs)
-        self.ticks = self.contact_ticks = self.saturated_ticks = 0
+        self.ticks = self.contact_ticks = self.saturated_ticks = self.unstable_ticks = 0
         _Lockstep.instances.append(self)
 
     def compute(self, q, v, force, reference):  # type: ignore[no-untyped-def]
@@ -79,6 +79,13 @@ class _Lockstep(hic.HybridImpedanceController):
             np.testing.assert_allclose(
                 actual.disturbance_estimate, expected.disturbance_estimate, rtol=0, atol=ATOL
             )
+        assert actual.unstable_rows == expected.unstable_rows, f"unstable_rows at tick {tick}"
+        assert (actual.gains is None) == (expected.gains is None)
+        if expected.gains is not None:
+            for a, e in zip(actual.gains[:4], expected.gains[:4], strict=True):
+                np.testing.assert_allclose(a, e, rtol=1e-12, atol=ATOL, err_msg=f"gains {tick}")
+            assert abs(actual.gains.coupling - expected.gains.coupling) <= 1e-12
+            self.unstable_ticks += expected.unstable_rows != 0
         _assert_same_state(self.twin.state, self.state, tick)
         self.ticks += 1
         self.contact_ticks += expected.in_contact
@@ -88,7 +95,7 @@ class _Lockstep(hic.HybridImpedanceController):
 
 def _assert_same_state(actual, expected, tick):
     """controller.state reads the same under both backends (hic.control.step.StepState)."""
-    for name in ("in_contact", "tare_samples", "tared", "force_held_ticks"):
+    for name in ("in_contact", "tare_samples", "tared", "force_held_ticks", "safe_mode"):
         assert getattr(actual, name) == getattr(expected, name), f"state.{name} at tick {tick}"
     assert abs(actual.noise_std - expected.noise_std) <= ATOL, f"state.noise_std at tick {tick}"
     np.testing.assert_allclose(actual.force_bias, expected.force_bias, rtol=0, atol=ATOL)
@@ -145,6 +152,51 @@ def test_planar_paper_case_in_lockstep(law):
     trajectory = hic.LineTrajectory(start, start + np.array([-0.02, 0.1]), 1.0, force_normal=10.0)
     hic.simulate(controller, plant, trajectory, 1.0)
     assert controller.ticks == 500
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_planar_paper_case_scheduled_in_lockstep(law):
+    """Scheduled gains: the same B_d from the table and the same checks, tick by tick."""
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    gains = hic.ScheduledGains(environment_stiffness=(3e3, 3e4), stiffness=400.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hic.exceptions.ContactStabilityWarning)
+        controller = _Lockstep(robot, plane, gains, law=law)
+    plant = hic.Plant(robot, hic.SpringEnvironment(plane, 1e4), q0, substeps=10)
+    start = robot.frame_position(q0)[:2]
+    trajectory = hic.LineTrajectory(start, start + np.array([-0.02, 0.1]), 1.0, force_normal=10.0)
+    hic.simulate(controller, plant, trajectory, 1.0)
+    assert controller.contact_ticks > 100
+
+
+class _ScheduledLockstep(_Lockstep):
+    """The lockstep pair with the scenario's fixed gains replaced by scheduled ones."""
+
+    gains: ClassVar[hic.ScheduledGains]
+
+    def __init__(self, robot, surface, gains, *args, **kwargs) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(robot, surface, type(self).gains, *args, **kwargs)
+
+
+@pytest.mark.parametrize(
+    ("name", "law"), [("panda_sphere_circle", "dob"), ("ur5_tilted_plane", "model_based")]
+)
+def test_scenario_scheduled_in_lockstep(name, law, monkeypatch):
+    """m = 3 and m = 6 with gains scheduled on W(q), in free motion and in contact."""
+    _Lockstep.instances = []
+    prepared = prepare_scenario(SCENARIOS[name])
+    stiffness = prepared.scenario.environment_stiffness
+    monkeypatch.setattr(_ScheduledLockstep, "gains", hic.ScheduledGains(stiffness), raising=False)
+    monkeypatch.setattr(scenarios_module, "HybridImpedanceController", _ScheduledLockstep)
+    case = scenario_cases(prepared.scenario)[0 if law == "model_based" else 1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run_scenario(prepared, case, substeps=10, duration_s=2.4)
+    (controller,) = _Lockstep.instances
+    assert isinstance(controller.gains, hic.ScheduledGains)
+    assert controller.contact_ticks > 50
 
 
 def test_fast_refused_where_unsupported():

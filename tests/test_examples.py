@@ -14,6 +14,7 @@ import hic
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 CASES = {
+    "scheduled_gains_case.py": ["--law", "dob", "--duration", "0.1"],
     "paper_study.py": ["--law", "dob", "--duration", "0.2", "--move-duration", "0.1"],
     "custom_loop.py": ["--duration", "0.2", "--meshcat", "--html", "{tmp}/loop.html"],
     "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],

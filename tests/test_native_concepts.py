@@ -263,3 +263,89 @@ def test_params_come_from_the_description_only():
     params = native_params(controller.description)
     assert (params.m, params.k, params.nv, params.normal_row) == (2, 2, 2, 1)
     np.testing.assert_array_equal(params.stiffness[:2], controller.description.stiffness)
+
+
+def _random_schedule_case(rng: np.random.Generator, m: int):
+    """A random SPD W, a rotation R of Σ^c, fixed gains, and a schedule with a table."""
+    from hic.control.gain_schedule import GainSchedule
+    from hic.control.stability.schedule_table import ForceRowTable
+
+    a = rng.normal(size=(m, m))
+    inertia = a @ a.T + 0.2 * np.eye(m)
+    rotation, _ = np.linalg.qr(rng.normal(size=(m, m)))
+    n = 13
+    table = ForceRowTable(
+        log_inertia_start=-2.0,
+        log_inertia_step=0.4,
+        log_damping=np.log(np.geomspace(5.0, 900.0, n)),
+        log_low=np.r_[np.full(4, -700.0), np.log(np.geomspace(1.0, 20.0, n - 4))],
+        log_high=np.log(np.geomspace(50.0, 4000.0, n)),
+        environment_stiffness=(1e4, 1e5),
+        damping_ratio=1.0,
+        unreached=(),
+        infeasible=(),
+    )
+    schedule = GainSchedule(bool(rng.integers(2)), float(rng.uniform(0.3, 1.5)), table)
+    damping = rng.uniform(1.0, 500.0, m)
+    stiffness = rng.uniform(10.0, 3000.0, m)
+    return schedule, inertia, rotation, damping, stiffness
+
+
+@pytest.mark.parametrize("m", [2, 3, 6])
+def test_gain_schedule_rows(m):
+    """The gains of one tick: row inertias, scheduled B_d, intervals and unstable bits."""
+    from hic.control.backends.native_structs import native_schedule
+    from hic.control.gain_schedule import interpolate_log, row_inertias, schedule_rows
+
+    rng = np.random.default_rng(40 + m)
+    values = rng.normal(size=9)
+    for x in (-3.5, -3.0, -1.234, 0.0, 0.2, 0.2 + 1e-13, 1.8, 5.0):
+        expected = interpolate_log(values, -3.0, 0.4, x)
+        actual = T.interpolate_log(values, -3.0, 0.4, x)
+        assert (np.isnan(actual) and np.isnan(expected)) or abs(actual - expected) <= ATOL
+    from hic.control.gain_schedule import coupled_damping, inverse_inertia_c
+
+    seen = set()
+    for _ in range(60):
+        schedule, inertia, rotation, damping, stiffness = _random_schedule_case(rng, m)
+        ok, w = T.row_inertias(inertia, rotation)
+        assert ok
+        np.testing.assert_allclose(w, row_inertias(inertia, rotation), rtol=1e-12)
+        native = native_schedule(schedule)
+        inverse_c = inverse_inertia_c(inertia, rotation)
+        assert abs(
+            T.coupled_damping(inverse_c, damping, 0.002)
+            - coupled_damping(inverse_c, damping, 0.002)
+        ) <= 1e-12 * max(1.0, coupled_damping(inverse_c, damping, 0.002))
+        for in_contact in (False, True):
+            scheduled = schedule.scheduled
+            expected = schedule_rows(
+                schedule,
+                scheduled,
+                inertia,
+                rotation,
+                damping,
+                stiffness,
+                0.002,
+                m - 1 if m < 6 else 2,
+                in_contact,
+            )
+            actual = T.schedule_rows(
+                native,
+                scheduled,
+                inertia,
+                rotation,
+                damping,
+                stiffness,
+                0.002,
+                m - 1 if m < 6 else 2,
+                in_contact,
+            )
+            for a, e in zip(actual[:4], expected[:4], strict=True):
+                np.testing.assert_allclose(a, e, rtol=1e-12, atol=ATOL)
+            assert actual[4] == expected.unstable_rows
+            assert abs(actual[5] - expected.coupling) <= 1e-12 * max(1.0, expected.coupling)
+            if schedule.scheduled:
+                assert expected.coupling <= 1.0 + 1e-12
+            seen.add(expected.unstable_rows != 0)
+    assert seen == {False, True}  # the random cases include stable and unstable rows

@@ -15,6 +15,7 @@ from hic.control.posture import NullSpacePosture, PostureGains
 from hic.control.qfilter import QFilter
 from hic.control.reference import TaskReference
 from hic.control.saturation import compute_saturated_torque
+from hic.control.scheduled_gains import ScheduledGains
 from hic.control.selection import Selection, compute_selection
 
 __all__ = [
@@ -32,6 +33,7 @@ __all__ = [
     "ObserverParams",
     "PostureGains",
     "QFilter",
+    "ScheduledGains",
     "Selection",
     "TaskReference",
     "compute_constraint_rotation",

@@ -28,13 +28,16 @@ from hic.control.backends.choice import backend_argument, choose_backend, make_b
 from hic.control.backends.python import PythonStep
 from hic.control.constraint_frame import ConstraintFrame
 from hic.control.contact import ContactDetection, ContactDetector
+from hic.control.gain_monitor import GainMonitor, warn_schedule_table
+from hic.control.gain_schedule import make_gain_schedule
 from hic.control.gains import ImpedanceGains
 from hic.control.laws import ControlLaw, make_law
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
+from hic.control.scheduled_gains import ScheduledGains
 from hic.control.stability import check_step_contact, effective_normal_inertia, stiffness_estimate
-from hic.control.step import StepBackend, StepState, describe_step
+from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.exceptions import (
     BackendStateUnavailable,
     ContactStabilityWarning,
@@ -63,7 +66,10 @@ class HybridImpedanceController:
         robot: The controller's model of the robot (the *nominal* model; it
             may differ from the real robot).
         surface: Contact surface whose normal defines Σ^c, Eq. (2).
-        gains: Target impedance of Eq. (10).
+        gains: Target impedance of Eq. (10): fixed gains
+            (:class:`~hic.control.gains.ImpedanceGains`, the paper's, the
+            default) or gains scheduled on the current W(q) every tick
+            (:class:`~hic.control.scheduled_gains.ScheduledGains`).
         law: ``"model_based"`` (Eq. (14)), ``"dob"`` (Eq. (18)) or a
             :class:`~hic.control.laws.ControlLaw` instance.
         control_period: Control sample period [s] (the paper: 1/500 s).
@@ -96,6 +102,12 @@ class HybridImpedanceController:
             so friction is an unmodelled force: the DOB estimates and
             rejects it, the model-based law yields to all of it (f_t / K_d).
             Without friction both are the same.
+        stability_check: Check every tick that each row's damping is inside
+            its stable interval at the current W(q)
+            (:mod:`hic.control.gain_schedule`; the force row in contact when
+            ``environment_stiffness`` is known), warning once per excursion
+            (:class:`ContactStabilityWarning`, :mod:`hic.control.gain_monitor`).
+            It changes no torque.
         backend: Which implementation runs the step: ``"auto"`` (default)
             the compiled one (``hic._core``, C++: Pinocchio's calls and the
             law in one call, about 1-1.5x the cost of the bare Pinocchio
@@ -125,7 +137,7 @@ class HybridImpedanceController:
         self,
         robot: RobotModel,
         surface: Surface,
-        gains: ImpedanceGains | None = None,
+        gains: ImpedanceGains | ScheduledGains | None = None,
         law: ControlLaw | str = "model_based",
         *,
         control_period: float = 1.0 / 500.0,
@@ -136,6 +148,7 @@ class HybridImpedanceController:
         environment_stiffness: float | tuple[float, float] | None = None,
         normal_inertia: float | None = None,
         tangential_force_feedback: str = "measured",
+        stability_check: bool = True,
         backend: str = "auto",
         fast: bool | None = None,
     ) -> None:
@@ -143,8 +156,12 @@ class HybridImpedanceController:
             raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
         if not isinstance(surface, Surface):
             raise InvalidInput("surface", "a hic.Surface", type(surface).__name__)
-        if gains is not None and not isinstance(gains, ImpedanceGains):
-            raise InvalidInput("gains", "a hic.ImpedanceGains or None", type(gains).__name__)
+        if gains is not None and not isinstance(gains, (ImpedanceGains, ScheduledGains)):
+            raise InvalidInput(
+                "gains", "a hic.ImpedanceGains, a hic.ScheduledGains or None", type(gains).__name__
+            )
+        if not isinstance(stability_check, bool):
+            raise InvalidInput("stability_check", "True or False", repr(stability_check))
         if posture is not None:
             if not isinstance(posture, NullSpacePosture):
                 raise InvalidInput(
@@ -170,6 +187,8 @@ class HybridImpedanceController:
         self.robot = robot
         self.surface = surface
         self.gains = gains or ImpedanceGains()
+        scheduled = self.gains if isinstance(self.gains, ScheduledGains) else None
+        fixed = self.gains if scheduled is None else scheduled.fixed_part()
         self.control_period = check_positive("control_period", control_period)
         self.law = make_law(law) if isinstance(law, str) else law
         if not isinstance(self.law, ControlLaw):
@@ -184,7 +203,7 @@ class HybridImpedanceController:
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
         if contact_detection is None:
-            floor = self.gains.contact_threshold
+            floor = fixed.contact_threshold
             contact_detection = ContactDetection(on_threshold=floor, off_threshold=floor)
         elif not isinstance(contact_detection, ContactDetection):
             raise InvalidInput(
@@ -194,10 +213,26 @@ class HybridImpedanceController:
             )
         self.contact_detection = contact_detection
         self.environment_stiffness = stiffness_estimate(environment_stiffness)
+        law_description = LawDescription.of(self.law, m, self.control_period)
+        observer = getattr(self.law, "params", None) if law_description.kind == "dob" else None
+        schedule = make_gain_schedule(
+            scheduled=scheduled,
+            check=stability_check,
+            safe_mode=False,
+            law_kind=law_description.kind,
+            q_cutoff_hz=observer.cutoff_hz if observer is not None else 60.0,
+            prewarp=observer.prewarp if observer is not None else True,
+            control_period=self.control_period,
+            alpha=fixed.alpha,
+            environment_stiffness=self.environment_stiffness,
+        )
+        if scheduled is not None:
+            assert schedule is not None and schedule.force_table is not None
+            warn_schedule_table(schedule.force_table, law_description.kind)
         self.description = describe_step(
             robot,
             surface,
-            self.gains,
+            fixed,
             self.law,
             control_period=self.control_period,
             effort_limit=self.effort_limit,
@@ -205,7 +240,17 @@ class HybridImpedanceController:
             posture=posture,
             rotating_frame_terms=rotating_frame_terms,
             normal_only_feedback=tangential_force_feedback == "normal_only",
+            schedule=schedule,
         )
+        table = None if schedule is None else schedule.force_table
+        self._monitor = GainMonitor(
+            m,
+            self.translation_dimension,
+            self.normal_row,
+            law_description.kind,
+            None if table is None else table.environment_stiffness,
+        )
+        self._tick = 0
         self.backend, self.backend_reason = choose_backend(
             backend_argument(backend, fast), self.description
         )
@@ -264,6 +309,8 @@ class HybridImpedanceController:
         """Forget the step's state: the law's, the held tangent, the detector's, the held force."""
         self._step.reset()
         self._stability_checked_at_contact = False
+        self._monitor.reset()
+        self._tick = 0
 
     def tare(self, force_samples: npt.ArrayLike) -> None:
         """Remove the force sensor's bias: the mean of samples taken off contact.
@@ -355,9 +402,12 @@ class HybridImpedanceController:
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
         output = self._step.step(q, v, force, reference)
+        self._monitor.observe(output, q, self._tick, stacklevel=2)
+        self._tick += 1
         if (
             output.in_contact
             and self.environment_stiffness is not None
+            and not isinstance(self.gains, ScheduledGains)
             and not self._stability_checked_at_contact
         ):
             self._stability_checked_at_contact = True

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hic.control.gain_schedule import ScheduledRows
 from hic.control.selection import Selection
 from hic.model.task_space import TaskDynamics
 
@@ -37,6 +38,11 @@ class ControlOutput:
             the last valid one was used instead.
         contact_gated: True if λ was above the threshold but the end
             effector was farther from the surface than the distance gate.
+        gains: The damping of this tick, the inertia of each row and its
+            stable interval (:mod:`hic.control.gain_schedule`), or None
+            when the controller neither schedules nor checks its gains.
+        unstable_rows: Bit i set when row i's damping is outside its stable
+            interval at this W (0: all inside, or unchecked).
     """
 
     tau: np.ndarray
@@ -55,6 +61,13 @@ class ControlOutput:
     task_scale: float = 1.0
     force_held: bool = False
     contact_gated: bool = False
+    gains: ScheduledRows | None = None
+    unstable_rows: int = 0
 
+
+# No class attribute for ``gains`` (its default stays in ``__init__``): the
+# compiled step's LazyControlOutput builds it on first access
+# (hic.control.backends.native_shell), which a class attribute would shadow.
+del ControlOutput.gains
 
 __all__ = ["ControlOutput"]

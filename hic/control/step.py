@@ -27,12 +27,14 @@ import numpy.typing as npt
 
 from hic.control.constraint_frame import DEFAULT_MIN_TANGENTIAL_SPEED
 from hic.control.contact import ContactDetection, DetectorTiming
+from hic.control.gain_schedule import GainSchedule
 from hic.control.gains import ImpedanceGains
 from hic.control.impedance import compute_damping
 from hic.control.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
 from hic.control.posture import NullSpacePosture
 from hic.control.qfilter import QFilter
 from hic.control.selection import compute_selection, desired_force_vector
+from hic.exceptions import NotSetUp
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
 
@@ -106,6 +108,9 @@ class StepDescription:
         normal_only_feedback: True for ``tangential_force_feedback="normal_only"``.
         min_tangential_speed: Below this |ẋ_d| the constraint frame holds
             its tangent [m/s] (:class:`~hic.control.constraint_frame.ConstraintFrame`).
+        schedule: The gains of each tick for the current W(q), scheduled or
+            checked (:mod:`hic.control.gain_schedule`), or None (the fixed
+            B_d, unchecked).
     """
 
     robot: RobotModel
@@ -127,6 +132,7 @@ class StepDescription:
     rotating_frame_terms: bool
     normal_only_feedback: bool
     min_tangential_speed: float
+    schedule: GainSchedule | None = None
 
     def __post_init__(self) -> None:
         for name in (
@@ -157,6 +163,8 @@ class StepState:
             None for another law.
         force_held_ticks: Consecutive ticks the last valid force has been
             held in place of a missing or non-finite one.
+        safe_mode: True once :meth:`StepBackend.enter_safe_mode` switched
+            fixed gains to the scheduled ones.
     """
 
     in_contact: bool
@@ -167,6 +175,7 @@ class StepState:
     tangent: np.ndarray | None
     disturbance_estimate: np.ndarray | None
     force_held_ticks: int
+    safe_mode: bool = False
 
 
 class StepBackend(abc.ABC):
@@ -201,6 +210,14 @@ class StepBackend(abc.ABC):
     def tare(self, samples: np.ndarray) -> None:
         """Fix the bias to the mean of ``samples``, shape (N, k) [N], checked finite."""
 
+    @abc.abstractmethod
+    def enter_safe_mode(self) -> None:
+        """Use the schedule's gains from the next step on, until :meth:`reset`.
+
+        Raises:
+            NotSetUp: If the description has no designed schedule.
+        """
+
     @property
     @abc.abstractmethod
     def in_contact(self) -> bool:
@@ -210,6 +227,17 @@ class StepBackend(abc.ABC):
     @abc.abstractmethod
     def state(self) -> StepState:
         """A snapshot of the step's state (:class:`StepState`)."""
+
+
+def check_safe_mode(description: StepDescription) -> None:
+    """Raise unless the description's schedule has designed gains to fall back to."""
+    schedule = description.schedule
+    table = None if schedule is None else schedule.force_table
+    if table is None or table.damping_ratio is None:
+        raise NotSetUp(
+            "the safe mode of fixed gains",
+            "a controller with the watchdog's reaction 'safe' (and environment_stiffness)",
+        )
 
 
 def describe_step(
@@ -224,6 +252,7 @@ def describe_step(
     posture: NullSpacePosture | None,
     rotating_frame_terms: bool,
     normal_only_feedback: bool,
+    schedule: GainSchedule | None = None,
 ) -> StepDescription:
     """The description of a step from a controller's checked arguments.
 
@@ -258,6 +287,7 @@ def describe_step(
         rotating_frame_terms=rotating_frame_terms,
         normal_only_feedback=normal_only_feedback,
         min_tangential_speed=DEFAULT_MIN_TANGENTIAL_SPEED,
+        schedule=schedule,
     )
 
 
@@ -267,5 +297,6 @@ __all__ = [
     "StepBackend",
     "StepDescription",
     "StepState",
+    "check_safe_mode",
     "describe_step",
 ]

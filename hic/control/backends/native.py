@@ -39,7 +39,7 @@ from hic.control.backends.native_structs import (
 from hic.control.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.control.force_hold import ForceHold
 from hic.control.selection import Selection, compute_selection
-from hic.control.step import StepBackend, StepDescription, StepState
+from hic.control.step import StepBackend, StepDescription, StepState, check_safe_mode
 from hic.model.description_checks import CONTINUOUS_JOINTS, PRISMATIC_JOINTS, REVOLUTE_JOINTS
 from hic.model.surfaces import Cylinder, Plane, Sphere
 from hic.model.task_space import TaskAxes
@@ -193,7 +193,11 @@ class NativeStep(StepBackend):
             for name, (offset, shape) in layout.items()
         }
         # The entries of every LazyControlOutput that do not change from step to step.
-        self.output_constants = {"_layout": layout, "_dob": self.dob}
+        self.output_constants = {
+            "_layout": layout,
+            "_dob": self.dob,
+            "_schedule": d.schedule is not None,
+        }
         self._shell = native_shell.make_shell(self)
         # step() is the shell's one C++ call (no Python frame between
         # controller.compute and the compiled step); the method below documents it.
@@ -282,6 +286,11 @@ class NativeStep(StepBackend):
         detector.variance = float(np.mean(samples.var(axis=0))) if len(samples) > 1 else 0.0
         detector.samples = len(samples)
 
+    def enter_safe_mode(self) -> None:
+        """Use the schedule's gains from the next step on (the watchdog's ``"safe"``)."""
+        check_safe_mode(self.description)
+        self.kernel_state.safe_mode = True
+
     @property
     def in_contact(self) -> bool:
         """σ at the last committed step."""
@@ -303,6 +312,7 @@ class NativeStep(StepBackend):
             tangent=st.tangent[:k].copy() if st.has_tangent else None,
             disturbance_estimate=st.estimate[: self.m].copy() if self.dob else None,
             force_held_ticks=self.force_hold.held_ticks,
+            safe_mode=bool(st.safe_mode),
         )
 
     def position_at(self, q: np.ndarray) -> np.ndarray:

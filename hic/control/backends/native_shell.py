@@ -35,6 +35,7 @@ import numpy as np
 
 from hic._validation import MAX_FORCE
 from hic.control.constraint_frame import ConstraintFrame
+from hic.control.gain_schedule import ScheduledRows
 from hic.control.output import ControlOutput
 from hic.control.reference import TaskReference, validate_reference
 from hic.control.selection import Selection
@@ -166,6 +167,24 @@ _BUILDERS["selection"] = _selection
 _BUILDERS["disturbance_estimate"] = _disturbance_estimate
 
 
+def _gains(snapshot: dict[str, Any]) -> ScheduledRows | None:
+    if not snapshot["_schedule"]:
+        return None
+    view = {name: _view(name)(snapshot) for name in _GAIN_VIEWS}
+    return ScheduledRows(
+        view["damping"],
+        view["row_inertia"],
+        view["damping_low"],
+        view["damping_high"],
+        snapshot["unstable_rows"],
+        float(view["coupling"][0]),
+    )
+
+
+_GAIN_VIEWS = ("damping", "row_inertia", "damping_low", "damping_high", "coupling")
+_BUILDERS["gains"] = _gains
+
+
 def make_shell(backend: NativeStep) -> Any:
     """The ``hic._core.Shell`` of a backend: its fast path, and :func:`_step_checked` as fallback.
 
@@ -276,6 +295,7 @@ def _output(
     fields["_flat"] = backend.flat.copy()
     fields["_regularized"] = regularized
     fields["_selection"] = backend.selections[in_contact]
+    fields["unstable_rows"] = backend._native.output.unstable_rows
     return output
 
 

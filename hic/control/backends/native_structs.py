@@ -16,8 +16,9 @@ from typing import Any
 
 import numpy as np
 
+from hic.control.gain_schedule import GainSchedule
 from hic.control.step import StepDescription
-from hic.exceptions import HicError
+from hic.exceptions import HicError, InvalidParameter
 from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
 
@@ -162,7 +163,31 @@ def native_params(description: StepDescription) -> Any:
     if d.posture is not None:
         p.posture = fill(_core.PostureParams(), d.posture)
     p.normal_only_feedback = d.normal_only_feedback
+    p.schedule = native_schedule(d.schedule)
     return p
 
 
-__all__ = ["UnfilledNativeField", "fill", "native_params", "native_surface"]
+def native_schedule(schedule: GainSchedule | None) -> Any:
+    """The ``hic._core.ScheduleParams`` of a gain schedule (disabled for None)."""
+    from hic import _core
+
+    native = _core.ScheduleParams()
+    if schedule is None:
+        native.enabled = False
+        return native
+    table = schedule.force_table
+    values: dict[str, object] = {"enabled": True, "has_force_table": table is not None}
+    if table is None:
+        values |= {"table_size": 0, "log_inertia_start": 0.0, "log_inertia_step": 1.0}
+        return fill(native, values, schedule, unused=("log_damping", "log_low", "log_high"))
+    if table.size > _core.SCHEDULE_TABLE_MAX:
+        raise InvalidParameter(
+            "inertia_range",
+            f"at most {_core.SCHEDULE_TABLE_MAX} table samples in the compiled step",
+            str(table.size),
+        )
+    values["table_size"] = table.size
+    return fill(native, values, schedule, table)
+
+
+__all__ = ["UnfilledNativeField", "fill", "native_params", "native_schedule", "native_surface"]

@@ -25,6 +25,7 @@ import numpy.typing as npt
 from hic.control.constraint_frame import ConstraintFrame
 from hic.control.contact import ContactDetector
 from hic.control.force_hold import ForceHold
+from hic.control.gain_schedule import schedule_rows
 from hic.control.impedance import (
     compute_impedance_force,
     compute_position_error,
@@ -35,7 +36,7 @@ from hic.control.output import ControlOutput
 from hic.control.reference import TaskReference, validate_reference
 from hic.control.saturation import compute_saturated_torque
 from hic.control.selection import Selection, compute_selection
-from hic.control.step import StepBackend, StepDescription, StepState
+from hic.control.step import StepBackend, StepDescription, StepState, check_safe_mode
 from hic.exceptions import NonFiniteResult
 
 
@@ -68,9 +69,11 @@ class PythonStep(StepBackend):
         self._zero_velocity = np.zeros(m)
         self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
         self._zero_torque = np.zeros(d.robot.nv)
+        self.safe_mode = False
 
     def reset(self) -> None:
-        """Forget the law's state, the held tangent, the detector's and the held force."""
+        """Forget the law's state, the held tangent, the detector's, the held force, safe mode."""
+        self.safe_mode = False
         self.law.reset()
         self.frame.reset()
         self.detector.reset()
@@ -79,6 +82,11 @@ class PythonStep(StepBackend):
     def tare(self, samples: np.ndarray) -> None:
         """Fix the force bias to the samples' mean (and σ̂ to their spread)."""
         self.detector.tare(samples)
+
+    def enter_safe_mode(self) -> None:
+        """Use the schedule's gains from the next step on (the watchdog's ``"safe"``)."""
+        check_safe_mode(self.description)
+        self.safe_mode = True
 
     @property
     def in_contact(self) -> bool:
@@ -98,6 +106,7 @@ class PythonStep(StepBackend):
             tangent=None if tangent is None else tangent.copy(),
             disturbance_estimate=self.law.disturbance_estimate,
             force_held_ticks=self.hold.held_ticks,
+            safe_mode=self.safe_mode,
         )
 
     def step(
@@ -158,6 +167,22 @@ class PythonStep(StepBackend):
         force_c = rotation @ force_world
         force_normal = float(force_c[normal_row])
         selection = self._selection[in_contact]
+        # The gains of this tick for the current W (hic.control.gain_schedule).
+        damping = self._damping[in_contact]
+        rows = None
+        if d.schedule is not None:
+            rows = schedule_rows(
+                d.schedule,
+                d.schedule.scheduled or self.safe_mode,
+                dynamics.inertia,
+                rotation,
+                damping,
+                d.stiffness,
+                d.control_period,
+                normal_row,
+                in_contact,
+            )
+            damping = rows.damping
         # Impedance bracket of Eq. (12) with the error of Eq. (13).
         error_world = compute_task_error(
             robot.task_axes,
@@ -167,7 +192,7 @@ class PythonStep(StepBackend):
             checked.rotation,
         )
         impedance_force_c = compute_impedance_force(
-            self._damping[in_contact],
+            damping,
             d.stiffness,
             d.alpha,
             selection,
@@ -233,6 +258,8 @@ class PythonStep(StepBackend):
             task_scale=limited.scales[2] if in_contact else limited.scales[0],
             force_held=force_held,
             contact_gated=decision.gated,
+            gains=rows,
+            unstable_rows=0 if rows is None else rows.unstable_rows,
         )
 
 
