@@ -38,6 +38,7 @@ from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
 from hic.sim.environment import SpringEnvironment
 from hic.sim.loop import simulate
+from hic.sim.path_check import check_path
 from hic.sim.plant import Plant
 from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
 
@@ -151,6 +152,7 @@ __all__ = [
     "__version__",
     "approach_then",
     "available_robots",
+    "check_path",
     "compute_metrics",
     "force_damping_for_ratio",
     "load_log",

@@ -10,6 +10,7 @@ from hic.sim.base import PlantState, SimulatedPlant
 from hic.sim.environment import SpringEnvironment
 from hic.sim.factory import make_plant
 from hic.sim.loop import Tick, simulate
+from hic.sim.path_check import PathCheck, check_path
 from hic.sim.plant import Plant
 from hic.sim.sensing import FaultySensor, IdealSensor, Measurement, Sensor, SensorFaults, bias_along
 
@@ -17,6 +18,7 @@ __all__ = [
     "FaultySensor",
     "IdealSensor",
     "Measurement",
+    "PathCheck",
     "Plant",
     "PlantState",
     "Sensor",
@@ -25,6 +27,7 @@ __all__ = [
     "SpringEnvironment",
     "Tick",
     "bias_along",
+    "check_path",
     "make_plant",
     "simulate",
 ]
