@@ -188,7 +188,8 @@ class HybridImpedanceController:
         self.surface = surface
         self.gains = gains or ImpedanceGains()
         scheduled = self.gains if isinstance(self.gains, ScheduledGains) else None
-        fixed = self.gains if scheduled is None else scheduled.fixed_part()
+        fixed = scheduled.fixed_part() if scheduled is not None else self.gains
+        assert isinstance(fixed, ImpedanceGains)
         self.control_period = check_positive("control_period", control_period)
         self.law = make_law(law) if isinstance(law, str) else law
         if not isinstance(self.law, ControlLaw):

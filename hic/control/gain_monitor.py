@@ -19,6 +19,7 @@ import math
 import warnings
 
 import numpy as np
+import numpy.typing as npt
 
 from hic.control.output import ControlOutput
 from hic.control.stability.schedule_table import ForceRowTable
@@ -30,10 +31,7 @@ EXCURSION_END_TICKS = 50
 
 def row_names(task_dimension: int, translation_dimension: int) -> tuple[str, ...]:
     """The rows of Σ^c in words: tangents, the normal, the rotations about them."""
-    if translation_dimension == 2:
-        axes = ("t̂", "n̂")
-    else:
-        axes = ("t̂1", "t̂2", "n̂")
+    axes: tuple[str, ...] = ("t̂", "n̂") if translation_dimension == 2 else ("t̂1", "t̂2", "n̂")
     names = tuple(f"{'tangent' if a != 'n̂' else 'normal'} {a}" for a in axes)
     if task_dimension > translation_dimension:
         names += tuple(f"rotation about {a}" for a in axes)
@@ -78,7 +76,7 @@ class GainMonitor:
         self._inside = [0] * len(self._inside)
         self.warnings = 0
 
-    def observe(self, output: ControlOutput, q: np.ndarray, tick: int, stacklevel: int) -> None:
+    def observe(self, output: ControlOutput, q: npt.ArrayLike, tick: int, stacklevel: int) -> None:
         """Warn for each row that left its interval this tick (see the module docstring)."""
         rows = output.unstable_rows
         if not (rows or self.excursions):
@@ -101,7 +99,7 @@ class GainMonitor:
                     self.excursions &= ~bit
                     self._inside[i] = 0
 
-    def message(self, output: ControlOutput, q: np.ndarray, tick: int, row: int) -> str:
+    def message(self, output: ControlOutput, q: npt.ArrayLike, tick: int, row: int) -> str:
         """The warning for ``row`` leaving its interval."""
         gains = output.gains
         assert gains is not None  # unstable_rows is 0 without a schedule

@@ -189,9 +189,10 @@ def make_gain_schedule(
             "fixed ImpedanceGains for a custom law (only the built-in laws are designed)",
             "ScheduledGains" if scheduled is not None else "the watchdog's safe mode",
         )
+    stiffness: tuple[float, float] | None
     if scheduled is not None:
+        assert isinstance(scheduled.environment_stiffness, tuple)  # normalised by ScheduledGains
         stiffness = scheduled.environment_stiffness
-        assert isinstance(stiffness, tuple)
         span, delay = scheduled.inertia_range, scheduled.delay_ticks
         ratio: float | None = scheduled.force_damping_ratio
         position_ratio = scheduled.position_damping_ratio
