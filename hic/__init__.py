@@ -26,6 +26,7 @@ from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_
 from hic.control.posture import NullSpacePosture, PostureGains
 from hic.control.reference import TaskReference
 from hic.control.scheduled_gains import ScheduledGains
+from hic.control.watchdog import WatchdogSettings
 from hic.exceptions import HicError
 from hic.logs.io import load_log, save_log
 from hic.logs.log import SimulationLog
@@ -149,6 +150,7 @@ __all__ = [
     "TaskAxes",
     "TaskReference",
     "Viewer",
+    "WatchdogSettings",
     "__version__",
     "approach_then",
     "available_robots",

@@ -17,6 +17,7 @@ from hic.control.reference import TaskReference
 from hic.control.saturation import compute_saturated_torque
 from hic.control.scheduled_gains import ScheduledGains
 from hic.control.selection import Selection, compute_selection
+from hic.control.watchdog import WatchdogSettings
 
 __all__ = [
     "ConstraintFrame",
@@ -36,6 +37,7 @@ __all__ = [
     "ScheduledGains",
     "Selection",
     "TaskReference",
+    "WatchdogSettings",
     "compute_constraint_rotation",
     "compute_saturated_torque",
     "compute_selection",

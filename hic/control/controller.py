@@ -38,9 +38,12 @@ from hic.control.reference import TaskReference
 from hic.control.scheduled_gains import ScheduledGains
 from hic.control.stability import check_step_contact, effective_normal_inertia, stiffness_estimate
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
+from hic.control.supervisor import StepSupervisor
+from hic.control.watchdog import WatchdogSettings
 from hic.exceptions import (
     BackendStateUnavailable,
     ContactStabilityWarning,
+    InstabilityDetected,
     InvalidInput,
     InvalidShape,
     NonFiniteInput,
@@ -108,6 +111,17 @@ class HybridImpedanceController:
             ``environment_stiffness`` is known), warning once per excursion
             (:class:`ContactStabilityWarning`, :mod:`hic.control.gain_monitor`).
             It changes no torque.
+        watchdog: Watch the closed loop for what the linear check cannot
+            see (a growing oscillation of a joint velocity or of λ, torque
+            stuck at the limits while the end effector is still;
+            :class:`~hic.control.watchdog.Watchdog`, about 10 µs a tick in
+            Python) and react as ``watchdog.reaction`` says: ``"warn"`` an
+            :class:`~hic.exceptions.InstabilityDetected` warning,
+            ``"raise"`` it (no torque is returned), ``"safe"`` warn and
+            switch the step to gains scheduled on the current W(q) for
+            ζ_f = ζ_p = 1 over ``environment_stiffness`` (which it then
+            needs). Events are kept in :attr:`instability_events`. None
+            (default): no watchdog.
         backend: Which implementation runs the step: ``"auto"`` (default)
             the compiled one (``hic._core``, C++: Pinocchio's calls and the
             law in one call, about 1-1.5x the cost of the bare Pinocchio
@@ -149,6 +163,7 @@ class HybridImpedanceController:
         normal_inertia: float | None = None,
         tangential_force_feedback: str = "measured",
         stability_check: bool = True,
+        watchdog: WatchdogSettings | None = None,
         backend: str = "auto",
         fast: bool | None = None,
     ) -> None:
@@ -162,6 +177,10 @@ class HybridImpedanceController:
             )
         if not isinstance(stability_check, bool):
             raise InvalidInput("stability_check", "True or False", repr(stability_check))
+        if watchdog is not None and not isinstance(watchdog, WatchdogSettings):
+            raise InvalidInput(
+                "watchdog", "a hic.WatchdogSettings or None", type(watchdog).__name__
+            )
         if posture is not None:
             if not isinstance(posture, NullSpacePosture):
                 raise InvalidInput(
@@ -219,7 +238,7 @@ class HybridImpedanceController:
         schedule = make_gain_schedule(
             scheduled=scheduled,
             check=stability_check,
-            safe_mode=False,
+            safe_mode=watchdog is not None and watchdog.reaction == "safe",
             law_kind=law_description.kind,
             q_cutoff_hz=observer.cutoff_hz if observer is not None else 60.0,
             prewarp=observer.prewarp if observer is not None else True,
@@ -244,14 +263,17 @@ class HybridImpedanceController:
             schedule=schedule,
         )
         table = None if schedule is None else schedule.force_table
-        self._monitor = GainMonitor(
+        monitor = GainMonitor(
             m,
             self.translation_dimension,
             self.normal_row,
             law_description.kind,
             None if table is None else table.environment_stiffness,
         )
-        self._tick = 0
+        self.watchdog = watchdog
+        self._supervisor = StepSupervisor(
+            monitor, watchdog, robot.nv, self.control_period, self.translation_dimension
+        )
         self.backend, self.backend_reason = choose_backend(
             backend_argument(backend, fast), self.description
         )
@@ -278,6 +300,11 @@ class HybridImpedanceController:
         A snapshot (:class:`~hic.control.step.StepState`), the same under either backend.
         """
         return self._step.state
+
+    @property
+    def instability_events(self) -> list[InstabilityDetected]:
+        """The watchdog's events since construction (:meth:`reset` keeps them)."""
+        return self._supervisor.events
 
     @property
     def force_bias(self) -> np.ndarray:
@@ -310,8 +337,7 @@ class HybridImpedanceController:
         """Forget the step's state: the law's, the held tangent, the detector's, the held force."""
         self._step.reset()
         self._stability_checked_at_contact = False
-        self._monitor.reset()
-        self._tick = 0
+        self._supervisor.reset()
 
     def tare(self, force_samples: npt.ArrayLike) -> None:
         """Remove the force sensor's bias: the mean of samples taken off contact.
@@ -403,8 +429,7 @@ class HybridImpedanceController:
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
         output = self._step.step(q, v, force, reference)
-        self._monitor.observe(output, q, self._tick, stacklevel=2)
-        self._tick += 1
+        self._supervisor.observe(output, q, v, self._step, stacklevel=2)
         if (
             output.in_contact
             and self.environment_stiffness is not None
