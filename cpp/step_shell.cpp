@@ -47,7 +47,7 @@ class Shell {
         nb::object force_hold, nb::object selection_free, nb::object selection_contact,
         nb::object buffer, nb::object force_last, nb::object fallback, double max_force,
         nb::object ndarray_type, nb::object float64, nb::object probe,
-        std::uintptr_t probe_address)
+        std::uintptr_t probe_address, bool saturation_possible)
       : kernel_(&nb::cast<Kernel&>(step)),
         step_(std::move(step)),
         reference_type_(std::move(reference_type)),
@@ -59,7 +59,8 @@ class Shell {
         fallback_(std::move(fallback)),
         max_force_(max_force),
         ndarray_type_(std::move(ndarray_type)),
-        float64_(std::move(float64)) {
+        float64_(std::move(float64)),
+        saturation_possible_(saturation_possible) {
     if (!PyType_Check(reference_type_.ptr()) || !PyType_Check(output_type_.ptr()))
       throw nb::type_error("Shell: reference_type and output_type must be types");
     template_ = nb::steal(PyDict_Copy(constants.ptr()));
@@ -167,7 +168,8 @@ class Shell {
     nb::object snapshot = nb::steal(PyObject_CallNoArgs(copy_.ptr()));
     if (!snapshot.is_valid()) throw nb::python_error();
     const nb::object values[OUTPUT_KEY_COUNT] = {
-        nb::bool_(o.saturated),    nb::bool_(o.in_contact),
+        saturation_possible_ ? nb::object(nb::bool_(o.saturated)) : nb::none(),
+        nb::bool_(o.in_contact),
         nb::float_(o.force_normal), nb::float_(o.task_scale),
         nb::bool_(false),          nb::bool_(o.contact_gated),
         snapshot,                  nb::bool_(o.inertia_regularized),
@@ -193,6 +195,7 @@ class Shell {
   nb::object force_last_, fallback_;
   double max_force_;
   nb::object ndarray_type_, float64_;
+  bool saturation_possible_;  // a finite effort limit: else `saturated` is None
   nb::object template_;
   nb::object keys_[OUTPUT_KEY_COUNT];
   nb::object position_, velocity_, acceleration_, force_normal_, rotation_, last_, held_ticks_;
@@ -209,12 +212,13 @@ void bind_shell(nb::module_& mod) {
                     "Python fallback.")
       .def(nb::init<nb::object, nb::object, nb::object, nb::dict, nb::object, nb::object,
                     nb::object, nb::object, nb::object, nb::object, double, nb::object,
-                    nb::object, nb::object, std::uintptr_t>(),
+                    nb::object, nb::object, std::uintptr_t, bool>(),
            nb::arg("step"), nb::arg("reference_type"), nb::arg("output_type"),
            nb::arg("constants"), nb::arg("force_hold"), nb::arg("selection_free"),
            nb::arg("selection_contact"), nb::arg("buffer"), nb::arg("force_last"),
            nb::arg("fallback"), nb::arg("max_force"), nb::arg("ndarray_type"),
-           nb::arg("float64"), nb::arg("probe"), nb::arg("probe_address"))
+           nb::arg("float64"), nb::arg("probe"), nb::arg("probe_address"),
+           nb::arg("saturation_possible"))
       .def("step", &Shell::step, nb::arg("q").none(), nb::arg("v").none(),
            nb::arg("force").none(), nb::arg("reference").none(),
            "One step: the output, or the fallback's (which raises the readable error).")

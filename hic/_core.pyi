@@ -526,6 +526,7 @@ class Shell:
         float64: object,
         probe: object,
         probe_address: int,
+        saturation_possible: bool,
     ) -> None: ...
     def step(
         self, q: object | None, v: object | None, force: object | None, reference: object | None

@@ -416,5 +416,9 @@ class OutputPathError(InvalidInput):
     """
 
 
+class UnlimitedEffortWarning(UserWarning):
+    """The robot has no finite effort limit: the controller can saturate no torque."""
+
+
 class StartStateWarning(UserWarning):
     """A controller's first step sees a configuration outside the model's joint limits."""

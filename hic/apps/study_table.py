@@ -28,7 +28,7 @@ def format_table(results: list[CaseResult]) -> str:
             f"| {fmt(metric.max_tangential_error_contact_m, 1e3, 3)} "
             f"| {fmt(metric.rms_tracking_error_free_m, 1e3, 3)} "
             f"| {', '.join(f'{t:.2f}' for t in metric.peak_torque_nm)} "
-            f"| {'yes' if metric.saturated else 'no'} |"
+            f"| {'n/a' if metric.saturated is None else 'yes' if metric.saturated else 'no'} |"
         )
     return "\n".join(rows)
 

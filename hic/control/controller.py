@@ -48,6 +48,7 @@ from hic.exceptions import (
     InvalidShape,
     NonFiniteInput,
     RedundancyWarning,
+    UnlimitedEffortWarning,
 )
 from hic.model.joint_limits import warn_outside_joint_limits
 from hic.model.robot import RobotModel
@@ -222,6 +223,15 @@ class HybridImpedanceController:
         self.effort_limit = as_effort_limit(
             robot.effort_limit if effort_limit is None else effort_limit, robot.nv
         )
+        if effort_limit is None and not np.isfinite(self.effort_limit).any():
+            warnings.warn(
+                f"robot {robot.name!r} has no finite effort limit (an MJCF keeps them on its "
+                "actuators, some URDFs omit them): no torque will be saturated, and "
+                "output.saturated is None; pass effort_limit=[...] [N m] (or np.inf to "
+                "say so and silence this)",
+                UnlimitedEffortWarning,
+                stacklevel=2,
+            )
         if contact_detection is None:
             floor = fixed.contact_threshold
             contact_detection = ContactDetection(on_threshold=floor, off_threshold=floor)

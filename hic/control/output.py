@@ -20,7 +20,8 @@ class ControlOutput:
         tau_unsaturated: τ = J_cᵀ f_c^c + τ_null before saturation, shape (nv,) [N m].
         tau_null: The null-space posture torque τ_null included above,
             shape (nv,) [N m] (zero without a posture).
-        saturated: True if any joint hit its limit this step.
+        saturated: True if any joint hit its limit this step; None when no
+            joint has a finite effort limit (no saturation is possible).
         task_scale: The smallest scale applied to a part of the task torque
             under saturation (1 without it; :mod:`hic.control.saturation`).
         task_force_c: Input force f_c^c in Σ^c, shape (m,) [N].
@@ -48,7 +49,7 @@ class ControlOutput:
     tau: np.ndarray
     tau_unsaturated: np.ndarray
     tau_null: np.ndarray
-    saturated: bool
+    saturated: bool | None
     task_force_c: np.ndarray
     rotation: np.ndarray
     rotation_rate: np.ndarray

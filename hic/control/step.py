@@ -134,6 +134,11 @@ class StepDescription:
     min_tangential_speed: float
     schedule: GainSchedule | None = None
 
+    @property
+    def saturation_possible(self) -> bool:
+        """True if some joint has a finite effort limit (else no torque is ever saturated)."""
+        return bool(np.isfinite(self.effort_limit).any())
+
     def __post_init__(self) -> None:
         for name in (
             "damping_free",

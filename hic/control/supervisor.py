@@ -79,7 +79,7 @@ class StepSupervisor:
             np.asarray(v, dtype=float),
             output.force_normal,
             output.in_contact,
-            output.saturated,
+            bool(output.saturated),
             speed,
             force_noise_std=step.state.noise_std if output.in_contact else 0.0,
         )

@@ -205,6 +205,8 @@ def load_log(path: str | os.PathLike[str], *, mmap: bool = False) -> SimulationL
         raise InvalidInput("mmap", "False for a .csv file (only a .npz can be mapped)", "True")
     try:
         meta, arrays = _read_npz(target, mmap) if npz else _read_csv(target)
+        for name in _OPTIONAL:  # an optional field that was None is not in the file
+            arrays.setdefault(name, None)
         return SimulationLog(
             control_period=float(meta["control_period"]),
             record_every=int(meta.get("record_every", 1)),

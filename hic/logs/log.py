@@ -41,7 +41,8 @@ class SimulationLog:
         in_contact: σ(λ), shape (N,).
         tau: Applied joint torque, shape (N, nv) [N m].
         tau_unsaturated: Commanded torque before saturation, shape (N, nv) [N m].
-        saturated: Saturation flags, shape (N,).
+        saturated: Saturation flags, shape (N,); None when the controller had
+            no finite effort limit (no saturation was possible).
         control_period: Control period of the controller [s] (not the rows'
             spacing when ``record_every > 1``: see :attr:`sample_period`).
         force_normal_true: The true λ of the plant [N], shape (N,); None for
@@ -67,7 +68,7 @@ class SimulationLog:
     in_contact: np.ndarray
     tau: np.ndarray
     tau_unsaturated: np.ndarray
-    saturated: np.ndarray
+    saturated: np.ndarray | None
     control_period: float
     force_normal_true: np.ndarray | None = None
     force_true: np.ndarray | None = None
@@ -113,7 +114,7 @@ ARRAY_FIELDS = tuple(
 )
 """The fields of :class:`SimulationLog` that hold one row per tick."""
 
-OPTIONAL_FIELDS = ("force_normal_true", "force_true", "force_held")
+OPTIONAL_FIELDS = ("saturated", "force_normal_true", "force_true", "force_held")
 """The array fields that may be None."""
 
 __all__ = ["ARRAY_FIELDS", "OPTIONAL_FIELDS", "SimulationLog", "check_record_every"]

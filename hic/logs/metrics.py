@@ -49,7 +49,8 @@ class RunMetrics:
             surface while in contact [m], or None without contact.
         rms_tracking_error_free_m: RMS of ‖x_d − x‖ before first contact [m].
         peak_torque_nm: Largest commanded |τ| per joint, before saturation [N m].
-        saturated: True if any commanded torque exceeded an actuator limit.
+        saturated: True if any commanded torque exceeded an actuator limit;
+            None if the controller had no finite limit (nothing could saturate).
         steady_force_rms_error_n: RMS of λ − λ_d over the steady window
             [N], or None without contact.
         false_contact_ticks: Ticks with σ = 1 (force control) while the true
@@ -68,7 +69,7 @@ class RunMetrics:
     max_tangential_error_contact_m: float | None
     rms_tracking_error_free_m: float
     peak_torque_nm: list[float]
-    saturated: bool
+    saturated: bool | None
     steady_force_rms_error_n: float | None = None
     false_contact_ticks: int = 0
     contact_switches: int = 0
@@ -163,7 +164,7 @@ def compute_metrics(
         max_tangential_error_contact_m=tangential,
         rms_tracking_error_free_m=rms_free,
         peak_torque_nm=[float(x) for x in np.max(np.abs(log.tau_unsaturated), axis=0)],
-        saturated=bool(np.any(log.saturated)),
+        saturated=None if log.saturated is None else bool(np.any(log.saturated)),
         steady_force_rms_error_n=steady_rms,
         false_contact_ticks=int(np.sum(log.in_contact & (force_normal <= 0.0)))
         if log.force_normal_true is not None

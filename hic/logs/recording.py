@@ -135,6 +135,10 @@ class LogRecorder:
         self._k = controller.translation_dimension
         self._normal_row = controller.normal_row
         self._period = controller.control_period
+        # No finite effort limit (HybridImpedanceController.effort_limit): no saturation
+        # was possible, and the log's `saturated` is None rather than a quiet False.
+        limit = getattr(controller, "effort_limit", None)
+        self._saturation_possible = limit is None or bool(np.isfinite(limit).any())
         self._stream = None if stream_to is None else ColumnFiles(stream_to)
         size = INITIAL_CAPACITY if capacity is None else min(int(capacity), MAX_INITIAL_CAPACITY)
         self._capacity = min(size, CHUNK_ROWS) if self._stream is not None else size
@@ -337,6 +341,8 @@ class LogRecorder:
         arrays: dict[str, Any] = dict(self._chunk())
         if not self._true_complete:
             arrays.update(dict.fromkeys(_TRUE))
+        if not self._saturation_possible:
+            arrays["saturated"] = None
         return SimulationLog(control_period=self._period, record_every=self._every, **arrays)
 
     def close(self) -> Path:
@@ -365,6 +371,8 @@ class LogRecorder:
         keep = ["normal", *_SCALARS, *_VECTORS, *_FLAGS]
         if not (self._true and self._true_complete):
             keep = [name for name in keep if name not in _TRUE]
+        if not self._saturation_possible:
+            keep.remove("saturated")
         self._closed = stream.finish(header(self._period, self._every), tuple(keep))
         return self._closed
 

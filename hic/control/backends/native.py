@@ -163,6 +163,7 @@ class NativeStep(StepBackend):
         self.pose = d.robot.task_axes is TaskAxes.POSE
         self.rotation_dummy = np.eye(3)  # the R_d argument of a task without orientation
         self.dob = d.law.kind == "dob"
+        self.saturation_possible = d.saturation_possible
         self.force_hold = ForceHold(self.k, d.control_period, d.contact.max_force_hold_s)
         self.selections = {c: _read_only_selection(self.m, d.normal_row, c) for c in (False, True)}
         self._bind()

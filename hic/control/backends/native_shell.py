@@ -59,6 +59,7 @@ class NativeStep(Protocol):
     pose: bool
     flat: Any
     force_last: np.ndarray
+    saturation_possible: bool
     output_constants: dict[str, Any]
     selections: dict[bool, Selection]
     _native: Any
@@ -211,6 +212,7 @@ def make_shell(backend: NativeStep) -> Any:
         float64=np.dtype(np.float64),
         probe=probe,
         probe_address=probe.ctypes.data,
+        saturation_possible=backend.saturation_possible,
     )
 
 
@@ -286,7 +288,7 @@ def _output(
     output = _new_output(LazyControlOutput)
     fields = output.__dict__
     fields.update(backend.output_constants)
-    fields["saturated"] = saturated
+    fields["saturated"] = saturated if backend.saturation_possible else None
     fields["in_contact"] = in_contact
     fields["force_normal"] = force_normal
     fields["task_scale"] = task_scale

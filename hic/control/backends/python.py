@@ -245,7 +245,7 @@ class PythonStep(StepBackend):
             tau=limited.tau,
             tau_unsaturated=tau_unsaturated,
             tau_null=tau_null.copy(),
-            saturated=limited.saturated,
+            saturated=limited.saturated if d.saturation_possible else None,
             task_force_c=task_force_c,
             rotation=rotation,
             rotation_rate=rotation_rate,
