@@ -53,6 +53,9 @@ double coupled_damping(const double* inverse_c, const double* damping, double pe
       matrix(i, j) = period * (std::sqrt(damping[i]) * inverse_c[i * m + j] * std::sqrt(damping[j]));
       if (!std::isfinite(matrix(i, j))) return std::numeric_limits<double>::quiet_NaN();
     }
+  if (m == 2)  // the closed form of the larger eigenvalue of a symmetric 2 x 2
+    return 0.5 * (matrix(0, 0) + matrix(1, 1)) +
+           std::hypot(0.5 * (matrix(0, 0) - matrix(1, 1)), matrix(0, 1));
   const Eigen::SelfAdjointEigenSolver<Small> solver(matrix, Eigen::EigenvaluesOnly);
   return solver.eigenvalues()(m - 1);
 }

@@ -144,11 +144,18 @@ def coupled_damping(inverse_c: np.ndarray, damping: np.ndarray, control_period: 
         damping: The diagonal of B, shape (m,), > 0.
         control_period: T [s].
     """
-    root = np.sqrt(damping)
-    matrix = control_period * (root[:, None] * inverse_c * root[None, :])
-    if not np.isfinite(matrix).all():
+    m = len(damping)
+    root = [math.sqrt(b) for b in np.asarray(damping, dtype=float).tolist()]
+    values = np.asarray(inverse_c, dtype=float).tolist()
+    matrix = [
+        [control_period * (root[i] * values[i][j] * root[j]) for j in range(m)] for i in range(m)
+    ]
+    if not all(math.isfinite(x) for row in matrix for x in row):
         return math.nan
-    return float(np.linalg.eigvalsh(matrix)[-1])
+    if m == 2:  # the closed form of the larger eigenvalue of a symmetric 2 x 2
+        (a, b), (_, d) = matrix
+        return 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
+    return float(np.linalg.eigvalsh(np.array(matrix))[-1])
 
 
 def make_gain_schedule(
@@ -249,12 +256,12 @@ def schedule_rows(
         in_contact: σ of Eq. (11) this tick.
     """
     inverse_c = inverse_inertia_c(inertia, rotation)
-    w = 1.0 / np.diag(inverse_c)
-    m = w.size
-    damping = np.array(damping_fixed, dtype=float)
-    low, high = np.empty(m), np.empty(m)
+    m = inverse_c.shape[0]
+    w = [1.0 / inverse_c[i, i] for i in range(m)]  # Python floats: a fifth of numpy's cost here
+    k = np.asarray(stiffness, dtype=float).tolist()
+    damping = np.asarray(damping_fixed, dtype=float).tolist()
+    low, high = [0.0] * m, [0.0] * m
     table = schedule.force_table
-    unstable = 0
     for i in range(m):
         if i == normal_row and in_contact:
             if table is None:
@@ -268,22 +275,23 @@ def schedule_rows(
                     u = min(max(x, start), start + (table.size - 1) * step)
                     damping[i] = math.exp(interpolate_log(table.log_damping, start, step, u))
         else:
-            low[i], high[i] = motion_damping_interval(stiffness[i], w[i], control_period)
+            low[i], high[i] = motion_damping_interval(k[i], w[i], control_period)
             if scheduled:
                 ratio = schedule.position_damping_ratio
-                damping[i] = min(
-                    2.0 * ratio * math.sqrt(stiffness[i] * w[i]), w[i] / control_period
-                )
+                damping[i] = min(2.0 * ratio * math.sqrt(k[i] * w[i]), w[i] / control_period)
     coupling = coupled_damping(inverse_c, damping, control_period)
     if scheduled and coupling > 1.0:  # all rows together at half their limit, as each row
-        damping = damping / coupling
+        damping = [b / coupling for b in damping]
         coupling = 1.0
+    unstable = 0
     for i in range(m):
         if not (low[i] < damping[i] < high[i]):
             unstable |= 1 << i
     if not coupling < 2.0:
         unstable |= 1 << m
-    return ScheduledRows(damping, w, low, high, unstable, coupling)
+    return ScheduledRows(
+        np.array(damping), np.array(w), np.array(low), np.array(high), unstable, coupling
+    )
 
 
 __all__ = [
