@@ -255,3 +255,22 @@ def test_stability_check_off_gives_no_schedule():
     assert unchecked.description.schedule is None
     with pytest.raises(hic.exceptions.InvalidInput, match="stability_check"):
         hic.HybridImpedanceController(robot, plane, stability_check="yes")
+
+
+def test_a_lighter_model_is_analysed_at_the_true_inertia():
+    """nominal_inertia_ratio = Ŵ/W: the model's W_nn sample w is the true w / ratio."""
+    table = force_row_table(
+        law="model_based",
+        control_period=T,
+        alpha=0.8,
+        environment_stiffness=(1e5, 1e5),
+        inertia_range=(0.2, 2.0),
+        damping_ratio=None,
+        nominal_inertia_ratio=0.5,
+    )
+    for i in (0, 3, table.size - 1):
+        model = math.exp(table.log_inertia_start + i * table.log_inertia_step)
+        _, high = stable_damping_interval(ContactLoop(T, 1e5, 0.8, 1.0, model / 0.5))
+        assert math.exp(table.log_high[i]) == pytest.approx(high, rel=1e-4)
+    with pytest.raises(InvalidGains, match="nominal_inertia_ratio"):
+        hic.ScheduledGains(1e5, nominal_inertia_ratio=0.0)

@@ -60,12 +60,11 @@ def _scheduled(law: str, stiffness: float = 400.0) -> hic.ScheduledGains:
 
 
 def _table_warnings(build):
-    """``build()`` and its ContactStabilityWarnings: the scheduled table's, at its low end only."""
+    """``build()``: a scheduled table warns at construction only where no B_fd is stable."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         built = build()
     messages = [str(w.message) for w in caught if issubclass(w.category, ContactStabilityWarning)]
-    assert any("not reachable" in message for message in messages), messages
     assert all(message.startswith("ScheduledGains:") for message in messages), messages
     return built
 

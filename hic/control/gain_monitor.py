@@ -29,6 +29,15 @@ EXCURSION_END_TICKS = 50
 """Ticks inside its interval after which a row's excursion is over (0.1 s at 500 Hz)."""
 
 
+def _bound(value: float) -> str:
+    """An interval's end in words: 0 and ∞ for the table's 1e-304 and 1e304."""
+    if value < 1e-300:
+        return "0"
+    if value > 1e300:
+        return "∞"
+    return f"{value:.4g}"
+
+
 def row_names(task_dimension: int, translation_dimension: int) -> tuple[str, ...]:
     """The rows of Σ^c in words: tangents, the normal, the rotations about them."""
     axes: tuple[str, ...] = ("t̂", "n̂") if translation_dimension == 2 else ("t̂1", "t̂2", "n̂")
@@ -145,20 +154,16 @@ class GainMonitor:
             )
         return (
             f"{where}: {gain} = {damping:.4g} {damping_unit} is outside its stable interval "
-            f"({low:.4g}, {high:.4g}) {damping_unit} {context}"
+            f"({_bound(low)}, {_bound(high)}) {damping_unit} {context}"
         )
 
 
 def warn_schedule_table(table: ForceRowTable, law: str) -> None:
-    """Warn where the scheduled B_fd does not reach ζ_f, or no B_fd is stable."""
-    if table.unreached:
-        warnings.warn(
-            f"ScheduledGains: ζ_f = {table.damping_ratio:g} is not reachable ({law}) for W_nn "
-            f"in [{min(table.unreached):.3g}, {max(table.unreached):.3g}] kg of the table; the "
-            "schedule uses the best-damped B_fd there",
-            ContactStabilityWarning,
-            stacklevel=4,
-        )
+    """Warn where no B_fd of the table is stable.
+
+    Where ζ_f is only not reached, the table holds the best-damped B_fd,
+    listed in ``table.unreached``, without a warning.
+    """
     if table.infeasible:
         warnings.warn(
             f"ScheduledGains: no B_fd is stable ({law}) for W_nn in "

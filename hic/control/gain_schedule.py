@@ -201,6 +201,7 @@ def make_gain_schedule(
         assert isinstance(scheduled.environment_stiffness, tuple)  # normalised by ScheduledGains
         stiffness = scheduled.environment_stiffness
         span, delay = scheduled.inertia_range, scheduled.delay_ticks
+        nominal = scheduled.nominal_inertia_ratio
         ratio: float | None = scheduled.force_damping_ratio
         position_ratio = scheduled.position_damping_ratio
     else:
@@ -212,7 +213,7 @@ def make_gain_schedule(
                 "an estimate of k_e [N/m] for the watchdog's safe mode (it designs B_fd)",
                 "None",
             )
-        stiffness, span, delay = environment_stiffness, DEFAULT_INERTIA_RANGE, 0
+        stiffness, span, delay, nominal = environment_stiffness, DEFAULT_INERTIA_RANGE, 0, 1.0
         ratio, position_ratio = (1.0 if safe_mode else None), 1.0
     table = None
     if stiffness is not None and law_kind in ("model_based", "dob"):
@@ -226,6 +227,7 @@ def make_gain_schedule(
             q_cutoff_hz=q_cutoff_hz,
             prewarp=prewarp,
             delay_ticks=delay,
+            nominal_inertia_ratio=nominal,
         )
     return GainSchedule(scheduled is not None, position_ratio, table)
 

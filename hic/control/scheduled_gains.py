@@ -55,6 +55,9 @@ class ScheduledGains:
             outside it holds the nearest end and is reported by the run-time
             check.
         delay_ticks: The force sensor's delay the design accounts for [ticks].
+        nominal_inertia_ratio: Ŵ/W, the DOB's nominal model over the true
+            robot, if known (the design then holds for the true inertia
+            ``W_nn / nominal_inertia_ratio``); 1: the model is taken as exact.
     """
 
     environment_stiffness: float | tuple[float, float]
@@ -65,6 +68,7 @@ class ScheduledGains:
     contact_threshold: float = 0.0
     inertia_range: tuple[float, float] = DEFAULT_INERTIA_RANGE
     delay_ticks: int = 0
+    nominal_inertia_ratio: float = 1.0
 
     def __post_init__(self) -> None:
         estimate = stiffness_estimate(self.environment_stiffness)
@@ -99,6 +103,11 @@ class ScheduledGains:
                 repr(span),
             )
         object.__setattr__(self, "inertia_range", (low, high))
+        object.__setattr__(
+            self,
+            "nominal_inertia_ratio",
+            check_positive("nominal_inertia_ratio", self.nominal_inertia_ratio, InvalidGains),
+        )
         if type(self.delay_ticks) is not int or self.delay_ticks < 0:
             raise InvalidGains("delay_ticks", "an int >= 0", repr(self.delay_ticks))
 

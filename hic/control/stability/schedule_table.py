@@ -149,11 +149,13 @@ def force_row_table(
         control_period: T [s].
         alpha: α of Eq. (10).
         environment_stiffness: The k_e range ``(low, high)`` [N/m].
-        inertia_range: The W_nn range ``(low, high)`` [kg], sampled at
-            :data:`SAMPLES_PER_DECADE` a decade, ends included.
+        inertia_range: The W_nn range ``(low, high)`` of the controller's
+            model [kg], sampled at :data:`SAMPLES_PER_DECADE` a decade, ends
+            included (the table's abscissa: what the step computes).
         damping_ratio: ζ_f to design B_fd for, or None for the stable
             intervals only (no design: the check of fixed gains).
-        nominal_inertia_ratio: Ŵ/W of the DOB.
+        nominal_inertia_ratio: Ŵ/W, the model over the true robot: each
+            sample's loop is analysed at the true ``W_nn / nominal_inertia_ratio``.
         q_cutoff_hz: The DOB's Q-filter cut-off [Hz].
         prewarp: The Q-filter's pre-warp.
         delay_ticks: Force-sample delay [ticks].
@@ -187,13 +189,14 @@ def force_row_table(
     )
     log_low, log_high, log_damping = [], [], []
     unreached, infeasible = [], []
-    for w in (float(x) for x in inertia):
+    for sample in (float(x) for x in inertia):
+        w = sample / nominal_inertia_ratio  # the true W_nn of the model's sample
         worst = _WorstCase(loop, stiffness, np.full(stiffness.size, w))
         for wall_k, wall_w in _nyquist_walls(stiffness, np.array([w]), control_period):
             worst.add(wall_k, wall_w)
         interval = _stable_range(worst, _damping_scale(loop, float(stiffness.max()), w))
         if interval is None:
-            infeasible.append(w)
+            infeasible.append(sample)
             log_low.append(LOG_INFINITY)
             log_high.append(LOG_ZERO)
             log_damping.append(math.nan)
@@ -220,11 +223,11 @@ def force_row_table(
                     stacklevel=2,
                 )
             except UnstableContact:  # stable on the scan, not on the design's samples
-                infeasible.append(w)
+                infeasible.append(sample)
                 log_damping.append(math.nan)
                 continue
         if caught or not design.achieved:
-            unreached.append(w)
+            unreached.append(sample)
         log_damping.append(math.log(design.damping_force))
     damping = np.array(log_damping)
     if damping_ratio is not None:
