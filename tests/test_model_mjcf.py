@@ -24,7 +24,7 @@ mujoco = pytest.importorskip(
 from hic.exceptions import FrameNotFound, InvalidInput, RobotDescriptionError  # noqa: E402
 from hic.model.loading import load_robot, shipped_urdf_path  # noqa: E402
 from hic.model.meshless_loading import load_example_robot_data  # noqa: E402
-from hic.model.mjcf_loading import mujoco_joint_order, robot_from_mjcf  # noqa: E402
+from hic.model.mjcf_loading import mujoco_joint_order  # noqa: E402
 from hic.model.robot import RobotModel  # noqa: E402
 
 DYNAMICS_ATOL = 1e-10
@@ -182,7 +182,7 @@ def scene_model():
 
 @pytest.fixture(scope="module")
 def scene_robot() -> RobotModel:
-    return robot_from_mjcf(SCENE, "tcp", "xyz", root_body="arm_base")
+    return RobotModel.from_mjcf(SCENE, "tcp", "xyz", root_body="arm_base")
 
 
 # ------------------------------------------------------------------ MJCF written by MuJoCo
@@ -191,13 +191,13 @@ def test_mujoco_written_mjcf_of_the_shipped_urdfs_matches_mujoco(name, tmp_path)
     frame, task_axes, joints = URDF_ROBOTS[name]
     path = tmp_path / f"{name}.xml"
     path.write_text(urdf_mjcf(name))
-    robot = robot_from_mjcf(path, "tcp", task_axes, joints=joints)
+    robot = RobotModel.from_mjcf(path, "tcp", task_axes, joints=joints)
     compiled = mujoco.MjModel.from_xml_path(str(path))
     assert_matches(max_errors(robot, compiled, "tcp"))
     if name != "planar_2link":  # the planar arm's last body is on its joint axis: rank 1
         joint = mujoco.mj_name2id(compiled, mujoco.mjtObj.mjOBJ_JOINT, joints_of(robot)[-1])
         body = mujoco.mj_id2name(compiled, mujoco.mjtObj.mjOBJ_BODY, compiled.jnt_bodyid[joint])
-        by_body = robot_from_mjcf(path, body, "pose", joints=joints)
+        by_body = RobotModel.from_mjcf(path, body, "pose", joints=joints)
         assert_matches(max_errors(by_body, compiled, None, body))
     # the URDF's effort limits, which MuJoCo writes as actuatorfrcrange
     urdf_robot = load_robot(name, end_effector_frame=frame)
@@ -249,8 +249,8 @@ def test_the_joint_order_is_mujocos_whatever_the_selection(scene_robot, scene_mo
     assert order.names == SCENE_JOINTS
     np.testing.assert_array_equal(order.qpos, [7, 8, 9])  # after the box's free joint
     np.testing.assert_array_equal(order.dof, [6, 7, 8])
-    reversed_joints = robot_from_mjcf(SCENE, "tcp", "xyz", joints=SCENE_JOINTS[::-1])
-    whole_scene = robot_from_mjcf(SCENE, "tcp", "xyz")
+    reversed_joints = RobotModel.from_mjcf(SCENE, "tcp", "xyz", joints=SCENE_JOINTS[::-1])
+    whole_scene = RobotModel.from_mjcf(SCENE, "tcp", "xyz")
     data = scene_robot.model.createData()
     q, v = np.array([0.3, -0.4, 0.9]), np.array([0.5, 1.0, -2.0])
     reference = pin.rnea(scene_robot.model, data, q, v, v)
@@ -264,7 +264,7 @@ def test_the_joint_order_is_mujocos_whatever_the_selection(scene_robot, scene_mo
 def test_a_compiled_model_given_is_the_one_read(scene_model):
     edited = mujoco.MjModel.from_xml_string(SCENE)
     edited.dof_armature[8] = 2.5
-    robot = robot_from_mjcf("scene.xml", "tcp", mujoco_model=edited, name="edited")
+    robot = RobotModel.from_mjcf("scene.xml", "tcp", mujoco_model=edited, name="edited")
     assert robot.model.armature[2] == 2.5 and robot.name == "edited"
 
 
@@ -283,8 +283,8 @@ def test_locked_joints_and_a_body_with_two_joints(tmp_path):
             <site name="tip" pos="0.1 0 0"/>
           </body></body></body></body></worldbody></mujoco>"""
     with pytest.raises(RobotDescriptionError, match="ball"):
-        robot_from_mjcf(source, "tip")
-    robot = robot_from_mjcf(source, "tip", joints=["hinge", "slide", "wrist"])
+        RobotModel.from_mjcf(source, "tip")
+    robot = RobotModel.from_mjcf(source, "tip", joints=["hinge", "slide", "wrist"])
     compiled = mujoco.MjModel.from_xml_string(source)
     assert_matches(max_errors(robot, compiled, "tip"))
     assert np.isinf(robot.effort_limit).all()  # no actuators: no effort limit
@@ -318,7 +318,7 @@ def test_bad_input_names_the_argument(arguments, error, match):
     options = arguments[-1] if isinstance(arguments[-1], dict) else {}
     positional = arguments[:-1] if options else arguments
     with pytest.raises(error, match=match):
-        robot_from_mjcf(*positional, **options)
+        RobotModel.from_mjcf(*positional, **options)
 
 
 def test_mujoco_joint_order_refuses_a_model_without_the_joints(scene_robot):

@@ -469,11 +469,6 @@ def test_the_mujoco_plant_has_the_tool(padded):
     )
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="hic.sim.mujoco_model.build_model rebuilds the arm from its URDF at the world "
-    "origin: it does not yet place the root bodies at the Pinocchio model's base",
-)
 def test_the_mujoco_plant_stands_on_the_base(panda_robot):
     pytest.importorskip("mujoco")
     from hic.sim.mujoco_plant import MujocoPlant

@@ -1,6 +1,6 @@
 """A robot from MJCF: the arm's subtree of a MuJoCo scene, on Pinocchio's MJCF parser.
 
-:func:`robot_from_mjcf` builds a :class:`~hic.model.robot.RobotModel` whose
+:func:`model_from_mjcf` builds the model of a :class:`~hic.model.robot.RobotModel` whose
 M(q), h(q, v) and end-effector Jacobian are MuJoCo's:
 
 1. **MuJoCo compiles the MJCF.** Pinocchio's parser alone reads only the
@@ -43,15 +43,13 @@ import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 import pinocchio as pin
 
 from hic.exceptions import FrameNotFound, InvalidInput, MissingDependency, RobotDescriptionError
 from hic.model.physical_checks import find_model_problem
-from hic.model.robot import RobotModel
-from hic.model.task_space import TaskAxes
 
 _FREE, _BALL, _SLIDE, _HINGE = 0, 1, 2, 3  # mjtJoint
 _KIND = {_FREE: "free", _BALL: "ball", _SLIDE: "slide", _HINGE: "hinge"}
@@ -73,23 +71,23 @@ class MujocoJointOrder(NamedTuple):
     """Index in ``qvel`` and ``qfrc_*`` of each joint, shape (nv,)."""
 
 
-def robot_from_mjcf(
+def model_from_mjcf(
     source: str | os.PathLike[str],
     end_effector_frame: str,
-    task_axes: TaskAxes | str = "xyz",
     *,
     root_body: str | None = None,
     joints: Sequence[str] | None = None,
     mujoco_model: Any = None,
-    **robot_options: Any,
-) -> RobotModel:
-    """Build a robot model from an MJCF robot or scene (see the module docstring).
+) -> tuple[pin.Model, str]:
+    """The Pinocchio model of an MJCF robot or scene, and its name (see the module docstring).
+
+    :meth:`hic.RobotModel.from_mjcf <hic.model.robot.RobotModel.from_mjcf>`
+    builds the robot from it; its other arguments are the robot's.
 
     Args:
         source: Path of an MJCF file, or the XML itself (a string starting
             with ``"<"``).
         end_effector_frame: A body or a site of the robot (MJCF TCPs are sites).
-        task_axes: Task coordinates (see :class:`~hic.model.task_space.TaskAxes`).
         root_body: The robot's base body: its subtree is the robot, its world
             pose the base placement. None: the lowest body above ``joints``,
             or the world (every hinge and slide joint not on a free body).
@@ -99,20 +97,16 @@ def robot_from_mjcf(
         mujoco_model: The compiled ``mujoco.MjModel`` of ``source`` if at hand
             (the one simulated, with changes made after compiling); it is
             read instead of compiling ``source``, which then only names it.
-        **robot_options: Passed to :class:`~hic.model.robot.RobotModel`:
-            ``name`` (default: the MJCF model's), ``gravity`` [m/s²] (default:
-            MuJoCo's ``option/gravity``), ``max_task_inertia``.
 
     Returns:
-        The robot model (no ``urdf_path``, no ``visual_model``).
+        The model (with MuJoCo's ``option/gravity``) and the MJCF model's name.
 
     Raises:
         MissingDependency: If MuJoCo is not installed.
         RobotDescriptionError: Naming ``source``: a missing file, an MJCF MuJoCo
             cannot compile, a floating base, a ball joint, a physical check.
-        InvalidInput: Naming ``source``, ``root_body``, ``joints``,
-            ``mujoco_model`` (unknown names are listed with the valid ones),
-            or ``task_axes`` (a task that does not fit the robot).
+        InvalidInput: Naming ``source``, ``root_body``, ``joints`` or
+            ``mujoco_model`` (unknown names are listed with the valid ones).
         FrameNotFound: If ``end_effector_frame`` is no body or site of the
             robot (the message lists them).
     """
@@ -139,12 +133,18 @@ def robot_from_mjcf(
     model.gravity.linear = np.array(compiled.opt.gravity, dtype=float)
     if (problem := find_model_problem(model)) is not None:
         raise _description_error(label, problem.reason)
-    options: dict[str, Any] = {"name": bytes(compiled.names).split(b"\0", 1)[0].decode()}
-    options.update(robot_options)
-    return RobotModel(model, end_effector_frame, task_axes, **options)
+    return model, bytes(compiled.names).split(b"\0", 1)[0].decode()
 
 
-def mujoco_joint_order(robot: RobotModel, mujoco_model: Any) -> MujocoJointOrder:
+class _HasModel(Protocol):
+    """A robot (:class:`~hic.model.robot.RobotModel`, which builds on this module)."""
+
+    @property
+    def model(self) -> pin.Model:
+        """Its Pinocchio model."""
+
+
+def mujoco_joint_order(robot: _HasModel, mujoco_model: Any) -> MujocoJointOrder:
     """Where ``robot``'s joints are in ``mujoco_model``'s ``qpos`` and ``qvel``, by name.
 
     Args:
@@ -158,8 +158,9 @@ def mujoco_joint_order(robot: RobotModel, mujoco_model: Any) -> MujocoJointOrder
     mj = _import_mujoco()
     if not isinstance(mujoco_model, mj.MjModel):
         raise InvalidInput("mujoco_model", "a mujoco.MjModel", type(mujoco_model).__name__)
-    if robot.nq != robot.nv:
-        raise InvalidInput("robot", "1-dof joints (nq = nv)", f"nq = {robot.nq}, nv = {robot.nv}")
+    nq, nv = robot.model.nq, robot.model.nv
+    if nq != nv:
+        raise InvalidInput("robot", "1-dof joints (nq = nv)", f"nq = {nq}, nv = {nv}")
     names = tuple(str(name) for name in robot.model.names[1:])
     ids = [_id(mj, mujoco_model, "JOINT", name) for name in names]
     for name, joint in zip(names, ids, strict=True):
@@ -414,4 +415,4 @@ def _set_joint_parameters(compiled: Any, model: pin.Model, selected: list[int]) 
     model.upperPositionLimit = np.where(limited, ranges[:, 1], np.inf)
 
 
-__all__ = ["MujocoJointOrder", "mujoco_joint_order", "robot_from_mjcf"]
+__all__ = ["MujocoJointOrder", "model_from_mjcf", "mujoco_joint_order"]

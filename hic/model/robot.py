@@ -15,9 +15,9 @@ of the frame origin and angular velocity, both in world coordinates).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -25,6 +25,7 @@ import pinocchio as pin
 
 from hic._validation import as_vector, check_positive
 from hic.exceptions import FrameNotFound, InvalidInput, InvalidParameter
+from hic.model import mjcf_loading, tooling
 from hic.model.operational_space import compute_task_dynamics
 from hic.model.physical_checks import find_model_problem
 from hic.model.task_rank import TASK_COORDINATE_NAMES, TASK_RANK_RTOL, check_task_rank
@@ -259,6 +260,13 @@ class RobotModel:
             model.inertias[index] = pin.Inertia(
                 inertia.mass * scale, inertia.lever.copy(), inertia.inertia * scale
             )
+        for index in range(len(model.frames)):  # the links' inertias on their frames
+            frame = model.frames[index]  # (with_tool removes them by name)
+            inertia = frame.inertia
+            frame.inertia = pin.Inertia(
+                inertia.mass * scale, inertia.lever.copy(), inertia.inertia * scale
+            )
+            model.frames[index] = frame
         return RobotModel(
             model,
             self.end_effector_frame,
@@ -268,6 +276,38 @@ class RobotModel:
             visual_model=self._visual_model,  # still lazy if not built yet
             max_task_inertia=self.max_task_inertia,
         )
+
+    @classmethod
+    def from_mjcf(
+        cls,
+        source: str | Path,
+        end_effector_frame: str,
+        task_axes: TaskAxes | str = TaskAxes.XYZ,
+        *,
+        root_body: str | None = None,
+        joints: Sequence[str] | None = None,
+        mujoco_model: Any = None,
+        **options: Any,
+    ) -> RobotModel:
+        """A robot from an MJCF file or XML, or a whole scene (the ``mujoco`` extra).
+
+        :func:`hic.model.mjcf_loading.model_from_mjcf` (its arguments, what
+        it keeps of the MJCF: base placement, armature, effort limits from
+        the actuators, MuJoCo's joint order) and ``options`` for the robot
+        (``name``, ``gravity``, ``max_task_inertia``).
+        """
+        model, name = mjcf_loading.model_from_mjcf(
+            source,
+            end_effector_frame,
+            root_body=root_body,
+            joints=joints,
+            mujoco_model=mujoco_model,
+        )
+        options.setdefault("name", name)
+        return cls(model, end_effector_frame, task_axes, **options)
+
+    with_base = tooling.with_base  # the robot mounted at a placement in the world
+    with_tool = tooling.with_tool  # a TCP frame, and the tool's inertia for the hand's
 
     def with_task_axes(self, task_axes: TaskAxes | str) -> RobotModel:
         """Return a model of the same robot with other task axes."""

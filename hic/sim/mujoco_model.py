@@ -135,6 +135,11 @@ def build_model(
     spec.compiler.discardvisual = False  # the tool geom collides only through its pair
     names = [str(name) for name in model.names[1:]]
     _weld_locked_joints(spec, robot, names)
+    for body in spec.worldbody.bodies:  # the URDF's root link, where the model mounts it
+        if model.existFrame(body.name):  # (RobotModel.with_base moves it)
+            placement = model.frames[model.getFrameId(body.name)].placement
+            body.pos = np.array(placement.translation)
+            body.quat = _quat(placement.rotation)
     for index, name in enumerate(names):
         joint = spec.joint(name)
         if joint is None:
