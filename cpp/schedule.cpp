@@ -60,6 +60,20 @@ double coupled_damping(const double* inverse_c, const double* damping, double pe
   return solver.eigenvalues()(m - 1);
 }
 
+double coupled_damping_bound(const double* inverse_c, const double* damping, double period,
+                             int m) {
+  double best = 0.0;
+  for (int i = 0; i < m; ++i) {
+    double total = 0.0;
+    for (int j = 0; j < m; ++j)
+      total += period * (std::sqrt(damping[i]) * std::fabs(inverse_c[i * m + j]) *
+                         std::sqrt(damping[j]));
+    if (!std::isfinite(total)) return std::numeric_limits<double>::quiet_NaN();
+    best = linalg::py_max(best, total);
+  }
+  return best;
+}
+
 void schedule_rows(const ScheduleParams& s, bool scheduled, const double* inertia,
                    const double* rotation, const double* damping_fixed,
                    const double* stiffness, double period, int m, int normal_row,
@@ -97,7 +111,8 @@ void schedule_rows(const ScheduleParams& s, bool scheduled, const double* inerti
       }
     }
   }
-  double coupling = coupled_damping(inverse_c, out->damping, period, m);
+  double coupling = coupled_damping_bound(inverse_c, out->damping, period, m);
+  if (!(coupling < 1.0)) coupling = coupled_damping(inverse_c, out->damping, period, m);
   if (scheduled && coupling > 1.0) {  // all rows together at half their limit, as each row
     for (int i = 0; i < m; ++i) out->damping[i] = out->damping[i] / coupling;
     coupling = 1.0;

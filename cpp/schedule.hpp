@@ -35,7 +35,7 @@ struct Rows {
   double row_inertia[hic::step::M_MAX];
   double low[hic::step::M_MAX];
   double high[hic::step::M_MAX];
-  double coupling = 0.0;  // T λ_max(W_c⁻¹ B), stable below 2
+  double coupling = 0.0;  // T λ_max(W_c⁻¹ B) (stable below 2), or its bound when below 1
   int unstable = 0;
 };
 
@@ -54,6 +54,10 @@ bool row_inertias(const double* inertia, const double* rotation, int m, double* 
 
 // T λ_max(W_c⁻¹ B) for the diagonal B = damping (coupled_damping); NaN if not finite.
 double coupled_damping(const double* inverse_c, const double* damping, double period, int m);
+
+// Gershgorin's bound on it: max_i Σ_j T √B_i |W_c⁻¹_ij| √B_j (coupled_damping_bound).
+double coupled_damping_bound(const double* inverse_c, const double* damping, double period,
+                             int m);
 
 // The damping of this tick and its check, row by row (schedule_rows).
 void schedule_rows(const ScheduleParams& s, bool scheduled, const double* inertia,

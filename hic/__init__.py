@@ -37,6 +37,7 @@ from hic.model.loading import available_robots, load_robot
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
+from hic.model.wrist_sensor import WristSensor
 from hic.sim.environment import SpringEnvironment
 from hic.sim.loop import simulate
 from hic.sim.path_check import check_path
@@ -151,6 +152,7 @@ __all__ = [
     "TaskReference",
     "Viewer",
     "WatchdogSettings",
+    "WristSensor",
     "__version__",
     "approach_then",
     "available_robots",

@@ -59,16 +59,21 @@ class FrameNotFound(HicError, KeyError):
     Attributes:
         frame: The name that was asked for.
         available: The frame names the model has.
+        argument: The argument that named it (``"end_effector_frame"``,
+            ``"frame"``, ``"parent_frame"``, ``"replacing"``).
     """
 
-    def __init__(self, frame: str, available: Sequence[str]) -> None:
+    def __init__(
+        self, frame: str, available: Sequence[str], argument: str = "end_effector_frame"
+    ) -> None:
         self.frame = frame
         self.available = tuple(available)
+        self.argument = argument
         super().__init__(frame)
 
     def __str__(self) -> str:
         return (
-            f"end_effector_frame: frame {self.frame!r} is not in the model; "
+            f"{self.argument}: frame {self.frame!r} is not in the model; "
             f"available frames: {', '.join(self.available)}"
         )
 

@@ -65,7 +65,8 @@ class ScheduledRows(NamedTuple):
     """Bit i set when row i's damping is outside its interval, bit m when the
     rows together are unstable (``coupling`` ≥ 2); 0: all stable."""
     coupling: float
-    """``T λ_max(W_c⁻¹ B)`` of the damping used (:func:`coupled_damping`); stable below 2."""
+    """``T λ_max(W_c⁻¹ B)`` of the damping used (:func:`coupled_damping`), stable below 2;
+    when it is certainly below 1, the bound that shows it (:func:`coupled_damping_bound`)."""
 
 
 def interpolate_log(values: np.ndarray, start: float, step: float, log_x: float) -> float:
@@ -156,6 +157,29 @@ def coupled_damping(inverse_c: np.ndarray, damping: np.ndarray, control_period: 
         (a, b), (_, d) = matrix
         return 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
     return float(np.linalg.eigvalsh(np.array(matrix))[-1])
+
+
+def coupled_damping_bound(
+    inverse_c: np.ndarray, damping: np.ndarray, control_period: float
+) -> float:
+    """Gershgorin's bound on :func:`coupled_damping`: ``max_i Σ_j T √B_i |(W_c⁻¹)_ij| √B_j``.
+
+    At least ``T λ_max(W_c⁻¹ B)``; the step computes the eigenvalue only
+    when this bound is not below 1 (the usual case is far below: one pass
+    over W_c⁻¹ instead of a symmetric eigenvalue problem a tick).
+    """
+    m = len(damping)
+    root = [math.sqrt(b) for b in np.asarray(damping, dtype=float).tolist()]
+    values = np.asarray(inverse_c, dtype=float).tolist()
+    best = 0.0
+    for i in range(m):
+        total = 0.0
+        for j in range(m):
+            total += control_period * (root[i] * abs(values[i][j]) * root[j])
+        if not math.isfinite(total):
+            return math.nan
+        best = max(best, total)
+    return best
 
 
 def make_gain_schedule(
@@ -281,7 +305,9 @@ def schedule_rows(
             if scheduled:
                 ratio = schedule.position_damping_ratio
                 damping[i] = min(2.0 * ratio * math.sqrt(k[i] * w[i]), w[i] / control_period)
-    coupling = coupled_damping(inverse_c, damping, control_period)
+    coupling = coupled_damping_bound(inverse_c, damping, control_period)
+    if not coupling < 1.0:  # the bound does not settle it: the eigenvalue
+        coupling = coupled_damping(inverse_c, damping, control_period)
     if scheduled and coupling > 1.0:  # all rows together at half their limit, as each row
         damping = [b / coupling for b in damping]
         coupling = 1.0
@@ -300,6 +326,7 @@ __all__ = [
     "GainSchedule",
     "ScheduledRows",
     "coupled_damping",
+    "coupled_damping_bound",
     "interpolate_log",
     "inverse_inertia_c",
     "make_gain_schedule",

@@ -9,6 +9,7 @@ from hic.model.loading import available_robots, load_robot
 from hic.model.robot import JointState, RobotModel
 from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes, TaskDynamics
+from hic.model.wrist_sensor import ToolEstimate, WristSensor, identify_tool
 
 __all__ = [
     "Cylinder",
@@ -20,7 +21,10 @@ __all__ = [
     "Surface",
     "TaskAxes",
     "TaskDynamics",
+    "ToolEstimate",
+    "WristSensor",
     "available_robots",
+    "identify_tool",
     "load_robot",
     "solve_pose_ik",
     "solve_position_ik",

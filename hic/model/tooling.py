@@ -76,24 +76,6 @@ MASS_RTOL = 1e-9
 """A body whose mass falls to within this fraction of its former mass is left with none."""
 
 
-class FrameArgumentNotFound(FrameNotFound):
-    """A :class:`~hic.exceptions.FrameNotFound` whose message names another argument.
-
-    Attributes:
-        argument: The argument (``"replacing"``, ``"parent_frame"``).
-    """
-
-    def __init__(self, argument: str, frame: str, available: Sequence[str]) -> None:
-        self.argument = argument
-        super().__init__(frame, available)
-
-    def __str__(self) -> str:
-        return (
-            f"{self.argument}: frame {self.frame!r} is not in the model; "
-            f"available frames: {', '.join(self.available)}"
-        )
-
-
 def as_placement(name: str, value: object) -> pin.SE3:
     """A new ``pinocchio.SE3`` from an SE3, a 4×4 transform or ``(position, rotation)``.
 
@@ -205,7 +187,7 @@ def with_tool(
         A new RobotModel whose end-effector frame is ``name`` (same task axes, ...).
 
     Raises:
-        FrameNotFound: A :class:`FrameArgumentNotFound` naming ``parent_frame``
+        FrameNotFound: Naming ``parent_frame``
             or ``replacing``, listing the frames.
         InvalidInput: Naming ``name`` (empty, or taken), ``placement``,
             ``replacing`` (a name twice, not a body frame, on the base),
@@ -357,7 +339,7 @@ def _check_robot(robot: object) -> None:
 
 def _frame_id(model: pin.Model, argument: str, name: object, names: list[str]) -> int:
     if not isinstance(name, str) or not model.existFrame(name):
-        raise FrameArgumentNotFound(argument, str(name), names)
+        raise FrameNotFound(str(name), names, argument)
     return int(model.getFrameId(name))
 
 
@@ -392,7 +374,6 @@ def _rebuilt(
 __all__ = [
     "INERTIA_SYMMETRY_RTOL",
     "MASS_RTOL",
-    "FrameArgumentNotFound",
     "PlacementLike",
     "RobotLike",
     "as_placement",

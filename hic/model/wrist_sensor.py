@@ -178,7 +178,7 @@ class WristSensor:
         if not isinstance(robot, RobotModel):
             raise InvalidInput("robot", "a hic RobotModel", type(robot).__name__)
         if not isinstance(frame, str) or not robot.model.existFrame(frame):
-            raise FrameNotFound(str(frame), robot.frame_names)
+            raise FrameNotFound(str(frame), robot.frame_names, "frame")
         if placement is not None and not (
             isinstance(placement, pin.SE3) and np.isfinite(placement.homogeneous).all()
         ):
