@@ -20,6 +20,7 @@ A name that used to be at the top level still works for one release, with a
 
 from hic import _moved
 from hic._version import __version__
+from hic.control.approach import GuardedApproach
 from hic.control.contact import ContactDetection
 from hic.control.controller import ControlOutput, HybridImpedanceController
 from hic.control.gains import ImpedanceGains, ObserverParams, force_damping_for_ratio
@@ -131,6 +132,7 @@ __all__ = [
     "ContactDetection",
     "ControlOutput",
     "Cylinder",
+    "GuardedApproach",
     "HicError",
     "HybridImpedanceController",
     "ImpedanceGains",

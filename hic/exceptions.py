@@ -421,6 +421,10 @@ class OutputPathError(InvalidInput):
     """
 
 
+class NoContactWarning(UserWarning):
+    """The reference has been inside the surface for a while and no contact was made."""
+
+
 class UnlimitedEffortWarning(UserWarning):
     """The robot has no finite effort limit: the controller can saturate no torque."""
 

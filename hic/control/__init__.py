@@ -6,6 +6,7 @@ selection (Eq. 11) -> impedance (Eqs. 12-13) -> law (Eq. 14 or Eqs. 15-19)
 -> posture and saturation; :mod:`hic.control.controller` is the glue.
 """
 
+from hic.control.approach import GuardedApproach
 from hic.control.constraint_frame import ConstraintFrame, compute_constraint_rotation
 from hic.control.contact import ContactDetection, ContactDetector
 from hic.control.controller import ControlOutput, HybridImpedanceController
@@ -26,6 +27,7 @@ __all__ = [
     "ControlLaw",
     "ControlOutput",
     "DisturbanceObserverLaw",
+    "GuardedApproach",
     "HybridImpedanceController",
     "ImpedanceGains",
     "LawInputs",

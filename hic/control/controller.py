@@ -24,6 +24,7 @@ import numpy as np
 import numpy.typing as npt
 
 from hic._validation import as_effort_limit, check_positive
+from hic.control.approach import ApproachGuard, GuardedApproach
 from hic.control.backends.choice import backend_argument, choose_backend, make_backend
 from hic.control.backends.python import PythonStep
 from hic.control.constraint_frame import ConstraintFrame
@@ -57,6 +58,10 @@ from hic.model.surfaces import Surface
 TANGENTIAL_FORCE_FEEDBACK = ("measured", "normal_only")
 """What force the tangential rows feed back: the measured one (the paper) or
 its normal component only (see :class:`HybridImpedanceController`)."""
+
+
+_DEFAULT_APPROACH = GuardedApproach()
+"""The controller's guarded approach by default (on, with its defaults)."""
 
 
 class HybridImpedanceController:
@@ -123,6 +128,12 @@ class HybridImpedanceController:
             ζ_f = ζ_p = 1 over ``environment_stiffness`` (which it then
             needs). Events are kept in :attr:`instability_events`. None
             (default): no watchdog.
+        approach: The guarded approach (:mod:`hic.control.approach`): when
+            the path lies inside the surface, there is no contact and the
+            end effector has stopped approaching, the reference moves on along
+            n̂ until contact. None: off, and a
+            :class:`~hic.exceptions.NoContactWarning` once the reference has
+            been inside the surface for a while without contact.
         backend: Which implementation runs the step: ``"auto"`` (default)
             the compiled one (``hic._core``, C++: Pinocchio's calls and the
             law in one call, about 1-1.5x the cost of the bare Pinocchio
@@ -165,6 +176,7 @@ class HybridImpedanceController:
         tangential_force_feedback: str = "measured",
         stability_check: bool = True,
         watchdog: WatchdogSettings | None = None,
+        approach: GuardedApproach | None = _DEFAULT_APPROACH,
         backend: str = "auto",
         fast: bool | None = None,
     ) -> None:
@@ -178,6 +190,8 @@ class HybridImpedanceController:
             )
         if not isinstance(stability_check, bool):
             raise InvalidInput("stability_check", "True or False", repr(stability_check))
+        if approach is not None and not isinstance(approach, GuardedApproach):
+            raise InvalidInput("approach", "a hic.GuardedApproach or None", type(approach).__name__)
         if watchdog is not None and not isinstance(watchdog, WatchdogSettings):
             raise InvalidInput(
                 "watchdog", "a hic.WatchdogSettings or None", type(watchdog).__name__
@@ -281,6 +295,11 @@ class HybridImpedanceController:
             None if table is None else table.environment_stiffness,
         )
         self.watchdog = watchdog
+        self.approach = approach
+        self._guard = ApproachGuard(
+            approach, surface, self.translation_dimension, self.control_period
+        )
+        self._last_output: ControlOutput | None = None
         self._supervisor = StepSupervisor(
             monitor, watchdog, robot.nv, self.control_period, self.translation_dimension
         )
@@ -310,6 +329,19 @@ class HybridImpedanceController:
         A snapshot (:class:`~hic.control.step.StepState`), the same under either backend.
         """
         return self._step.state
+
+    def _approach_speed(self) -> float | None:
+        """The end effector's speed along n̂ at the last step [m/s] (the guard's stall test)."""
+        last = self._last_output
+        if last is None:
+            return None
+        k = self.translation_dimension
+        return float(last.rotation[self.normal_row, :k] @ last.dynamics.velocity[:k])
+
+    @property
+    def approach_extra_m(self) -> float:
+        """The guarded approach's travel beyond the path so far [m]."""
+        return self._guard.extra_m
 
     @property
     def instability_events(self) -> list[InstabilityDetected]:
@@ -348,6 +380,8 @@ class HybridImpedanceController:
         self._step.reset()
         self._stability_checked_at_contact = False
         self._supervisor.reset()
+        self._guard.reset()
+        self._last_output = None
 
     def tare(self, force_samples: npt.ArrayLike) -> None:
         """Remove the force sensor's bias: the mean of samples taken off contact.
@@ -438,7 +472,11 @@ class HybridImpedanceController:
             state = self.robot.validate_state(q, v)
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
+        reference = self._guard.apply(
+            reference, self._step.in_contact, self._approach_speed, stacklevel=2
+        )
         output = self._step.step(q, v, force, reference)
+        self._last_output = output
         self._supervisor.observe(output, q, v, self._step, stacklevel=2)
         if (
             output.in_contact
