@@ -2,11 +2,15 @@
 
     hic sweep paper --grid environment_stiffness=1e3:1e6:4:log --grid alpha=0.2:1.0:5 --out DIR
     hic sweep panda_sphere_circle --grid-file grid.toml --out DIR --scheduler tcp://HOST:8786
+    hic sweep planar3 --grid arm_seed=0:39:40 --grid path=0,1 --grid law=model_based,dob \
+        --grid environment_stiffness=1e4:1e6:3:log --grid gains=fixed,scheduled --out DIR
 
 Every cell is one Dask task (:mod:`hic.apps.sweep.runner`); the table goes to
 ``DIR/cells.csv`` and ``DIR/cells.parquet`` as cells finish, the heat maps
-and the agreement figure to ``DIR`` at the end. Running the same command
-again skips the finished cells.
+and the agreement figure to ``DIR`` at the end (for ``planar3``, random
+3-link planar arms with fixed against scheduled gains, ``DIR/schedule.png``
+and issue 20's counts instead: :mod:`hic.apps.sweep.schedule_figure`).
+Running the same command again skips the finished cells.
 """
 
 from __future__ import annotations
@@ -27,7 +31,8 @@ def add_sweep_parser(commands: argparse._SubParsersAction) -> None:
     parser = commands.add_parser(
         "sweep",
         help="robustness map: a run swept over a grid of its parameters, on Dask",
-        description="Run a base (the paper's study, or a scenario of 'hic list') at every cell "
+        description="Run a base (the paper's study, a scenario of 'hic list', or 'planar3': "
+        "random 3-link planar arms, fixed against scheduled gains) at every cell "
         "of a grid of its parameters, each cell one task on Dask: a LocalCluster on this "
         "machine's cores by default, or an existing cluster with --scheduler. Each cell is "
         "predicted by hic.control.stability and simulated with the plant's default integration "
@@ -36,7 +41,7 @@ def add_sweep_parser(commands: argparse._SubParsersAction) -> None:
         "same --out skips finished cells. Needs pip install 'hic[sweep]' (figures: 'hic[plot]').",
     )
     add = parser.add_argument
-    add("base", help="'paper' or a scenario name (hic list)")
+    add("base", help="'paper', 'planar3' or a scenario name (hic list)")
     add(
         "--grid",
         action="append",
@@ -74,10 +79,11 @@ def add_sweep_parser(commands: argparse._SubParsersAction) -> None:
 def _list_parameters() -> int:
     from hic.apps.sweep.parameters import PARAMETERS
 
-    print("parameter               unit    paper  scenario")
+    print("parameter               unit    paper  scenario planar3")
     for name, parameter in PARAMETERS.items():
-        marks = ["yes" if parameter.target(kind) else "—" for kind in ("paper", "scenario")]
-        print(f"{name:23s} {parameter.unit:7s} {marks[0]:6s} {marks[1]}")
+        kinds = ("paper", "scenario", "planar3")
+        marks = ["yes" if parameter.target(kind) else "—" for kind in kinds]
+        print(f"{name:23s} {parameter.unit:7s} {marks[0]:6s} {marks[1]:8s} {marks[2]}")
     return 0
 
 
@@ -92,6 +98,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         raise MissingDependency(err.name or "dask[distributed]", "sweep") from err
     from hic.apps.sweep.cells import PaperBase, ScenarioBase, make_base
     from hic.apps.sweep.grid import Grid, load_grid_toml, make_grid
+    from hic.apps.sweep.planar3 import Planar3Base
     from hic.apps.sweep.runner import SERIAL, sweep
 
     if args.out is None:
@@ -102,6 +109,8 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         base = PaperBase(base.config, args.law, scale)
     elif isinstance(base, ScenarioBase):
         base = ScenarioBase(base.scenario, args.law, args.mass_scale)
+    elif isinstance(base, Planar3Base):
+        base = Planar3Base(law=args.law)
     axes = list(make_grid(args.grid, base.kind).axes)
     if args.grid_file is not None:
         axes += load_grid_toml(args.grid_file, base.kind).axes
@@ -135,9 +144,26 @@ def run_sweep_command(args: argparse.Namespace) -> int:
     )
     print(f"wrote {result.directory / 'cells.csv'}")
     print(f"wrote {result.directory / 'cells.parquet'}")
-    if not args.no_figures:
+    if isinstance(base, Planar3Base):
+        _schedule_summary(result.table, base, result.directory, not args.no_figures)
+    elif not args.no_figures:
         _figures(result.table, grid, result.directory, args.metric)
     return 0
+
+
+def _schedule_summary(table: Any, base: Any, directory: Path, figure: bool) -> None:
+    from hic.apps.sweep.schedule_figure import plot_schedule_sweep, schedule_agreement
+
+    for line in schedule_agreement(table, base).lines():
+        print(f"  {line}")
+    if not figure:
+        return
+    try:
+        path = plot_schedule_sweep(table, directory / "schedule.png", base)
+    except MissingDependency as err:
+        print(f"hic: no figures: {err}", file=sys.stderr)
+        return
+    print(f"wrote {path}")
 
 
 def _figures(table: Any, grid: Grid, directory: Path, metric: str | None) -> None:

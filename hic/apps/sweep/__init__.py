@@ -25,8 +25,10 @@ from hic.apps.sweep.cells import (
 from hic.apps.sweep.figures import agreement, plot_agreement, plot_heat_map, plot_heat_maps
 from hic.apps.sweep.grid import Axis, Grid, load_grid_toml, make_grid, parse_axis
 from hic.apps.sweep.parameters import PARAMETERS, Parameter
+from hic.apps.sweep.planar3 import Planar3Base
 from hic.apps.sweep.results import COLUMNS, load_results
 from hic.apps.sweep.runner import SERIAL, SweepResult, sweep
+from hic.apps.sweep.schedule_figure import plot_schedule_sweep, schedule_agreement
 
 
 class _CallableModule(types.ModuleType):
@@ -50,6 +52,7 @@ __all__ = [
     "OutcomeRule",
     "PaperBase",
     "Parameter",
+    "Planar3Base",
     "ScenarioBase",
     "SweepResult",
     "agreement",
@@ -61,6 +64,8 @@ __all__ = [
     "plot_agreement",
     "plot_heat_map",
     "plot_heat_maps",
+    "plot_schedule_sweep",
     "run_cell",
+    "schedule_agreement",
     "sweep",
 ]

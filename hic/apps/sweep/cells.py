@@ -1,8 +1,10 @@
 """One cell of a sweep: a base run with some parameters replaced, predicted and simulated.
 
 A *base* is the run every cell starts from: :class:`PaperBase` (the paper's
-2-link study, one law and mass scale) or :class:`ScenarioBase` (a spatial-arm
-scenario of :mod:`hic.apps.scenarios`, by name or a user's object). Cells
+2-link study, one law and mass scale), :class:`ScenarioBase` (a spatial-arm
+scenario of :mod:`hic.apps.scenarios`, by name or a user's object) or
+:class:`~hic.apps.sweep.planar3.Planar3Base` (random 3-link planar arms,
+fixed against scheduled gains: ``"planar3"``). Cells
 simulate with the plant's default integration (RK4, 4 steps per control
 period, more for a stiff wall: :data:`PAPER_SUBSTEPS`,
 :data:`SCENARIO_SUBSTEPS`) over the base's own duration; ``substeps`` is
@@ -41,6 +43,7 @@ from hic.apps.scenarios import (
 from hic.apps.study import Case, StudyConfig, case_gains, first_contact_inertia, run_case
 from hic.apps.sweep.grid import Value
 from hic.apps.sweep.parameters import get_parameter
+from hic.apps.sweep.planar3 import Planar3Base, run_planar3
 from hic.control.stability import (
     ContactLoop,
     ContactStability,
@@ -185,18 +188,20 @@ class ScenarioBase:
         }
 
 
-Base = PaperBase | ScenarioBase
+Base = PaperBase | ScenarioBase | Planar3Base
 """A sweep's base run."""
 
 
 def make_base(base: str | Base | Scenario | StudyConfig) -> Base:
-    """A base from ``"paper"``, a scenario's name, a Scenario, a StudyConfig or a base.
+    """A base from ``"paper"``, ``"planar3"``, a scenario name, a Scenario, a StudyConfig or a base.
 
     Raises:
         ScenarioNotFound: For an unknown name (the message lists the scenarios).
     """
-    if isinstance(base, (PaperBase, ScenarioBase)):
+    if isinstance(base, (PaperBase, ScenarioBase, Planar3Base)):
         return base
+    if base == Planar3Base.kind:
+        return Planar3Base()
     if isinstance(base, StudyConfig):
         return PaperBase(config=base, mass_scale=base.mass_scale)
     if isinstance(base, Scenario):
@@ -381,6 +386,9 @@ def run_cell(
         parts = _split(base, values)
         if isinstance(base, PaperBase):
             outcome = _paper(base, parts, row, simulate_refused)
+        elif isinstance(base, Planar3Base):
+            changes = {**parts["run"], **parts["case"]}
+            outcome = run_planar3(base, changes, row, simulate_refused)
         else:
             outcome = _scenario(base, parts, row, simulate_refused, token)
         row["predicted_stable"] = row["refusal"] is None

@@ -14,7 +14,9 @@ its type and unit, and its *target* in each kind of base, a dotted path
 
 A base kind without a target does not support the parameter (the scenarios
 run at a fixed 500 Hz, so ``control_rate_hz`` is the paper's only). Adding a
-new field, e.g. a friction coefficient, is one row here.
+new field, e.g. a friction coefficient, is one row here. The ``planar3``
+base (random 3-link arms, :mod:`hic.apps.sweep.planar3`) takes its own
+fields as ``run.F`` and the law as ``case.law``.
 """
 
 from __future__ import annotations
@@ -23,8 +25,9 @@ from dataclasses import dataclass
 
 from hic.exceptions import InvalidParameter
 
-BASE_KINDS = ("paper", "scenario")
-"""The kinds of base run: the paper's 2-link study, or a spatial-arm scenario."""
+BASE_KINDS = ("paper", "scenario", "planar3")
+"""The kinds of base run: the paper's 2-link study, a spatial-arm scenario, or
+random 3-link planar arms (:mod:`hic.apps.sweep.planar3`)."""
 
 PARTS = ("config", "scenario", "case", "faults", "run")
 """The parts of a run a target can name (see the module docstring)."""
@@ -42,6 +45,7 @@ class Parameter:
         paper: Target in the paper's base, ``part.field``, or None.
         scenario: Target in a scenario base, ``part.field``, or None.
         choices: The allowed values of a ``"str"`` parameter, or None.
+        planar3: Target in a planar3 base, ``part.field``, or None.
     """
 
     name: str
@@ -51,6 +55,7 @@ class Parameter:
     paper: str | None
     scenario: str | None
     choices: tuple[str, ...] | None = None
+    planar3: str | None = None
 
     def __post_init__(self) -> None:
         if self.kind not in ("float", "int", "str"):
@@ -110,8 +115,9 @@ PARAMETERS: dict[str, Parameter] = {
             "k_e",
             "config.environment_stiffness",
             "scenario.environment_stiffness",
+            planar3="run.environment_stiffness",
         ),
-        Parameter("alpha", "float", "", "α", "config.alpha", "scenario.alpha"),
+        Parameter("alpha", "float", "", "α", "config.alpha", "scenario.alpha", planar3="run.alpha"),
         Parameter("damping_force", "float", "N s/m", "B_fd", "config.damping_force", None),
         Parameter(
             "damping_ratio",
@@ -123,9 +129,26 @@ PARAMETERS: dict[str, Parameter] = {
         ),
         Parameter("impedance_stiffness", "float", "N/m", "K_d", "config.impedance_stiffness", None),
         Parameter("damping_position", "float", "N s/m", "B_pd", "config.damping_position", None),
-        Parameter("force_desired", "float", "N", "λ_d", "config.force_desired", None),
+        Parameter(
+            "force_desired",
+            "float",
+            "N",
+            "λ_d",
+            "config.force_desired",
+            None,
+            planar3="run.force_desired",
+        ),
         Parameter("mass_scale", "float", "", "mass scale", "case.mass_scale", "case.mass_scale"),
-        Parameter("law", "str", "", "law", "case.law", "case.law", choices=("model_based", "dob")),
+        Parameter(
+            "law",
+            "str",
+            "",
+            "law",
+            "case.law",
+            "case.law",
+            choices=("model_based", "dob"),
+            planar3="case.law",
+        ),
         Parameter(
             "q_cutoff_hz", "float", "Hz", "Q cut-off", "config.q_cutoff_hz", "scenario.q_cutoff_hz"
         ),
@@ -150,12 +173,40 @@ PARAMETERS: dict[str, Parameter] = {
             "faults.force_delay_ticks",
         ),
         Parameter("seed", "int", "", "noise seed", "faults.seed", "faults.seed"),
-        Parameter("substeps", "int", "", "substeps", "config.substeps", "run.substeps"),
-        Parameter("duration_s", "float", "s", "duration", "config.duration_s", "run.duration_s"),
+        Parameter(
+            "substeps",
+            "int",
+            "",
+            "substeps",
+            "config.substeps",
+            "run.substeps",
+            planar3="run.substeps",
+        ),
+        Parameter(
+            "duration_s",
+            "float",
+            "s",
+            "duration",
+            "config.duration_s",
+            "run.duration_s",
+            planar3="run.duration_s",
+        ),
         Parameter(
             "plant", "str", "", "plant", "config.plant", "run.plant", choices=("hic", "mujoco")
         ),
         Parameter("friction", "float", "", "μ", "config.friction", "run.friction"),
+        Parameter("arm_seed", "int", "", "arm", None, None, planar3="run.arm_seed"),
+        Parameter("path", "int", "", "path", None, None, planar3="run.path"),
+        Parameter(
+            "gains",
+            "str",
+            "",
+            "gains",
+            None,
+            None,
+            choices=("fixed", "scheduled"),
+            planar3="run.gains",
+        ),
     )
 }
 """The sweepable parameters, by name (see the module docstring)."""

@@ -11,7 +11,8 @@ A sweep's directory holds:
   :data:`PARQUET_EVERY_S` and when the sweep ends, sorted by cell.
 
 Columns: ``cell`` (index in the grid), ``key`` (:func:`hic.apps.sweep.grid.cell_key`),
-the swept parameters, then :data:`COLUMNS`.
+the swept parameters, then :data:`COLUMNS`, then the base kind's own
+(:data:`KIND_COLUMNS`).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from typing import Any
 
 from hic.apps.sweep.grid import Grid
 from hic.apps.sweep.parameters import PARAMETERS
+from hic.apps.sweep.planar3 import PLANAR3_COLUMNS
 from hic.exceptions import InvalidParameter, MissingDependency
 
 PARQUET_EVERY_S = 10.0
@@ -65,6 +67,9 @@ and the B_fd used [N s/m]), every :class:`~hic.logs.metrics.RunMetrics` field
 (``peak_torque_nm``: the largest over the joints [N m]), the cell's wall
 time [s], the worker (``host:pid``) and the error text of a failed cell."""
 
+KIND_COLUMNS: dict[str, dict[str, str]] = {"planar3": PLANAR3_COLUMNS}
+"""Columns after :data:`COLUMNS` by base kind (:data:`hic.apps.sweep.planar3.PLANAR3_COLUMNS`)."""
+
 _KINDS = {"float": "double", "int": "int64", "str": "string"}
 
 
@@ -78,12 +83,13 @@ def _arrow() -> Any:
     return pyarrow
 
 
-def schema(grid: Grid) -> Any:
-    """The Arrow schema of a sweep's table over ``grid``."""
+def schema(grid: Grid, base_kind: str = "paper") -> Any:
+    """The Arrow schema of a sweep's table over ``grid`` on a base of ``base_kind``."""
     pa = _arrow()
     types = {"cell": "int64", "key": "string"}
     types.update({name: _KINDS[PARAMETERS[name].kind] for name in grid.names})
     types.update(COLUMNS)
+    types.update(KIND_COLUMNS.get(base_kind, {}))
     return pa.schema([(name, pa.type_for_alias(kind)) for name, kind in types.items()])
 
 
@@ -114,7 +120,7 @@ class ResultStore:
         self._pa = _arrow()
         self.directory = Path(directory)
         self.directory.mkdir(parents=True, exist_ok=True)
-        self.schema = schema(grid)
+        self.schema = schema(grid, str(base.get("kind", "paper")))
         self.names = list(self.schema.names)
         self.csv_path = self.directory / "cells.csv"
         self.parquet_path = self.directory / "cells.parquet"
@@ -226,4 +232,4 @@ def load_results(directory: str | Path) -> Any:
     return pa.parquet.read_table(Path(directory) / "cells.parquet")
 
 
-__all__ = ["COLUMNS", "PARQUET_EVERY_S", "ResultStore", "load_results", "schema"]
+__all__ = ["COLUMNS", "KIND_COLUMNS", "PARQUET_EVERY_S", "ResultStore", "load_results", "schema"]

@@ -151,8 +151,9 @@ def sweep(
     when run again.
 
     Args:
-        base: ``"paper"``, a scenario's name, a Scenario, a StudyConfig, or a
-            :class:`~hic.apps.sweep.cells.PaperBase` / :class:`~hic.apps.sweep.cells.ScenarioBase`.
+        base: ``"paper"``, ``"planar3"``, a scenario's name, a Scenario, a StudyConfig, or a
+            :class:`~hic.apps.sweep.cells.PaperBase` / :class:`~hic.apps.sweep.cells.ScenarioBase`
+            / :class:`~hic.apps.sweep.planar3.Planar3Base`.
         grid: A :class:`~hic.apps.sweep.grid.Grid`, axes (``"NAME=SPEC"`` strings or
             :class:`~hic.apps.sweep.grid.Axis`), or ``{name: values}``.
         out: The sweep's directory.
@@ -167,12 +168,16 @@ def sweep(
         The table and counts.
 
     Raises:
-        InvalidParameter: On a bad grid, or an ``out`` holding another sweep.
+        InvalidParameter: On a bad grid (a planar3 base checks every value
+            first), or an ``out`` holding another sweep.
         MissingDependency: Without the ``sweep`` extra (dask[distributed], pyarrow).
     """
     started = time.perf_counter()
     base = make_base(base)
     grid = _as_grid(grid, base.kind)
+    check = getattr(base, "check_values", None)
+    if check is not None:  # a base that can tell a bad value before any cell runs
+        check({axis.name: axis.values for axis in grid.axes})
     if workers is not None and (isinstance(workers, bool) or workers < 1):
         raise InvalidParameter("workers", "an integer >= 1", repr(workers))
     if scheduler != SERIAL:
