@@ -1,4 +1,4 @@
-"""Circular arcs with minimum-jerk timing, e.g. circles of latitude on a sphere."""
+"""Circular arcs under a time profile (minimum jerk by default), e.g. circles of latitude."""
 
 from __future__ import annotations
 
@@ -16,7 +16,8 @@ from hic._validation import (
 )
 from hic.control.reference import TaskReference
 from hic.exceptions import InvalidParameter
-from hic.trajectory.base import Trajectory, make_reference, scaling_at
+from hic.trajectory.base import Trajectory, make_reference
+from hic.trajectory.profiles import TimeProfile
 
 _PARALLEL_TOL = 1e-9
 """Smallest sine of the angle between ``reference_direction`` and the circle axis."""
@@ -64,10 +65,13 @@ def _plane_direction(axis: np.ndarray, reference_direction: npt.ArrayLike | None
 
 
 class CircleTrajectory(Trajectory):
-    """A circular arc about ``axis`` with minimum-jerk timing of the angle.
+    """A circular arc about ``axis`` with the angle timed by a profile.
 
     The angle is θ(t) = θ₀ + 2π·turns·s(τ), τ = (t − start_time)/duration,
-    with the quintic scaling s of :func:`quintic_time_scaling`, and the point
+    with the scaling s of the ``profile``: by default the quintic of
+    :func:`quintic_time_scaling` (peak speed 1.875× the average), else a
+    ``"trapezoid"`` or ``"s_curve"`` (:mod:`hic.trajectory.profiles`) at
+    constant speed between two ramps of ``acceleration_time``; the point
     is p = c + r (cos θ u + sin θ w) in the world frame Σ^0, where u is the
     unit ``reference_direction`` in the plane ⟂ ``axis`` and w = axis × u.
     Positive ``turns`` run counter-clockwise seen from the tip of ``axis``.
@@ -92,6 +96,11 @@ class CircleTrajectory(Trajectory):
         reference_direction: Direction of θ = 0, world frame, shape (3,);
             projected onto the plane and normalised, must not be parallel to
             ``axis``. Default: the world axis least aligned with ``axis``.
+        profile: ``"min_jerk"`` (default), ``"trapezoid"``, ``"s_curve"``
+            or a :class:`~hic.trajectory.profiles.TimeProfile`.
+        acceleration_time: Time of each speed ramp of a trapezoid or
+            S-curve [s], up to duration/2; default duration/5. None for
+            minimum jerk.
 
     Attributes:
         axis: Unit normal of the plane, shape (3,).
@@ -112,6 +121,8 @@ class CircleTrajectory(Trajectory):
         force_normal: float = 0.0,
         rotation: npt.ArrayLike | None = None,
         reference_direction: npt.ArrayLike | None = None,
+        profile: str | TimeProfile = "min_jerk",
+        acceleration_time: float | None = None,
     ) -> None:
         self.center = as_vector("center", center, 3).copy()
         self.axis = _unit_vector("axis", axis)
@@ -126,6 +137,7 @@ class CircleTrajectory(Trajectory):
         self.rotation = None if rotation is None else check_rotation("rotation", rotation)
         self.reference_direction = _plane_direction(self.axis, reference_direction)
         self.orthogonal_direction = np.cross(self.axis, self.reference_direction)
+        self.profile = TimeProfile.make(profile, acceleration_time, self.duration)
 
     @classmethod
     def on_sphere(
@@ -143,6 +155,8 @@ class CircleTrajectory(Trajectory):
         force_normal: float = 0.0,
         rotation: npt.ArrayLike | None = None,
         reference_direction: npt.ArrayLike | None = None,
+        profile: str | TimeProfile = "min_jerk",
+        acceleration_time: float | None = None,
     ) -> CircleTrajectory:
         """The circle of latitude at polar angle β on a sphere.
 
@@ -166,6 +180,8 @@ class CircleTrajectory(Trajectory):
             force_normal: See :class:`CircleTrajectory` [N].
             rotation: See :class:`CircleTrajectory`, shape (3, 3).
             reference_direction: See :class:`CircleTrajectory`, shape (3,).
+            profile: See :class:`CircleTrajectory`.
+            acceleration_time: See :class:`CircleTrajectory` [s].
 
         Returns:
             The circle.
@@ -199,6 +215,8 @@ class CircleTrajectory(Trajectory):
             force_normal=force_normal,
             rotation=rotation,
             reference_direction=reference_direction,
+            profile=profile,
+            acceleration_time=acceleration_time,
         )
 
     @property
@@ -210,6 +228,12 @@ class CircleTrajectory(Trajectory):
     def end_time(self) -> float:
         """Time the motion ends, ``start_time + duration`` [s]."""
         return self.start_time + self.duration
+
+    @property
+    def peak_speed(self) -> float:
+        """Largest speed along the arc [m/s]: arc length/duration × the profile's peak rate."""
+        arc = 2.0 * math.pi * abs(self.turns) * self.radius
+        return arc / self.duration * self.profile.peak_rate
 
     def point_at(self, angle: float) -> np.ndarray:
         """The point of the circle at angle θ, world frame, shape (3,) [m].
@@ -232,7 +256,7 @@ class CircleTrajectory(Trajectory):
         Raises:
             InvalidInput: If ``time`` is not finite.
         """
-        s, ds, dds = scaling_at(time, self.start_time, self.duration)
+        s, ds, dds = self.profile.at(time, self.start_time, self.duration)
         sweep = 2.0 * math.pi * self.turns
         angle = self.start_angle + sweep * s
         rate = sweep * ds  # θ̇ [rad/s]

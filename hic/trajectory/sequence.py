@@ -12,8 +12,11 @@ import numpy.typing as npt
 from hic._validation import as_vector, check_finite, check_positive
 from hic.control.reference import TaskReference
 from hic.exceptions import InvalidInput
+from hic.model.robot import RobotModel
 from hic.trajectory.base import Trajectory, _check_time
+from hic.trajectory.current import current_pose
 from hic.trajectory.line import LineTrajectory
+from hic.trajectory.profiles import TimeProfile
 
 _OVERLAP_ATOL = 1e-9
 """How much a segment may start before the previous one ends [s]."""
@@ -57,6 +60,7 @@ class SequenceTrajectory(Trajectory):
         segments: Non-empty list or tuple of trajectories with ``start_time``
             [s], ``duration`` [s] and ``task_dimension`` attributes
             (:class:`LineTrajectory`, :class:`CircleTrajectory`,
+            :class:`~hic.trajectory.spline.SplineTrajectory`,
             :class:`SequenceTrajectory`), in time order, not overlapping
             (by more than 1e-9 s), with one task dimension, each starting
             where the previous one ends (within 1e-6 m).
@@ -154,6 +158,9 @@ def approach_then(
     approach_duration: float,
     *,
     start_time: float = 0.0,
+    approach_rotation: npt.ArrayLike | None = None,
+    profile: str | TimeProfile = "min_jerk",
+    acceleration_time: float | None = None,
 ) -> SequenceTrajectory:
     """A straight approach to the start of ``path``, then ``path``.
 
@@ -161,23 +168,31 @@ def approach_then(
     path's first point, from ``start_time`` to ``start_time +
     approach_duration``, with the desired force λ_d and orientation of the
     path's first sample; it rests at the path's first point until the path
-    begins.
+    begins. With ``approach_rotation`` (pose paths) the approach turns from
+    it to the path's first orientation on the same profile (a slerp).
 
     Args:
         path: A trajectory with ``start_time``, ``duration`` and
-            ``task_dimension`` (a line, circle or sequence).
+            ``task_dimension`` (a line, circle, spline or sequence).
         approach_from: Start point of the approach, world frame, shape (k,)
             like the path's positions [m].
         approach_duration: Travel time of the approach [s], > 0.
         start_time: Time the approach begins [s].
+        approach_rotation: Start orientation of the approach, shape (3, 3),
+            for a path with orientations; default the path's first one.
+        profile: Time profile of the approach (see :class:`LineTrajectory`).
+        acceleration_time: Ramp time of a trapezoid or S-curve approach [s].
 
     Returns:
         The sequence ``[approach, path]``.
 
     Raises:
         InvalidInput: If ``path`` is not such a trajectory or begins before
-            ``start_time + approach_duration``, or ``start_time`` is not finite.
-        InvalidParameter: If ``approach_duration`` is not > 0.
+            ``start_time + approach_duration``, ``start_time`` is not finite,
+            or ``approach_rotation`` is given for a path without orientation
+            or is not a rotation.
+        InvalidParameter: If ``approach_duration`` is not > 0, or on a bad
+            ``profile`` or ``acceleration_time``.
         InvalidShape: If ``approach_from`` does not have the shape of the
             path's positions.
         NonFiniteInput: On NaN or Inf in ``approach_from``.
@@ -193,6 +208,10 @@ def approach_then(
             f"start_time {path_start:.9g} s",
         )
     first = path.sample(path_start)
+    if approach_rotation is not None and first.rotation is None:
+        raise InvalidInput(
+            "approach_rotation", "None for a path without orientations", "a rotation"
+        )
     target = np.asarray(first.position, dtype=float)
     approach = LineTrajectory(
         as_vector("approach_from", approach_from, target.shape[0]),
@@ -200,6 +219,61 @@ def approach_then(
         approach_duration,
         start_time=start_time,
         force_normal=first.force_normal,
-        rotation=first.rotation,
+        rotation=first.rotation if approach_rotation is None else approach_rotation,
+        end_rotation=None if approach_rotation is None else first.rotation,
+        profile=profile,
+        acceleration_time=acceleration_time,
     )
     return SequenceTrajectory([approach, path])
+
+
+def approach_from_current(
+    robot: RobotModel,
+    q: npt.ArrayLike,
+    path: Trajectory,
+    approach_duration: float,
+    *,
+    start_time: float = 0.0,
+    profile: str | TimeProfile = "min_jerk",
+    acceleration_time: float | None = None,
+) -> SequenceTrajectory:
+    """:func:`approach_then` from where the arm is at ``q``: nothing steps at ``start_time``.
+
+    The approach starts at the end-effector position at ``q`` (and, for a
+    pose task, turns from the current orientation to the path's first one),
+    at rest.
+
+    Args:
+        robot: The robot model; its task must match the path's dimension.
+        q: Joint configuration the approach starts from, shape (nq,).
+        path: See :func:`approach_then`.
+        approach_duration: Travel time of the approach [s], > 0.
+        start_time: Time the approach begins [s].
+        profile: Time profile of the approach.
+        acceleration_time: Ramp time of a trapezoid or S-curve approach [s].
+
+    Returns:
+        The sequence ``[approach, path]``.
+
+    Raises:
+        InvalidInput: If ``robot`` is not a RobotModel, or the path's
+            ``task_dimension`` differs from the robot's; see :func:`approach_then`.
+    """
+    pose = current_pose(robot, q)
+    dimension = getattr(path, "task_dimension", None)
+    if dimension != robot.task_dimension:
+        raise InvalidInput(
+            "path",
+            f"a path of task_dimension {robot.task_dimension} like the robot "
+            f"(task_axes {robot.task_axes.value!r})",
+            f"task_dimension {dimension!r}",
+        )
+    return approach_then(
+        path,
+        pose.position,
+        approach_duration,
+        start_time=start_time,
+        approach_rotation=pose.rotation,
+        profile=profile,
+        acceleration_time=acceleration_time,
+    )
