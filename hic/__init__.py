@@ -43,7 +43,13 @@ from hic.sim.environment import SpringEnvironment
 from hic.sim.loop import simulate
 from hic.sim.path_check import check_path
 from hic.sim.plant import Plant
-from hic.trajectory import CircleTrajectory, LineTrajectory, approach_then
+from hic.trajectory import (
+    CircleTrajectory,
+    LineTrajectory,
+    SplineTrajectory,
+    approach_from_current,
+    approach_then,
+)
 
 _moved.install()
 
@@ -148,6 +154,7 @@ __all__ = [
     "ScheduledGains",
     "SimulationLog",
     "Sphere",
+    "SplineTrajectory",
     "SpringEnvironment",
     "Surface",
     "TaskAxes",
@@ -156,6 +163,7 @@ __all__ = [
     "WatchdogSettings",
     "WristSensor",
     "__version__",
+    "approach_from_current",
     "approach_then",
     "available_robots",
     "check_path",

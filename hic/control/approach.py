@@ -140,9 +140,20 @@ class ApproachGuard:
         Raises:
             WorkspaceError: ``at_limit="raise"`` and the travel is used up.
         """
-        position = np.asarray(reference.position, dtype=float)
-        if position.shape != (self.k,) or not np.isfinite(position).all():
-            return reference  # the step's validation reports it
+        if type(reference) is not TaskReference:
+            return reference  # the step's validation reports what is wrong with it
+        try:
+            position = np.asarray(reference.position, dtype=float)
+            velocity = np.asarray(reference.velocity, dtype=float)
+        except (TypeError, ValueError):
+            return reference
+        if (
+            position.shape != (self.k,)
+            or velocity.ndim != 1
+            or velocity.shape[0] < self.k
+            or not np.isfinite(position).all()
+        ):
+            return reference
         point = position if self.k == 3 else np.array([position[0], position[1], 0.0])
         depth = self.surface.signed_distance(point)
         if depth <= 0.0:  # the path is in free space: nothing to guard
