@@ -34,43 +34,26 @@ could jump to another. When none converges,
 iteration reached the target (it names the joints it took outside their
 limits), else :class:`~hic.exceptions.InverseKinematicsFailed`; both are
 ``InverseKinematicsFailed``.
+
+The attempts are :mod:`hic.model.ik_attempts`, one attempt
+:mod:`hic.model.ik_iteration`. The pose IK, :func:`solve_pose_ik`, lives in
+:mod:`hic.model.pose_ik` (re-exported here); it runs the same attempts on a
+weighted 6-D error, with pink's bound on each step towards a limit (its
+docstring says why hic keeps its own solver rather than pink's).
 """
 
 from __future__ import annotations
-
-import math
-from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
 import pinocchio as pin
 
-from hic._validation import as_vector, check_rotation
-from hic.exceptions import InvalidInput, InverseKinematicsFailed, OutsideJointLimits
-from hic.model.ik_iteration import (
-    DEFAULT_RESTARTS,
-    IterationSettings,
-    damped_least_squares,
-)
-from hic.model.joint_limits import (
-    TWO_PI,
-    JointLimits,
-    joint_limits,
-    project_to_limits,
-    sample_configuration,
-    wrap_to_limits,
-)
-from hic.model.joint_types import CONTINUOUS_JOINTS
+from hic._validation import as_vector
+from hic.model.ik_attempts import RESTART_MAX_STEP, check_robot, solve_with_attempts
+from hic.model.ik_iteration import DEFAULT_RESTARTS, IterationSettings
+from hic.model.joint_limits import project_to_limits, wrap_to_limits
+from hic.model.pose_ik import solve_pose_ik
 from hic.model.robot import RobotModel
-
-RESTART_MAX_STEP = 0.3
-"""Largest joint step of an iteration from a random restart [rad or m].
-
-Far from the target a damped-least-squares step can be large and throw a
-joint onto its limit; capping it makes the restarts converge far more often
-(the first attempt, from ``q_initial``, is not capped: it follows the
-iteration of earlier versions).
-"""
 
 
 def solve_position_ik(
@@ -112,14 +95,14 @@ def solve_position_ik(
         InverseKinematicsFailed: If the target is not reached.
         InvalidInput: On a bad argument (named in the message).
     """
-    _check_robot(robot)
+    check_robot(robot)
     k = robot.task_axes.translation_dimension
     target = as_vector("position", position, k)
 
     def error(placement: pin.SE3) -> np.ndarray:
         return target - placement.translation[:k]
 
-    return _solve(
+    return solve_with_attempts(
         robot,
         error,
         slice(0, k),
@@ -129,175 +112,9 @@ def solve_position_ik(
     )
 
 
-def solve_pose_ik(
-    robot: RobotModel,
-    position: npt.ArrayLike,
-    rotation: npt.ArrayLike,
-    q_initial: npt.ArrayLike | None = None,
-    *,
-    tolerance: float = 1e-7,
-    max_iterations: int = 300,
-    damping: float = 1e-6,
-    restarts: int | None = None,
-    seed: int = 0,
-) -> np.ndarray:
-    """Configuration within the joint limits placing the end-effector frame at a full pose.
-
-    The error is ``(p_d − p, log3(R_d Rᵀ))`` in the world frame, as in the
-    task error of Eq. (13) for pose tasks. See the module docstring for the
-    method.
-
-    Args:
-        robot: Robot model (any task axes; the full 6-D frame Jacobian is used).
-        position: Target position, world frame, shape (3,) [m].
-        rotation: Target orientation, shape (3, 3).
-        q_initial: Start of the iteration (selects the IK branch).
-        tolerance: Tolerance on the 6-D error norm [m, rad].
-        max_iterations: Iteration cap of each attempt.
-        damping: Levenberg-Marquardt damping.
-        restarts: Attempts from random configurations within the limits,
-            >= 0; None for :data:`DEFAULT_RESTARTS` without ``q_initial`` and
-            0 with it.
-        seed: Seed of those random configurations, >= 0.
-
-    Returns:
-        Joint configuration within the joint limits, shape (nq,).
-
-    Raises:
-        OutsideJointLimits: If the pose is reached only outside the limits.
-        InverseKinematicsFailed: If the pose is not reached (the residual
-            combines metres and radians).
-        InvalidInput: On a bad argument (named in the message).
-    """
-    _check_robot(robot)
-    target = as_vector("position", position, 3)
-    target_rotation = check_rotation("rotation", rotation)
-
-    def error(placement: pin.SE3) -> np.ndarray:
-        return np.concatenate(
-            [target - placement.translation, pin.log3(target_rotation @ placement.rotation.T)]
-        )
-
-    return _solve(
-        robot,
-        error,
-        slice(0, 6),
-        target,
-        q_initial,
-        IterationSettings(tolerance, max_iterations, damping, restarts, seed, q_initial is None),
-    )
-
-
-def _check_robot(robot: object) -> None:
-    """Raise :class:`InvalidInput` naming ``robot`` unless it is a RobotModel."""
-    if not isinstance(robot, RobotModel):
-        raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
-
-
-def _solve(
-    robot: RobotModel,
-    error_of: Callable[[pin.SE3], np.ndarray],
-    rows: slice,
-    target: np.ndarray,
-    q_initial: npt.ArrayLike | None,
-    settings: IterationSettings,
-) -> np.ndarray:
-    """The attempts of the module docstring, in order."""
-    model = robot.model
-    data = model.createData()
-    limits = joint_limits(model)
-    start = _start_configuration(robot, q_initial)
-
-    def attempt(
-        q: np.ndarray, bounded: bool, max_step: float = math.inf
-    ) -> tuple[np.ndarray, float]:
-        q, residual = damped_least_squares(
-            model,
-            data,
-            robot.frame_id,
-            error_of,
-            rows,
-            q,
-            settings,
-            limits if bounded else None,
-            max_step,
-        )
-        return _unwind(q, start, limits), residual
-
-    q, residual = attempt(project_to_limits(start, limits), True)
-    if residual < settings.tolerance:
-        return q
-    best = residual
-    q_free, residual_free = attempt(start, False)
-    if residual_free < settings.tolerance and _within(q_free, limits):
-        return q_free
-    rng = np.random.default_rng(settings.seed)
-    for _ in range(settings.restarts):
-        q, residual = attempt(sample_configuration(model, rng, limits), True, RESTART_MAX_STEP)
-        if residual < settings.tolerance:
-            return q
-        best = min(best, residual)
-    if residual_free < settings.tolerance:
-        outside = np.flatnonzero((q_free < limits.lower) | (q_free > limits.upper))
-        wrapped = wrap_to_limits(q_free, limits)
-        details = ", ".join(
-            f"joint {limits.names[index]!r} at {q_free[index]:.4g} "
-            f"(limits [{limits.lower[index]:.4g}, {limits.upper[index]:.4g}]"
-            + (
-                f"; the same angle as {wrapped[index]:.4g} inside them, on another branch)"
-                if limits.lower[index] <= wrapped[index] <= limits.upper[index]
-                else ")"
-            )
-            for index in outside
-        )
-        joints = [limits.names[index] for index in outside]
-        raise OutsideJointLimits(target.tolist(), best, joints, details)
-    raise InverseKinematicsFailed(target.tolist(), best)
-
-
-def _start_configuration(robot: RobotModel, q_initial: npt.ArrayLike | None) -> np.ndarray:
-    """``q_initial`` checked (continuous joints' (cos θ, sin θ) normalised), or the neutral pose.
-
-    Raises:
-        InvalidInput: Naming ``q_initial``.
-    """
-    if q_initial is None:
-        return robot.neutral_configuration()
-    q = as_vector("q_initial", q_initial, robot.nq).copy()
-    model = robot.model
-    for joint_id in range(1, model.njoints):
-        joint = model.joints[joint_id]
-        if joint.shortname() not in CONTINUOUS_JOINTS:
-            continue
-        start = int(joint.idx_q)
-        norm = math.hypot(q[start], q[start + 1])
-        if norm == 0.0:
-            raise InvalidInput(
-                "q_initial",
-                f"a configuration whose continuous joint {str(model.names[joint_id])!r} has "
-                "(cos θ, sin θ) not both zero",
-                str(q.tolist()),
-            )
-        q[start : start + 2] /= norm
-    return q
-
-
-def _unwind(q: np.ndarray, start: np.ndarray, limits: JointLimits) -> np.ndarray:
-    """Unbounded revolute angles of ``q`` as the equivalents closest to ``start``."""
-    if not limits.turn.any():
-        return q
-    result = q.copy()
-    for index in np.flatnonzero(limits.turn):
-        result[index] = start[index] + math.remainder(q[index] - start[index], TWO_PI)
-    return result
-
-
-def _within(q: np.ndarray, limits: JointLimits) -> bool:
-    return bool(np.all((q >= limits.lower) & (q <= limits.upper)))
-
-
 __all__ = [
     "DEFAULT_RESTARTS",
+    "RESTART_MAX_STEP",
     "project_to_limits",
     "solve_pose_ik",
     "solve_position_ik",
