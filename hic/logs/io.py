@@ -205,12 +205,12 @@ def load_log(path: str | os.PathLike[str], *, mmap: bool = False) -> SimulationL
         raise InvalidInput("mmap", "False for a .csv file (only a .npz can be mapped)", "True")
     try:
         meta, arrays = _read_npz(target, mmap) if npz else _read_csv(target)
-        for name in _OPTIONAL:  # an optional field that was None is not in the file
-            arrays.setdefault(name, None)
+        fields: dict[str, np.ndarray | None] = dict.fromkeys(_OPTIONAL)  # None: not in the file
+        fields.update(arrays)
         return SimulationLog(
             control_period=float(meta["control_period"]),
             record_every=int(meta.get("record_every", 1)),
-            **arrays,
+            **fields,  # type: ignore[arg-type]
         )
     except InvalidInput:
         raise

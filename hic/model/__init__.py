@@ -6,6 +6,7 @@ the input checks.
 
 from hic.model.inverse_kinematics import solve_pose_ik, solve_position_ik
 from hic.model.loading import available_robots, load_robot
+from hic.model.pose_ik import normal_inertia_along, solve_pose_path
 from hic.model.robot import JointState, RobotModel
 from hic.model.surfaces import Cylinder, ImplicitSurface, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes, TaskDynamics
@@ -26,6 +27,8 @@ __all__ = [
     "available_robots",
     "identify_tool",
     "load_robot",
+    "normal_inertia_along",
     "solve_pose_ik",
+    "solve_pose_path",
     "solve_position_ik",
 ]

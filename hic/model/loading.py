@@ -59,6 +59,8 @@ EXAMPLE_ROBOT_DATA_FRAMES: dict[str, str] = {
     "ur5": "tool0",
     "ur10": "tool0",
     "panda": "panda_hand_tcp",
+    "kinova": "j2s6s200_end_effector",
+    "xarm7": "link_eef",
 }
 """Default end-effector frames of example-robot-data arms; other robots of
 example-robot-data load too when a frame is given."""
