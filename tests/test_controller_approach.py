@@ -96,7 +96,6 @@ def test_at_the_end_of_its_travel_the_guard_warns_or_raises():
     [
         ("speed_m_s", 0.0),
         ("max_travel_m", -1.0),
-        ("stall_speed_m_s", -0.1),
         ("engage_after_s", 0.0),
         ("at_limit", "stop"),
         ("inside_warning_s", float("nan")),

@@ -6,10 +6,10 @@ is sent: a path that lies a few millimetres into the surface is then never
 reached, the selection never switches and λ stays 0. :class:`ApproachGuard`
 watches for it, before each step:
 
-- the reference is inside the surface (``signed_distance(x_d) > 0``), σ = 0,
-  and the end effector has stopped approaching (its speed along n̂ is below
-  ``GuardedApproach.stall_speed_m_s``), or approaches slower than half the
-  guard's speed after ``engage_after_s`` inside: from then on the reference moves on
+- the reference has been inside the surface (``signed_distance(x_d) > 0``)
+  for ``GuardedApproach.engage_after_s`` with σ = 0, and the end effector
+  approaches slower than half the guard's speed (it has stalled short of
+  the surface, or crawls towards it): from then on the reference moves on
   along n̂ at ``speed_m_s`` (position and velocity) until contact, by at
   most ``max_travel_m`` beyond the path;
 - once in contact the extra travel is held (the normal is force-controlled,
@@ -19,8 +19,9 @@ watches for it, before each step:
   (``at_limit="warn"``) or raises :class:`~hic.exceptions.WorkspaceError`
   (``"raise"``).
 
-A path that reaches the surface anyway (the paper's study: the arm crosses
-it at path speed) is never touched, because the arm has not stalled. With
+A path that reaches the surface anyway (the paper's study, even its arm
+with half the masses, which arrives late) is never touched: the arm
+approaches faster than that. With
 the guard off (``approach=None``) the controller still warns
 (:class:`~hic.exceptions.NoContactWarning`) once the reference has been
 inside the surface for ``inside_warning_s`` without contact.
@@ -35,7 +36,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from hic._validation import check_non_negative, check_positive
+from hic._validation import check_positive
 from hic.control.reference import TaskReference
 from hic.exceptions import InvalidParameter, NoContactWarning, WorkspaceError
 from hic.model.surfaces import Surface
@@ -56,12 +57,10 @@ class GuardedApproach:
         speed_m_s: Speed at which the reference moves on along n̂ [m/s], > 0;
             about the impact speed it gives.
         max_travel_m: Most extra travel beyond the path [m], > 0.
-        stall_speed_m_s: The end effector has stalled when it approaches the
-            surface slower than this [m/s], ≥ 0.
-        engage_after_s: The guard also engages, stalled or not, once the
-            reference has been inside the surface this long without contact
-            and the end effector approaches slower than
-            :data:`ENGAGE_FRACTION` × ``speed_m_s`` [s], > 0.
+        engage_after_s: The guard engages once the reference has been inside
+            the surface this long without contact and the end effector
+            approaches slower than :data:`ENGAGE_FRACTION` × ``speed_m_s``
+            [s], > 0.
         at_limit: ``"warn"`` (a :class:`~hic.exceptions.NoContactWarning`,
             then hold) or ``"raise"`` (a :class:`~hic.exceptions.WorkspaceError`).
         inside_warning_s: With the guard off, warn once the reference has been
@@ -70,7 +69,6 @@ class GuardedApproach:
 
     speed_m_s: float = 0.04
     max_travel_m: float = 0.02
-    stall_speed_m_s: float = 0.005
     engage_after_s: float = 0.1
     at_limit: str = "warn"
     inside_warning_s: float = 0.25
@@ -78,11 +76,6 @@ class GuardedApproach:
     def __post_init__(self) -> None:
         for name in ("speed_m_s", "max_travel_m", "inside_warning_s", "engage_after_s"):
             object.__setattr__(self, name, check_positive(name, getattr(self, name)))
-        object.__setattr__(
-            self,
-            "stall_speed_m_s",
-            check_non_negative("stall_speed_m_s", self.stall_speed_m_s, InvalidParameter, "[m/s]"),
-        )
         if self.at_limit not in AT_LIMIT:
             raise InvalidParameter("at_limit", f"one of {list(AT_LIMIT)}", repr(self.at_limit))
 
@@ -179,12 +172,9 @@ class ApproachGuard:
         if not self.engaged:  # once engaged, it goes on until contact (not stop-and-go)
             speed = approach_speed()
             self.engaged = (
-                speed is None
-                or speed < settings.stall_speed_m_s
-                or (
-                    self.inside_ticks >= self.engage_ticks
-                    and speed < ENGAGE_FRACTION * settings.speed_m_s
-                )
+                self.inside_ticks >= self.engage_ticks
+                and speed is not None
+                and speed < ENGAGE_FRACTION * settings.speed_m_s
             )
         stalled = self.engaged
         advancing = stalled and self.extra_m < settings.max_travel_m
