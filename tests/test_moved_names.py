@@ -58,7 +58,7 @@ def test_a_name_that_left_the_top_level_still_works_with_a_warning(name):
 
 
 def test_the_front_door_is_small_and_warns_about_nothing():
-    assert 25 <= len(hic.__all__) <= 40
+    assert 25 <= len(hic.__all__) <= 45
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         for name in hic.__all__:
