@@ -75,3 +75,27 @@ def test_first_contact_warns_once_with_the_inertia_met():
     controller.reset()  # a new run checks again
     assert not controller._stability_checked_at_contact
     assert np.isfinite(quoted)
+
+
+def test_a_first_impact_too_short_for_the_loop_is_warned_for_any_gains():
+    """π√(W_nn/k_e) under two periods: the arm rebounds before the loop acts, whatever B_fd."""
+    import warnings
+
+    import hic
+    from hic.exceptions import ContactStabilityWarning
+
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    for gains in (hic.ImpedanceGains(damping_force=50.0), hic.ScheduledGains(1e6)):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            hic.HybridImpedanceController(
+                robot, plane, gains, environment_stiffness=1e6, normal_inertia=0.37
+            )
+        rebounds = [w for w in caught if "rebounds before the loop can act" in str(w.message)]
+        assert rebounds and issubclass(rebounds[0].category, ContactStabilityWarning), gains
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ContactStabilityWarning)
+        hic.HybridImpedanceController(
+            robot, plane, environment_stiffness=1e4, normal_inertia=0.37, stability_check=False
+        )  # 12 ms at 1e4 N/m: no impact warning

@@ -37,7 +37,12 @@ from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
 from hic.control.scheduled_gains import ScheduledGains
-from hic.control.stability import check_step_contact, effective_normal_inertia, stiffness_estimate
+from hic.control.stability import (
+    check_step_contact,
+    describe_impact_limit,
+    effective_normal_inertia,
+    stiffness_estimate,
+)
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.control.supervisor import StepSupervisor
 from hic.control.watchdog import WatchdogSettings
@@ -409,14 +414,32 @@ class HybridImpedanceController:
         self._step.tare(samples)
 
     def _check_contact_stability(self, normal_inertia: float, when: str, stacklevel: int) -> None:
-        """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``."""
-        message = check_step_contact(self.description, self.environment_stiffness, normal_inertia)
-        if message is not None:
-            warnings.warn(
-                f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
-                ContactStabilityWarning,
-                stacklevel=stacklevel,
+        """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``.
+
+        Fixed gains: the sampled contact loop over the k_e estimate
+        (:func:`~hic.control.stability.check_step_contact`). Any gains: a first
+        impact on the stiffest k_e too short for the loop to act
+        (:func:`~hic.control.stability.describe_impact_limit`).
+        """
+        scheduled = isinstance(self.gains, ScheduledGains)
+        stiffness = self.environment_stiffness
+        if scheduled:
+            assert isinstance(self.gains, ScheduledGains)
+            stiffness = stiffness or self.gains.environment_stiffness  # type: ignore[assignment]
+        messages = (
+            [] if scheduled else [check_step_contact(self.description, stiffness, normal_inertia)]
+        )
+        if stiffness is not None:
+            messages.append(
+                describe_impact_limit(max(stiffness), normal_inertia, self.control_period)
             )
+        for message in messages:
+            if message is not None:
+                warnings.warn(
+                    f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
+                    ContactStabilityWarning,
+                    stacklevel=stacklevel,
+                )
 
     def compute(
         self,
@@ -480,9 +503,8 @@ class HybridImpedanceController:
         self._supervisor.observe(output, q, v, self._step, stacklevel=2)
         if (
             output.in_contact
-            and self.environment_stiffness is not None
-            and not isinstance(self.gains, ScheduledGains)
             and not self._stability_checked_at_contact
+            and (self.environment_stiffness is not None or isinstance(self.gains, ScheduledGains))
         ):
             self._stability_checked_at_contact = True
             k = self.translation_dimension
