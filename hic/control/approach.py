@@ -133,23 +133,19 @@ class ApproachGuard:
         Raises:
             WorkspaceError: ``at_limit="raise"`` and the travel is used up.
         """
+        if in_contact and self.extra_m == 0.0:  # the usual tick in contact: nothing to do
+            self.inside_ticks = 0
+            self.engaged = False
+            return reference
         if type(reference) is not TaskReference:
             return reference  # the step's validation reports what is wrong with it
+        position = reference.position
         try:
-            position = np.asarray(reference.position, dtype=float)
-            velocity = np.asarray(reference.velocity, dtype=float)
-        except (TypeError, ValueError):
+            point = position if self.k == 3 else np.array([position[0], position[1], 0.0])
+            depth = self.surface.signed_distance(point)
+        except (TypeError, ValueError, IndexError):  # bad shapes: the step's validation names them
             return reference
-        if (
-            position.shape != (self.k,)
-            or velocity.ndim != 1
-            or velocity.shape[0] < self.k
-            or not np.isfinite(position).all()
-        ):
-            return reference
-        point = position if self.k == 3 else np.array([position[0], position[1], 0.0])
-        depth = self.surface.signed_distance(point)
-        if depth <= 0.0:  # the path is in free space: nothing to guard
+        if not depth > 0.0:  # the path is in free space (or not finite): nothing to guard
             self.reset()
             return reference
         if in_contact:
@@ -197,12 +193,17 @@ class ApproachGuard:
         """The reference moved by the extra travel along n̂ (and moving on, if advancing)."""
         if self.extra_m == 0.0:
             return reference
-        normal = self.surface.normal(point)[: self.k]
-        velocity = np.array(reference.velocity, dtype=float)
+        normal = self.surface.normal(np.asarray(point, dtype=float))[: self.k]
+        try:
+            velocity = np.array(reference.velocity, dtype=float)
+            position = np.asarray(reference.position, dtype=float) + self.extra_m * normal
+        except (TypeError, ValueError):
+            return reference
+        if velocity.ndim != 1 or velocity.shape[0] < self.k:
+            return reference
         if advancing:
             assert self.settings is not None
             velocity[: self.k] += self.settings.speed_m_s * normal
-        position = np.asarray(reference.position, dtype=float) + self.extra_m * normal
         return replace(reference, position=position, velocity=velocity)
 
 

@@ -495,26 +495,27 @@ class HybridImpedanceController:
             state = self.robot.validate_state(q, v)
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
-        reference = self._guard.apply(
-            reference, self._step.in_contact, self._approach_speed, stacklevel=2
-        )
-        output = self._step.step(q, v, force, reference)
+        step, guard, supervisor = self._step, self._guard, self._supervisor
+        in_contact = step.in_contact
+        if guard.extra_m or guard.inside_ticks or not in_contact:  # else nothing to guard
+            reference = guard.apply(reference, in_contact, self._approach_speed, stacklevel=2)
+        output = step.step(q, v, force, reference)
         self._last_output = output
-        self._supervisor.observe(output, q, v, self._step, stacklevel=2)
-        if (
-            output.in_contact
-            and not self._stability_checked_at_contact
-            and (self.environment_stiffness is not None or isinstance(self.gains, ScheduledGains))
-        ):
+        if output.unstable_rows or supervisor.busy:
+            supervisor.observe(output, q, v, step, stacklevel=2)
+        else:
+            supervisor.tick += 1
+        if output.in_contact and not self._stability_checked_at_contact:
             self._stability_checked_at_contact = True
-            k = self.translation_dimension
-            self._check_contact_stability(
-                effective_normal_inertia(
-                    output.dynamics.inertia, output.rotation[self.normal_row, :k]
-                ),
-                "at first contact",
-                stacklevel=3,
-            )
+            if self.environment_stiffness is not None or isinstance(self.gains, ScheduledGains):
+                k = self.translation_dimension
+                self._check_contact_stability(
+                    effective_normal_inertia(
+                        output.dynamics.inertia, output.rotation[self.normal_row, :k]
+                    ),
+                    "at first contact",
+                    stacklevel=3,
+                )
         return output
 
 

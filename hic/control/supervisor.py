@@ -49,6 +49,15 @@ class StepSupervisor:
         self.tick = 0
         self.events: list[InstabilityDetected] = []
 
+    @property
+    def busy(self) -> bool:
+        """Whether a tick with every row inside its interval needs :meth:`observe`.
+
+        True while an excursion is open or the watchdog runs; else the
+        controller only counts the tick.
+        """
+        return bool(self.monitor.excursions) or self.watchdog is not None
+
     def reset(self) -> None:
         """Forget the excursions, the watchdog's history and the tick count (not the events)."""
         self.monitor.reset()
