@@ -33,6 +33,7 @@ from hic.logs.io import load_log, save_log
 from hic.logs.log import SimulationLog
 from hic.logs.metrics import compute_metrics
 from hic.logs.recording import LogRecorder
+from hic.logs.stiffness import estimate_contact_stiffness
 from hic.model.inverse_kinematics import solve_position_ik
 from hic.model.loading import available_robots, load_robot
 from hic.model.robot import RobotModel
@@ -168,6 +169,7 @@ __all__ = [
     "available_robots",
     "check_path",
     "compute_metrics",
+    "estimate_contact_stiffness",
     "force_damping_for_ratio",
     "load_log",
     "load_robot",

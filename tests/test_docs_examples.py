@@ -113,7 +113,9 @@ def test_every_skip_marker_is_before_a_block():
 
 
 IMAGE = re.compile(r"!\[[^\]]*\]\((?P<path>[^)\s]+\.png)\)")
-COMMAND = re.compile(r"(docs/make_\w+\.py|`hic (paper|run|stability|sweep|bench|plot)\b)")
+COMMAND = re.compile(
+    r"(docs/make_\w+\.py|python examples/\w+\.py|`hic (paper|run|stability|sweep|bench|plot)\b)"
+)
 
 
 @pytest.mark.parametrize("page", PAGES, ids=lambda page: page.name)

@@ -15,6 +15,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 CASES = {
     "scheduled_gains_case.py": ["--law", "dob", "--duration", "0.1"],
+    "touch_estimate_design.py": ["--law", "model_based", "--duration", "1.4"],
+    "mujoco_scene.py": ["--law", "dob", "--source", "mjcf", "--path", "line", "--duration", "0.3"],
     "paper_study.py": ["--law", "dob", "--duration", "0.2", "--move-duration", "0.1"],
     "custom_loop.py": ["--duration", "0.2", "--meshcat", "--html", "{tmp}/loop.html"],
     "tilted_plane_line.py": ["--robot", "panda", "--law", "dob", "--duration", "0.2"],

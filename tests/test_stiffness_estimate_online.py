@@ -165,3 +165,34 @@ def test_an_update_costs_a_few_microseconds():
 
     seconds = min(timeit.repeat(one, number=2000, repeat=3)) / 2000
     assert seconds < 30e-6  # about 5 µs on a laptop; loose for CI machines
+
+
+def test_the_controller_reports_its_online_estimate_in_the_output():
+    """``stiffness_estimator=``: the paper's arm on a 1e5 N/m wall, both backends."""
+    import hic
+    from hic.apps.study import PAPER_SURFACE, StudyConfig
+    from hic.control import OnlineStiffness
+
+    config = StudyConfig(substeps=10, duration_s=2.0)
+    robot = hic.load_robot("planar_2link")
+    q0 = hic.solve_position_ik(robot, config.start, config.elbow_guess)
+    for backend in ("python", "native"):
+        controller = hic.HybridImpedanceController(
+            robot,
+            PAPER_SURFACE,
+            config.gains(),
+            stiffness_estimator=OnlineStiffness(PAPER_SURFACE),
+            backend=backend,
+        )
+        plant = hic.Plant(robot, config.environment(), q0, substeps=10)
+        seen = []
+        hic.simulate(
+            controller,
+            plant,
+            config.trajectory(),
+            config.duration_s,
+            on_tick=lambda tick: seen.append(tick.output.stiffness_estimate),
+        )
+        values = [value for value in seen if value is not None]
+        assert values and abs(values[-1] / 1e5 - 1.0) < 0.2, backend
+        assert seen[0] is None  # none before contact

@@ -18,6 +18,7 @@ from hic.control.reference import TaskReference
 from hic.control.saturation import compute_saturated_torque
 from hic.control.scheduled_gains import ScheduledGains
 from hic.control.selection import Selection, compute_selection
+from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.watchdog import WatchdogSettings
 
 __all__ = [
@@ -34,6 +35,7 @@ __all__ = [
     "ModelBasedLaw",
     "NullSpacePosture",
     "ObserverParams",
+    "OnlineStiffness",
     "PostureGains",
     "QFilter",
     "ScheduledGains",

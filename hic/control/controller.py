@@ -44,6 +44,7 @@ from hic.control.stability import (
     stiffness_estimate,
 )
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
+from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.supervisor import StepSupervisor
 from hic.control.watchdog import WatchdogSettings
 from hic.exceptions import (
@@ -139,6 +140,12 @@ class HybridImpedanceController:
             n̂ until contact. None: off, and a
             :class:`~hic.exceptions.NoContactWarning` once the reference has
             been inside the surface for a while without contact.
+        stiffness_estimator: An online estimate of the contact stiffness k_e
+            from λ against the penetration in contact
+            (:class:`~hic.control.stiffness_estimator.OnlineStiffness`, pure
+            Python after the step, a few µs a tick); its value is
+            ``output.stiffness_estimate`` (None until it has one). None: no
+            estimate.
         backend: Which implementation runs the step: ``"auto"`` (default)
             the compiled one (``hic._core``, C++: Pinocchio's calls and the
             law in one call, about 1-1.5x the cost of the bare Pinocchio
@@ -182,6 +189,7 @@ class HybridImpedanceController:
         stability_check: bool = True,
         watchdog: WatchdogSettings | None = None,
         approach: GuardedApproach | None = _DEFAULT_APPROACH,
+        stiffness_estimator: OnlineStiffness | None = None,
         backend: str = "auto",
         fast: bool | None = None,
     ) -> None:
@@ -195,6 +203,13 @@ class HybridImpedanceController:
             )
         if not isinstance(stability_check, bool):
             raise InvalidInput("stability_check", "True or False", repr(stability_check))
+        if stiffness_estimator is not None and not isinstance(stiffness_estimator, OnlineStiffness):
+            raise InvalidInput(
+                "stiffness_estimator",
+                "a hic.control.OnlineStiffness or None",
+                type(stiffness_estimator).__name__,
+            )
+        self.stiffness_estimator = stiffness_estimator
         if approach is not None and not isinstance(approach, GuardedApproach):
             raise InvalidInput("approach", "a hic.GuardedApproach or None", type(approach).__name__)
         if watchdog is not None and not isinstance(watchdog, WatchdogSettings):
@@ -386,6 +401,8 @@ class HybridImpedanceController:
         self._stability_checked_at_contact = False
         self._supervisor.reset()
         self._guard.reset()
+        if self.stiffness_estimator is not None:
+            self.stiffness_estimator.reset()
         self._last_output = None
 
     def tare(self, force_samples: npt.ArrayLike) -> None:
@@ -501,6 +518,11 @@ class HybridImpedanceController:
             reference = guard.apply(reference, in_contact, self._approach_speed, stacklevel=2)
         output = step.step(q, v, force, reference)
         self._last_output = output
+        if self.stiffness_estimator is not None:
+            estimate = self.stiffness_estimator.update(
+                output.dynamics.position, output.force_normal, output.in_contact
+            )
+            object.__setattr__(output, "stiffness_estimate", estimate)  # a fresh output
         if output.unstable_rows or supervisor.busy:
             supervisor.observe(output, q, v, step, stacklevel=2)
         else:

@@ -44,6 +44,8 @@ class ControlOutput:
             when the controller neither schedules nor checks its gains.
         unstable_rows: Bit i set when row i's damping is outside its stable
             interval at this W (0: all inside, or unchecked).
+        stiffness_estimate: The controller's online k_e estimate [N/m]
+            (``stiffness_estimator=``), or None.
     """
 
     tau: np.ndarray
@@ -64,6 +66,7 @@ class ControlOutput:
     contact_gated: bool = False
     gains: ScheduledRows | None = None
     unstable_rows: int = 0
+    stiffness_estimate: float | None = None
 
 
 # No class attribute for ``gains`` (its default stays in ``__init__``): the

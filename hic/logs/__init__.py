@@ -8,5 +8,15 @@ from hic.logs.io import load_log, save_log
 from hic.logs.log import SimulationLog
 from hic.logs.metrics import RunMetrics, compute_metrics
 from hic.logs.recording import LogRecorder
+from hic.logs.stiffness import StiffnessEstimate, estimate_contact_stiffness
 
-__all__ = ["LogRecorder", "RunMetrics", "SimulationLog", "compute_metrics", "load_log", "save_log"]
+__all__ = [
+    "LogRecorder",
+    "RunMetrics",
+    "SimulationLog",
+    "StiffnessEstimate",
+    "compute_metrics",
+    "estimate_contact_stiffness",
+    "load_log",
+    "save_log",
+]
