@@ -327,3 +327,12 @@ def test_mujoco_joint_order_refuses_a_model_without_the_joints(scene_robot):
         mujoco_joint_order(scene_robot, other)
     with pytest.raises(InvalidInput, match="mujoco_model"):
         mujoco_joint_order(scene_robot, "scene")
+
+
+def test_the_example_scene_of_the_embedding_page_matches_mujoco():
+    """examples/scenes/panda_table.xml (item 7): the Panda on its table with the pad's TCP."""
+    path = Path(__file__).resolve().parents[1] / "examples" / "scenes" / "panda_table.xml"
+    robot = RobotModel.from_mjcf(path, "pad_tcp", "pose", root_body="panda_link0")
+    compiled = mujoco.MjModel.from_xml_path(str(path))
+    assert robot.nv == 7
+    assert_matches(max_errors(robot, compiled, "pad_tcp"))
