@@ -17,6 +17,25 @@ void thresholds(const ContactParams& p, double noise, bool behind_surface, doubl
   *off = py_max(p.off_threshold, OFF_FACTOR * scaled);
 }
 
+int release_ticks(double release_s, double control_period) {
+  if (!(release_s > 0.0)) return 0;
+  return static_cast<int>(std::nearbyint(release_s / control_period));  // as Python's round
+}
+
+void compute_switch(bool in_contact, bool wanted, int candidate_ticks, int dwell_ticks,
+                    int release, bool clear, bool* next_in_contact, int* next_candidate) {
+  *next_in_contact = in_contact;
+  *next_candidate = 0;
+  if (wanted == in_contact) return;
+  const int candidate = candidate_ticks + 1;
+  int wait = dwell_ticks;
+  if (in_contact && !clear && release > wait) wait = release;  // the release waits longer
+  if (candidate > wait)
+    *next_in_contact = wanted;
+  else
+    *next_candidate = candidate;
+}
+
 void propose(const ContactParams& p, const DetectorState& s, const double* force,
              const double* normal, double distance, int k, Decision* d) {
   DetectorState& next = d->next;
@@ -48,15 +67,9 @@ void propose(const ContactParams& p, const DetectorState& s, const double* force
     wanted = false;
     d->gated = true;
   }
-  next.in_contact = s.in_contact;
-  next.candidate_ticks = 0;
-  if (wanted != s.in_contact) {
-    next.candidate_ticks = s.candidate_ticks + 1;
-    if (next.candidate_ticks > p.dwell_ticks) {
-      next.in_contact = wanted;
-      next.candidate_ticks = 0;
-    }
-  }
+  compute_switch(s.in_contact, wanted, s.candidate_ticks, p.dwell_ticks,
+                 release_ticks(p.release_s, p.control_period), clear, &next.in_contact,
+                 &next.candidate_ticks);
   d->in_contact = next.in_contact;
   d->clear = clear;
   // σ = 0 says there is no contact force (and farther than the gate there

@@ -1,4 +1,4 @@
-// σ(λ) of Eq. (11) with tare, hysteresis, dwell, low-pass and distance gate:
+// σ(λ) of Eq. (11) with tare, hysteresis, dwell, release, low-pass and distance gate:
 // hic.control.contact.ContactDetector.propose, with its parameters and state.
 #pragma once
 
@@ -22,6 +22,8 @@ inline constexpr double OFF_FACTOR = 0.2;
   FIELD(bool, has_noise_std, false, "A known noise_std (else estimated).")               \
   FIELD(double, noise_std, 0.0, "The known sensor noise σ [N], if has_noise_std.")       \
   FIELD(int, dwell_ticks, 0, "Ticks a new state must hold before S switches.")           \
+  FIELD(double, release_s, 0.0, "λ below the off-threshold this long ends contact [s].")  \
+  FIELD(double, control_period, 0.0, "T [s], for the release in ticks.")                  \
   FIELD(double, smoothing, 1.0, "The low-pass's gain per tick (1: no filter).")          \
   FIELD(bool, has_distance_gate_m, false, "A distance gate.")                            \
   FIELD(double, distance_gate_m, 0.0, "The gate [m], if has_distance_gate_m.")           \
@@ -60,6 +62,18 @@ struct Decision {
 // and the signed distance δ [m]; `state` is unchanged.
 void propose(const ContactParams& params, const DetectorState& state, const double* force,
              const double* normal, double distance, int k, Decision* decision);
+
+// The release in ticks, round(release_s / T) half to even (hic.control.contact.release_ticks).
+int release_ticks(double release_s, double control_period);
+
+// The switch rule of S (hic.control.contact.compute_switch): σ takes the
+// wanted state once it has differed for more than dwell_ticks ticks in a
+// row; σ = 1 ends only after more than max(dwell_ticks, release_ticks),
+// unless clear of the surface (farther than the gate), where the dwell
+// alone applies. σ and the counter after this tick into *next_in_contact
+// and *next_candidate.
+void compute_switch(bool in_contact, bool wanted, int candidate_ticks, int dwell_ticks,
+                    int release, bool clear, bool* next_in_contact, int* next_candidate);
 
 // The on- and off-thresholds [N] at noise σ̂ [N] (hic.control.contact._thresholds).
 void thresholds(const ContactParams& params, double noise, bool behind_surface, double* on,

@@ -83,6 +83,15 @@ void bind_testing(nb::module_& parent) {
     Vec tared = Eigen::Map<const Vec>(d.tared, size(force));
     return nb::make_tuple(d.in_contact, d.gated, tared, d.next);
   });
+  mod.def("release_ticks", &hic::contact::release_ticks);
+  mod.def("compute_switch", [](bool in_contact, bool wanted, int candidate_ticks, int dwell_ticks,
+                               int release, bool clear) {
+    bool next_in_contact;
+    int next_candidate;
+    hic::contact::compute_switch(in_contact, wanted, candidate_ticks, dwell_ticks, release, clear,
+                                 &next_in_contact, &next_candidate);
+    return nb::make_tuple(next_in_contact, next_candidate);
+  });
   mod.def("selection", [](int m, int normal_row, bool in_contact) {
     Vec s(m), sf(m);
     hic::step::selection(m, normal_row, in_contact, s.data(), sf.data());

@@ -124,6 +124,18 @@ class ContactParams:
     @dwell_ticks.setter
     def dwell_ticks(self, arg: int, /) -> None: ...
     @property
+    def release_s(self) -> float:
+        """λ below the off-threshold this long ends contact [s]."""
+
+    @release_s.setter
+    def release_s(self, arg: float, /) -> None: ...
+    @property
+    def control_period(self) -> float:
+        """T [s], for the release in ticks."""
+
+    @control_period.setter
+    def control_period(self, arg: float, /) -> None: ...
+    @property
     def smoothing(self) -> float:
         """The low-pass's gain per tick (1: no filter)."""
 

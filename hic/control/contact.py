@@ -28,6 +28,17 @@ the normal axis switches to force control far from the surface. The
   0.2 ``noise_factor`` σ̂ (σ̂).
 - **Dwell** (optional). A new state must hold for ``dwell_s`` before S
   switches.
+- **Release** (optional, :meth:`ContactDetection.touchdown`). Contact starts
+  at once but ends only after λ has stayed below the off-threshold for
+  ``release_s``, or once the end effector is clear of the surface (farther
+  than the gate): :func:`compute_switch`. On a soft pad touched at many
+  points, each switch to the force row's damping B_fd brakes the arm and
+  zeroes the reading for a tick; the symmetric test hands the normal back
+  to position control, which pushes in again: S chatters (13–17 switches in
+  40 ms, docs/touchdown_switch.png). A dwell, or a blend of S over a few
+  ticks, delays the switch on and raises the impact peak (and a blend
+  leaves σ chattering); the release keeps the plain test's first switch and
+  holds force control, which brings the arm back at about λ_d / B_fd.
 - **Low-pass** (optional). The decision may use λ filtered by a first-order
   low-pass at ``filter_cutoff_hz``; the force loop never does.
 - **Distance gate.** hic knows φ(x): a "contact" farther than
@@ -59,6 +70,12 @@ BEHIND_SURFACE_FACTOR = 0.4
 OFF_FACTOR = 0.2
 """Off-threshold as a fraction of the on-threshold in front of the surface."""
 
+TOUCHDOWN_RELEASE_S = 0.05
+"""Release time of :meth:`ContactDetection.touchdown` [s]: about twice the longest
+drop-out of λ under it in docs/make_touchdown_figures.py (26 ms, bouncing off a
+stiff table on hic's plant; 18 ms on MuJoCo's soft pad); 20 ms still switched
+three times on the bounce."""
+
 
 class DetectorTiming(NamedTuple):
     """:class:`ContactDetection`'s time parameters in control ticks, at one period T."""
@@ -69,6 +86,8 @@ class DetectorTiming(NamedTuple):
     """The low-pass's gain per tick, 1 − exp(−2π f_c T) (1: no filter)."""
     tare_max_samples: int
     """Samples of the running mean's memory: max(1, round(tare_time_constant_s / T))."""
+    control_period: float
+    """T [s]: the compiled detector turns ``release_s`` into :func:`release_ticks` with it."""
 
 
 @dataclass(frozen=True)
@@ -93,6 +112,10 @@ class ContactDetection:
             free motion with the tare.
         dwell_s: A new contact state must persist this long before S
             switches [s]; 0 switches at once.
+        release_s: Contact ends only once λ has stayed below the
+            off-threshold this long (at least ``dwell_s``), or, farther than
+            the gate from the surface, after ``dwell_s`` [s]; 0 (default)
+            ends contact like it starts (:meth:`touchdown`).
         filter_cutoff_hz: Cut-off of a first-order low-pass of λ used for the
             decision only [Hz]; None decides on the raw (tared) λ.
         distance_gate_m: σ = 1 only where the signed distance to the surface
@@ -115,6 +138,7 @@ class ContactDetection:
     noise_factor: float = 5.0
     noise_std: float | None = None
     dwell_s: float = 0.0
+    release_s: float = 0.0
     filter_cutoff_hz: float | None = None
     distance_gate_m: float | None = DEFAULT_DISTANCE_GATE_M
     auto_tare: bool = True
@@ -123,7 +147,7 @@ class ContactDetection:
     max_force_hold_s: float = 0.01
 
     def __post_init__(self) -> None:
-        for name in ("on_threshold", "off_threshold", "noise_factor", "dwell_s"):
+        for name in ("on_threshold", "off_threshold", "noise_factor", "dwell_s", "release_s"):
             object.__setattr__(self, name, check_non_negative(name, getattr(self, name)))
         object.__setattr__(
             self, "max_force_hold_s", check_non_negative("max_force_hold_s", self.max_force_hold_s)
@@ -165,7 +189,28 @@ class ContactDetection:
             dwell_ticks=round(self.dwell_s / control_period),
             smoothing=smoothing,
             tare_max_samples=max(1, round(self.tare_time_constant_s / control_period)),
+            control_period=control_period,
         )
+
+    @classmethod
+    def touchdown(
+        cls, release_s: float = TOUCHDOWN_RELEASE_S, **overrides: object
+    ) -> ContactDetection:
+        """The robust defaults with a release: one clean switch on soft multi-point contact.
+
+        σ switches on at the first tick above the on-threshold (no dwell: the
+        impact peak is the plain test's) and holds through drop-outs of λ
+        shorter than ``release_s`` [s] (module docstring, "Release"). A real
+        loss of contact stays force-controlled ``release_s`` longer, unless
+        the end effector is clear of the surface (farther than the gate).
+        Use it on a stable contact mode (:mod:`hic.control.stability`): on an
+        unstable one the symmetric test's fall-back to position control at
+        each loss is what bounds the chatter, and the release, which keeps
+        the force row engaged through the losses, lets it grow (the paper's
+        arm with B_fd outside its stable interval diverges under it).
+        ``overrides`` are other :class:`ContactDetection` fields.
+        """
+        return cls(release_s=release_s, **overrides)  # type: ignore[arg-type]
 
     @classmethod
     def paper(cls, threshold: float = 0.0) -> ContactDetection:
@@ -178,6 +223,48 @@ class ContactDetection:
             auto_tare=False,
             force_in_free_motion=True,
         )
+
+
+def release_ticks(release_s: float, control_period: float) -> int:
+    """The release in ticks, round(release_s / T), half to even (as ``std::nearbyint``)."""
+    return round(release_s / control_period)
+
+
+class ContactSwitch(NamedTuple):
+    """σ after one tick and the switch rule's counter (:func:`compute_switch`)."""
+
+    in_contact: bool
+    """σ after this tick."""
+    candidate_ticks: int
+    """Ticks in a row the wanted state has differed from σ (0 after a switch)."""
+
+
+def compute_switch(
+    in_contact: bool,
+    wanted: bool,
+    candidate_ticks: int,
+    dwell_ticks: int,
+    release_ticks: int,
+    clear_of_surface: bool,
+) -> ContactSwitch:
+    """The switch rule of S: a dwell both ways, a longer wait (the release) on the way out.
+
+    σ takes the ``wanted`` state (what the thresholds and the gate say this
+    tick) once it has differed from σ = ``in_contact`` for more than
+    ``dwell_ticks`` ticks in a row (``candidate_ticks`` at the last tick);
+    σ = 1 ends only after more than max(``dwell_ticks``, ``release_ticks``),
+    unless the end effector is ``clear_of_surface`` (farther than the
+    distance gate), where the dwell alone applies.
+    """
+    if wanted == in_contact:
+        return ContactSwitch(in_contact, 0)
+    candidate = candidate_ticks + 1
+    wait = dwell_ticks
+    if in_contact and not clear_of_surface:  # the release waits longer
+        wait = max(wait, release_ticks)
+    if candidate > wait:
+        return ContactSwitch(wanted, 0)
+    return ContactSwitch(in_contact, candidate)
 
 
 def _thresholds(
@@ -211,7 +298,7 @@ class _DetectorState(NamedTuple):
 
 
 class ContactDetector:
-    """σ(λ) of Eq. (11) with tare, hysteresis, dwell, low-pass and distance gate.
+    """σ(λ) of Eq. (11) with tare, hysteresis, dwell, release, low-pass and distance gate.
 
     Transactional like the rest of a control step: :meth:`propose` computes
     the decision without changing the detector, :meth:`commit` keeps it.
@@ -226,7 +313,10 @@ class ContactDetector:
         self.params = params
         self.control_period = control_period
         self.force_dimension = force_dimension
-        self._dwell_ticks, self._smoothing, self._max_samples = params.timing(control_period)
+        timing = params.timing(control_period)
+        self._dwell_ticks = timing.dwell_ticks
+        self._release_ticks = release_ticks(params.release_s, control_period)
+        self._smoothing, self._max_samples = timing.smoothing, timing.tare_max_samples
         self._state = self._initial_state()
         self._pending: _DetectorState | None = None
         self._fixed_bias: np.ndarray | None = None
@@ -311,11 +401,14 @@ class ContactDetector:
         gated = False
         if wanted and gate is not None and signed_distance < -gate:
             wanted, gated = False, True
-        in_contact, candidate = state.in_contact, 0
-        if wanted != state.in_contact:
-            candidate = state.candidate_ticks + 1
-            if candidate > self._dwell_ticks:
-                in_contact, candidate = wanted, 0
+        in_contact, candidate = compute_switch(
+            state.in_contact,
+            wanted,
+            state.candidate_ticks,
+            self._dwell_ticks,
+            self._release_ticks,
+            clear_of_surface,
+        )
         self._pending = _DetectorState(in_contact, candidate, filtered, bias, variance, samples)
         if not (in_contact or params.force_in_free_motion) or clear_of_surface:
             # σ = 0 says there is no contact force (and farther than the gate
@@ -333,8 +426,12 @@ class ContactDetector:
 
 __all__ = [
     "DEFAULT_DISTANCE_GATE_M",
+    "TOUCHDOWN_RELEASE_S",
     "ContactDecision",
     "ContactDetection",
     "ContactDetector",
+    "ContactSwitch",
     "DetectorTiming",
+    "compute_switch",
+    "release_ticks",
 ]

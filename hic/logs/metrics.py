@@ -18,7 +18,7 @@ count logged rows, one per N ticks. Log every tick for the paper's figures.
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
@@ -57,6 +57,11 @@ class RunMetrics:
             contact force is zero, i.e. the end effector is off the surface
             (logged ticks: of a log of every Nth tick, one in N).
         contact_switches: Number of changes of S (σ switching on or off).
+        contact_switch_ticks: The control tick of each change of S: the
+            first tick with the new σ, counted from the log's first row
+            (row i is tick i × ``record_every``), so that
+            ``len(contact_switch_ticks) == contact_switches``; times are
+            ``log.time[0] + tick × control_period``.
         force_held_ticks: Ticks whose force sample was invalid and bridged
             (logged ticks).
     """
@@ -73,6 +78,7 @@ class RunMetrics:
     steady_force_rms_error_n: float | None = None
     false_contact_ticks: int = 0
     contact_switches: int = 0
+    contact_switch_ticks: list[int] = field(default_factory=list)
     force_held_ticks: int = 0
 
     def to_dict(self) -> dict[str, object]:
@@ -153,6 +159,7 @@ def compute_metrics(
     else:
         first, first_time, losses, steady, tangential = len(contact), None, 0, None, None
         impact, steady_rms = None, None
+    switch_rows = np.flatnonzero(np.diff(log.in_contact.astype(int)) != 0) + 1
     free = translational[:first]
     rms_free = float(np.sqrt(np.mean(np.sum(free**2, axis=1)))) if len(free) else 0.0
     return RunMetrics(
@@ -169,8 +176,9 @@ def compute_metrics(
         false_contact_ticks=int(np.sum(log.in_contact & (force_normal <= 0.0)))
         if log.force_normal_true is not None
         else 0,
-        contact_switches=int(np.sum(np.diff(log.in_contact.astype(int)) != 0)),
+        contact_switches=len(switch_rows),
         force_held_ticks=0 if log.force_held is None else int(np.sum(log.force_held)),
+        contact_switch_ticks=[int(row) * log.record_every for row in switch_rows],
     )
 
 
