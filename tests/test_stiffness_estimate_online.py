@@ -185,13 +185,13 @@ def test_the_controller_reports_its_online_estimate_in_the_output():
             backend=backend,
         )
         plant = hic.Plant(robot, config.environment(), q0, substeps=10)
-        seen = []
+        seen: list[float | None] = []
         hic.simulate(
             controller,
             plant,
             config.trajectory(),
             config.duration_s,
-            on_tick=lambda tick: seen.append(tick.output.stiffness_estimate),
+            on_tick=lambda tick, seen=seen: seen.append(tick.output.stiffness_estimate),
         )
         values = [value for value in seen if value is not None]
         assert values and abs(values[-1] / 1e5 - 1.0) < 0.2, backend
