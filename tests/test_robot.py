@@ -445,7 +445,10 @@ def test_floating_base_robots_are_refused_with_the_arms_named():
 
 
 def test_robot_without_a_default_end_effector_needs_one_and_lists_its_frames():
-    with pytest.raises(InvalidInput, match=r"^end_effector_frame.*j2s6s200_end_effector"):
-        load_robot("kinova")
-    robot = load_robot("kinova", end_effector_frame="j2s6s200_end_effector")
-    assert robot.nv == 6
+    with pytest.raises(InvalidInput, match=r"^end_effector_frame.*link06"):
+        load_robot("z1")
+    robot = load_robot("z1", end_effector_frame="link06")
+    assert robot.nv >= 6
+    # the Kinova and the xArm7 have defaults now (the frames 'Your own robot' uses)
+    assert load_robot("kinova").end_effector_frame == "j2s6s200_end_effector"
+    assert load_robot("xarm7").end_effector_frame == "link_eef"
