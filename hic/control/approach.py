@@ -172,13 +172,12 @@ class ApproachGuard:
                 and speed is not None
                 and speed < ENGAGE_FRACTION * settings.speed_m_s
             )
-        stalled = self.engaged
-        advancing = stalled and self.extra_m < settings.max_travel_m
+        advancing = self.engaged and self.extra_m < settings.max_travel_m
         if advancing:
             self.extra_m = min(
                 self.extra_m + settings.speed_m_s * self.period, settings.max_travel_m
             )
-        elif stalled and not self.warned:
+        elif self.engaged and not self.warned:  # the travel is used up
             self.warned = True
             message = (
                 f"guarded approach: {settings.max_travel_m * 1e3:.1f} mm beyond the path, "
