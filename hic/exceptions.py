@@ -159,6 +159,27 @@ class DegenerateSurface(HicError, ValueError):
         )
 
 
+class SurfaceNotObservable(HicError, ValueError):
+    """The data cannot tell where the surface is (no sliding contact with force).
+
+    The normal is observable from force and motion only while the end
+    effector slides under a contact force (:mod:`hic.control.surface_estimate`):
+    at rest, static friction hides it in the force.
+
+    Attributes:
+        samples: How many samples were given.
+        usable: How many of them slid under enough force (too few).
+        reason: What was missing, in words.
+    """
+
+    def __init__(self, samples: int, usable: int, reason: str) -> None:
+        self.samples, self.usable, self.reason = int(samples), int(usable), reason
+        super().__init__(
+            f"the surface is not observable: {usable} of {samples} samples slide under a "
+            f"contact force ({reason})"
+        )
+
+
 class NotSetUp(HicError, RuntimeError):
     """An object was used before the call that configures it.
 

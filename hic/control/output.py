@@ -8,6 +8,7 @@ import numpy as np
 
 from hic.control.gain_schedule import ScheduledRows
 from hic.control.selection import Selection
+from hic.control.surface_estimate import SurfaceEstimate
 from hic.model.task_space import TaskDynamics
 
 
@@ -46,6 +47,9 @@ class ControlOutput:
             interval at this W (0: all inside, or unchecked).
         stiffness_estimate: The controller's online k_e estimate [N/m]
             (``stiffness_estimator=``), or None.
+        surface_estimate: The local surface estimated after this tick
+            (a :class:`~hic.model.estimated_surface.EstimatedSurface`
+            controller, :mod:`hic.control.surface_estimate`), or None.
     """
 
     tau: np.ndarray
@@ -67,11 +71,14 @@ class ControlOutput:
     gains: ScheduledRows | None = None
     unstable_rows: int = 0
     stiffness_estimate: float | None = None
+    surface_estimate: SurfaceEstimate | None = None
 
 
-# No class attribute for ``gains`` (its default stays in ``__init__``): the
-# compiled step's LazyControlOutput builds it on first access
-# (hic.control.backends.native_shell), which a class attribute would shadow.
+# No class attribute for ``gains`` or ``surface_estimate`` (their defaults
+# stay in ``__init__``): the compiled step's LazyControlOutput builds them on
+# first access (hic.control.backends.native_shell), which a class attribute
+# would shadow.
 del ControlOutput.gains
+del ControlOutput.surface_estimate
 
 __all__ = ["ControlOutput"]

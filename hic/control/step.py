@@ -34,7 +34,9 @@ from hic.control.laws import ControlLaw, DisturbanceObserverLaw, ModelBasedLaw
 from hic.control.posture import NullSpacePosture
 from hic.control.qfilter import QFilter
 from hic.control.selection import compute_selection, desired_force_vector
+from hic.control.surface_estimate import SurfaceEstimate, SurfaceEstimateParams
 from hic.exceptions import NotSetUp
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
 
@@ -111,6 +113,9 @@ class StepDescription:
         schedule: The gains of each tick for the current W(q), scheduled or
             checked (:mod:`hic.control.gain_schedule`), or None (the fixed
             B_d, unchecked).
+        surface_estimate: The estimator's constants when ``surface`` is an
+            :class:`~hic.model.estimated_surface.EstimatedSurface`
+            (:mod:`hic.control.surface_estimate`), else None.
     """
 
     robot: RobotModel
@@ -133,6 +138,7 @@ class StepDescription:
     normal_only_feedback: bool
     min_tangential_speed: float
     schedule: GainSchedule | None = None
+    surface_estimate: SurfaceEstimateParams | None = None
 
     @property
     def saturation_possible(self) -> bool:
@@ -170,6 +176,8 @@ class StepState:
             held in place of a missing or non-finite one.
         safe_mode: True once :meth:`StepBackend.enter_safe_mode` switched
             fixed gains to the scheduled ones.
+        surface_estimate: The estimated local surface
+            (:mod:`hic.control.surface_estimate`), or None with a known surface.
     """
 
     in_contact: bool
@@ -181,6 +189,7 @@ class StepState:
     disturbance_estimate: np.ndarray | None
     force_held_ticks: int
     safe_mode: bool = False
+    surface_estimate: SurfaceEstimate | None = None
 
 
 class StepBackend(abc.ABC):
@@ -293,6 +302,11 @@ def describe_step(
         normal_only_feedback=normal_only_feedback,
         min_tangential_speed=DEFAULT_MIN_TANGENTIAL_SPEED,
         schedule=schedule,
+        surface_estimate=(
+            SurfaceEstimateParams.of(surface, control_period)
+            if isinstance(surface, EstimatedSurface)
+            else None
+        ),
     )
 
 

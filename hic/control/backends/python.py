@@ -37,6 +37,12 @@ from hic.control.reference import TaskReference, validate_reference
 from hic.control.saturation import compute_saturated_torque
 from hic.control.selection import Selection, compute_selection
 from hic.control.step import StepBackend, StepDescription, StepState, check_safe_mode
+from hic.control.surface_estimate import (
+    SurfaceEstimate,
+    detector_distance,
+    initial_estimate,
+    update_surface_estimate,
+)
 from hic.exceptions import NonFiniteResult
 
 
@@ -70,10 +76,15 @@ class PythonStep(StepBackend):
         self._zero_velocity.setflags(write=False)  # shared by every step's LawInputs
         self._zero_torque = np.zeros(d.robot.nv)
         self.safe_mode = False
+        self.estimate: SurfaceEstimate | None = None
+        if d.surface_estimate is not None:
+            self.estimate = initial_estimate(d.surface_estimate)
 
     def reset(self) -> None:
         """Forget the law's state, the held tangent, the detector's, the held force, safe mode."""
         self.safe_mode = False
+        if self.description.surface_estimate is not None:
+            self.estimate = initial_estimate(self.description.surface_estimate)
         self.law.reset()
         self.frame.reset()
         self.detector.reset()
@@ -107,6 +118,7 @@ class PythonStep(StepBackend):
             disturbance_estimate=self.law.disturbance_estimate,
             force_held_ticks=self.hold.held_ticks,
             safe_mode=self.safe_mode,
+            surface_estimate=self.estimate,
         )
 
     def step(
@@ -126,19 +138,28 @@ class PythonStep(StepBackend):
 
         # Robot model, Eq. (9).
         dynamics = robot._compute_task_dynamics(state.q, state.v)
-        # Constraint frame at x, Eqs. (2)-(5), and its rate Ṙ.
-        normal_world = surface.normal(dynamics.position)
+        # Constraint frame at x, Eqs. (2)-(5), and its rate Ṙ: the surface's
+        # or, estimating it, the last tick's estimate's (surface_estimate).
+        estimate, estimating = self.estimate, d.surface_estimate
+        velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
+        if estimate is None:
+            normal_world = surface.normal(dynamics.position)
+        else:
+            normal_world = estimate.normal
         rotation, tangent = self.frame.propose(normal_world, checked.velocity[:k])
         acceleration_desired_c = rotation @ checked.acceleration
         # Ṙ = 0 exactly on a flat surface when ẋ_d does not turn (planar: never).
         if d.rotating_frame_terms and not (
             surface.flat and (k == 2 or not checked.acceleration[:k].any())
         ):
-            velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
             rotation_rate = self.frame.rate(
                 rotation,
                 normal_world,
-                surface.normal_rate(dynamics.position, velocity_point),
+                (
+                    surface.normal_rate(dynamics.position, velocity_point)
+                    if estimate is None
+                    else estimate.normal_rate
+                ),
                 checked.velocity[:k],
                 checked.acceleration[:k],
             )
@@ -148,14 +169,27 @@ class PythonStep(StepBackend):
             rotation_rate = np.zeros((m, m))
             frame_rate_velocity = self._zero_velocity
         # σ(λ) of Eq. (11) from the tared force, the measured force in Σ^c
-        # (Eq. 7) and the selection.
-        decision = self.detector.propose(
-            force_measured,
-            rotation[normal_row, :k],
-            surface.signed_distance(dynamics.position),
-        )
+        # (Eq. 7) and the selection; estimating the surface, the gate takes
+        # the band of plausible surfaces, and the estimate learns from this tick.
+        if estimate is None or estimating is None:
+            distance = surface.signed_distance(dynamics.position)
+        else:
+            distance = detector_distance(
+                estimating, estimate, dynamics.position, d.contact.distance_gate_m
+            )
+        decision = self.detector.propose(force_measured, rotation[normal_row, :k], distance)
         in_contact = decision.in_contact
         force_loop = decision.force_world
+        estimate_next = None
+        if estimate is not None and estimating is not None:
+            estimate_next = update_surface_estimate(
+                estimating,
+                estimate,
+                dynamics.position,
+                velocity_point,
+                decision.force_world if k == 3 else _planar_to_3d(decision.force_world),
+                in_contact,
+            )
         if d.normal_only_feedback:
             normal_k = rotation[normal_row, :k]
             force_loop = float(force_loop @ normal_k) * normal_k
@@ -237,6 +271,8 @@ class PythonStep(StepBackend):
         self.frame.commit(tangent)
         self.detector.commit()
         self.hold.commit(force_measured, force_held, stacklevel=3)
+        if estimate_next is not None:
+            self.estimate = estimate_next
         if limited.saturated:
             self.law.record_applied(dynamics.task_force(limited.tau))
         else:
@@ -260,6 +296,7 @@ class PythonStep(StepBackend):
             contact_gated=decision.gated,
             gains=rows,
             unstable_rows=0 if rows is None else rows.unstable_rows,
+            surface_estimate=estimate_next,
         )
 
 

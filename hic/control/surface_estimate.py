@@ -1,0 +1,351 @@
+"""The constraint frame's surface estimated online from force and motion, one tick at a time.
+
+A controller given an :class:`~hic.model.estimated_surface.EstimatedSurface`
+keeps a *local plane* estimate: a unit normal n̂_e, a point p_e on the
+surface near the contact, and the normal's rate ω_e. The step builds Σ^c of
+Eqs. (2)-(5) from n̂_e (and Ṙ from ω_e) instead of the prior, and gates
+contact with the prior's band (:meth:`EstimatedSurface.band_distance`).
+:func:`update_surface_estimate` is the one update per tick; its C++ twin is
+``hic::surface_estimate::update`` (``cpp/surface_estimate.cpp``).
+
+Where the normal comes from. In contact the end effector slides along the
+true surface, so its velocity ẋ is orthogonal to the true normal: this is
+the signal of Karayiannidis and Doulgeri's on-line estimation of planar
+surfaces (Automatica, 2009), whose adaptation drives n̂ towards the
+orthogonal complement of the velocities met. The measured contact force
+adds the rest: Coulomb friction lies along the slip, −μλ ẋ/|ẋ|, so the part
+of f orthogonal to ẋ is the normal reaction alone::
+
+    n̂_meas = (f − (f·v̂) v̂) / ‖f − (f·v̂) v̂‖,   v̂ = ẋ / ‖ẋ‖,
+
+orthogonal to the slip (the velocity constraint) and along the reaction
+(the force), with no friction coefficient to know. In a plane (m = 2) the
+velocity alone fixes n̂ up to the sign, which the force gives. At rest the
+static friction force is unknown and the normal is not observable from the
+force: the estimate holds. What we took from Karayiannidis and Doulgeri is
+the velocity constraint and the projection onto the unit sphere; what we
+did not take is their adaptive law in the loop (its convergence needs
+persistent excitation of the tangential velocity in 3-D, which one straight
+slide does not give, and the force direction makes it unnecessary).
+
+The tracker. n̂_meas is noisy (σ/λ rad for a sensor noise σ at force λ)
+and, on a curved part, turns as the contact moves. A first-order
+discounted least-squares fit (the fading-memory filter of order one, with
+the forgetting factor λ_f; gains α = 1 − λ_f², β = (1 − λ_f)²) tracks a
+normal turning at a constant rate with no lag, as a circle on a sphere
+makes it::
+
+    n⁺ = normalize(n̂ + ω T),  e = (I − n⁺n⁺ᵀ) n̂_meas,
+    n̂ ← normalize(n⁺ + α e),  ω ← (I − n̂n̂ᵀ)(ω + β e / T).
+
+Without a measurement (not sliding, too little force) n̂ holds and ω fades
+by λ_f a tick. The offset comes from the contact points met: for the
+current normal the least-squares plane with forgetting passes through their
+discounted mean, which :func:`update_surface_estimate` keeps as p_e, moved
+along the surface to the contact point each tick (a local plane that
+follows a curved part). In contact x lies λ / k_e behind the surface, the
+bias of the offset (0.2 mm at 20 N on 1e5 N/m).
+
+The estimate is rate-limited (``max_normal_rate_deg_s``), held inside the
+band (the normal within θ of the prior's, the point within the band's
+offset), and never flips: θ ≤ 80°.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from hic.model.estimated_surface import EstimatedSurface
+
+
+@dataclass(frozen=True)
+class SurfaceEstimateParams:
+    """The estimator's constants at the control period (the C++ ``EstimateParams``).
+
+    Attributes:
+        prior_normal: n̂ of the prior, world, shape (3,).
+        prior_point: A point of the prior (the anchor's foot, or the prior's
+            closest point to the origin), shape (3,) [m].
+        has_anchor: Whether the band widens with the tilt from ``prior_point``.
+        cos_tilt: cos θ.
+        tan_tilt: tan θ.
+        offset_uncertainty: d [m].
+        forgetting: λ_f per tick.
+        alpha: The tracker's normal gain 1 − λ_f².
+        beta: Its rate gain (1 − λ_f)².
+        min_force: [N].
+        max_friction: μ_max: a sample whose force along the slip exceeds
+            μ_max times its normal part is refused.
+        min_slip_speed: [m/s].
+        max_step: The largest turn of n̂ in one tick [rad].
+        max_rate: The largest |dn̂/dt| [rad/s].
+        max_curvature: The largest |κ| [1/m].
+        control_period: T [s].
+    """
+
+    prior_normal: np.ndarray
+    prior_point: np.ndarray
+    has_anchor: bool
+    cos_tilt: float
+    tan_tilt: float
+    offset_uncertainty: float
+    forgetting: float
+    alpha: float
+    beta: float
+    min_force: float
+    max_friction: float
+    min_slip_speed: float
+    max_step: float
+    max_rate: float
+    max_curvature: float
+    control_period: float
+
+    @classmethod
+    def of(cls, surface: EstimatedSurface, control_period: float) -> SurfaceEstimateParams:
+        """The constants of ``surface`` at the period ``control_period`` [s]."""
+        prior = surface.prior
+        normal = prior.unit_normal
+        if surface.anchor is not None:
+            point = surface.anchor.copy()
+        else:
+            point = -prior.signed_distance(np.zeros(3)) * normal
+        tilt = math.radians(surface.tilt_uncertainty_deg)
+        rate = math.radians(surface.max_normal_rate_deg_s)
+        forgetting = surface.forgetting_factor
+        for array in (normal, point):
+            array.setflags(write=False)
+        return cls(
+            prior_normal=normal,
+            prior_point=point,
+            has_anchor=surface.anchor is not None,
+            cos_tilt=math.cos(tilt),
+            tan_tilt=math.tan(tilt),
+            offset_uncertainty=surface.offset_uncertainty_m,
+            forgetting=forgetting,
+            alpha=1.0 - forgetting * forgetting,
+            beta=(1.0 - forgetting) ** 2,
+            min_force=surface.min_force_n,
+            max_friction=surface.max_friction,
+            min_slip_speed=surface.min_slip_speed_m_s,
+            max_step=rate * control_period,
+            max_rate=rate,
+            max_curvature=surface.max_curvature_1_m,
+            control_period=control_period,
+        )
+
+
+class SurfaceEstimate(NamedTuple):
+    """The local plane estimate after a tick (:attr:`ControlOutput.surface_estimate`).
+
+    Attributes:
+        normal: n̂_e, unit, world, shape (3,) (into the material).
+        point: p_e, a point of the estimated surface near the contact,
+            world, shape (3,) [m].
+        normal_rate: ω_e = dn̂_e/dt, world, shape (3,) [1/s], orthogonal to n̂_e.
+        measurements: Force-and-slip samples used so far (0: the prior,
+            nothing observed yet).
+        measured: True if this tick's sample was used.
+    """
+
+    normal: np.ndarray
+    point: np.ndarray
+    normal_rate: np.ndarray
+    curvature: float
+    measurements: int
+    measured: bool
+
+    @property
+    def observed(self) -> bool:
+        """True once a sample has moved the normal off the prior."""
+        return self.measurements > 0
+
+    def signed_distance(self, point: np.ndarray) -> float:
+        """δ of ``point`` to the estimated local plane [m] (> 0 inside)."""
+        return float(self.normal @ (np.asarray(point, dtype=float) - self.point))
+
+
+CURVATURE_REFERENCE_SPEED = 0.05
+"""Below this slip speed the curvature's gain stops growing as 1 / speed [m/s]
+(a slow slide carries little curvature information and much noise)."""
+
+
+CURVATURE_INNOVATION_MAX = math.radians(5.0)
+"""A larger innovation [rad] is the normal still converging (or an outlier),
+not curvature: κ is not updated on it."""
+
+
+def initial_estimate(params: SurfaceEstimateParams) -> SurfaceEstimate:
+    """The estimate before any contact: the prior."""
+    return SurfaceEstimate(
+        params.prior_normal.copy(), params.prior_point.copy(), np.zeros(3), 0.0, 0, False
+    )
+
+
+def band_distance(params: SurfaceEstimateParams, point: np.ndarray) -> float:
+    """:meth:`EstimatedSurface.band_distance` from the constants [m] (the gate's δ)."""
+    n0 = params.prior_normal
+    depth = float(n0 @ (point - params.prior_point))
+    widening = 0.0
+    if params.has_anchor:
+        along = point - params.prior_point
+        along = along - float(along @ n0) * n0
+        widening = math.sqrt(float(along @ along)) * params.tan_tilt
+    return depth + params.offset_uncertainty + widening
+
+
+def detector_distance(
+    params: SurfaceEstimateParams,
+    state: SurfaceEstimate,
+    point: np.ndarray,
+    distance_gate: float | None,
+) -> float:
+    """The signed distance the contact detector is given when the surface is estimated [m].
+
+    The detector reads one distance for two things
+    (:meth:`~hic.control.contact.ContactDetector.propose`): the gate (a
+    force farther than ``distance_gate`` from the surface is refused, and
+    the tare runs there) and the lower on-threshold behind the surface. The
+    gate must admit the whole band of plausible surfaces
+    (:func:`band_distance`), the threshold must follow the estimate: a
+    point inside the band but in front of the estimate keeps the front
+    threshold. So the detector gets the band's distance where it is clear
+    of the band, and the estimate's, no farther out than the gate, inside it.
+    Before the estimate has observed anything, being behind the prior is no
+    sign of contact: inside the band the detector then gets the gate's edge
+    (−``distance_gate``, the front threshold, not clear).
+
+    Args:
+        params: The constants.
+        state: The estimate of the last tick.
+        point: x, world, shape (3,) [m].
+        distance_gate: ``ContactDetection.distance_gate_m`` [m], or None (no gate).
+    """
+    estimate = float(state.normal @ (point - state.point))
+    if distance_gate is None:
+        return estimate
+    band = band_distance(params, point)
+    if band < -distance_gate:
+        return band
+    if state.measurements == 0:
+        return -distance_gate
+    return max(estimate, -distance_gate)
+
+
+def _unit(vector: np.ndarray) -> np.ndarray:
+    return vector / math.sqrt(float(vector @ vector))
+
+
+def _turn_towards(start: np.ndarray, target: np.ndarray, angle: float) -> np.ndarray:
+    """The unit vector ``angle`` [rad] from unit ``start`` towards unit ``target``."""
+    side = target - float(target @ start) * start
+    norm = math.sqrt(float(side @ side))
+    if norm == 0.0:
+        return start.copy()
+    return math.cos(angle) * start + math.sin(angle) * (side / norm)
+
+
+def _limit_turn(start: np.ndarray, target: np.ndarray, max_angle: float) -> np.ndarray:
+    """``target`` (unit), or the unit vector ``max_angle`` from ``start`` towards it."""
+    cosine = float(start @ target)
+    if cosine >= math.cos(max_angle):
+        return target
+    return _turn_towards(start, target, max_angle)
+
+
+def _clamp_point(params: SurfaceEstimateParams, point: np.ndarray) -> np.ndarray:
+    """``point`` moved along the prior's normal into the band's offset range."""
+    n0 = params.prior_normal
+    depth = float(n0 @ (point - params.prior_point))
+    bound = params.offset_uncertainty
+    if params.has_anchor:
+        along = point - params.prior_point - depth * n0
+        bound += math.sqrt(float(along @ along)) * params.tan_tilt
+    if depth > bound:
+        return point - (depth - bound) * n0
+    if depth < -bound:
+        return point - (depth + bound) * n0
+    return point
+
+
+def update_surface_estimate(
+    params: SurfaceEstimateParams,
+    state: SurfaceEstimate,
+    position: np.ndarray,
+    velocity: np.ndarray,
+    force: np.ndarray,
+    in_contact: bool,
+) -> SurfaceEstimate:
+    """One tick of the estimate (module docstring): the twin of ``surface_estimate::update``.
+
+    Args:
+        params: The constants.
+        state: The estimate after the last tick.
+        position: x, world, shape (3,) [m] (planar tasks: z = 0).
+        velocity: ẋ, world, shape (3,) [m/s].
+        force: The tared measured force on the environment, world, shape (3,) [N].
+        in_contact: σ of this tick.
+
+    Returns:
+        The estimate after this tick (``state`` unchanged out of contact,
+        but for ``measured``).
+    """
+    if not in_contact:
+        return state._replace(measured=False)
+    lam, period = params.forgetting, params.control_period
+    normal, curvature = state.normal, state.curvature
+    measured = False
+    speed = math.sqrt(float(velocity @ velocity))
+    if speed >= params.min_slip_speed:
+        slip = velocity / speed
+        along = float(force @ slip)
+        reaction = force - along * slip
+        magnitude = math.sqrt(float(reaction @ reaction))
+        # A force along the motion beyond the friction cone is no slip (an
+        # impact: x moves into the surface, along the reaction).
+        if magnitude >= params.min_force and abs(along) <= params.max_friction * magnitude:
+            measured = True
+            sample = reaction / magnitude
+            predicted = _unit(normal + period * _rate(curvature, normal, velocity))
+            innovation = sample - float(sample @ predicted) * predicted
+            target = _unit(predicted + params.alpha * innovation)
+            if float(innovation @ innovation) <= CURVATURE_INNOVATION_MAX**2:
+                gain = params.beta / (period * max(speed, CURVATURE_REFERENCE_SPEED))
+                curvature = curvature - gain * float(innovation @ slip)
+                curvature = min(max(curvature, -params.max_curvature), params.max_curvature)
+    if not measured:
+        target = normal
+    target = _limit_turn(normal, target, params.max_step)
+    target = _limit_turn(params.prior_normal, target, math.acos(params.cos_tilt))
+    rate = _rate(curvature, target, velocity)
+    rate_norm = math.sqrt(float(rate @ rate))
+    if rate_norm > params.max_rate:
+        rate = rate * (params.max_rate / rate_norm)
+    # The offset: the plane through the discounted mean of the contact points
+    # met, its anchor moved to the contact point's foot.
+    residual = float(target @ (position - state.point))
+    point = _clamp_point(params, position - lam * residual * target)
+    return SurfaceEstimate(
+        target, point, rate, curvature, state.measurements + (1 if measured else 0), measured
+    )
+
+
+def _rate(curvature: float, normal: np.ndarray, velocity: np.ndarray) -> np.ndarray:
+    """dn̂/dt = −κ (I − n̂n̂ᵀ) ẋ of the local sphere of curvature κ [1/s]."""
+    tangential = velocity - float(velocity @ normal) * normal
+    return -curvature * tangential
+
+
+__all__ = [
+    "CURVATURE_INNOVATION_MAX",
+    "CURVATURE_REFERENCE_SPEED",
+    "SurfaceEstimate",
+    "SurfaceEstimateParams",
+    "band_distance",
+    "detector_distance",
+    "initial_estimate",
+    "update_surface_estimate",
+]
