@@ -39,12 +39,18 @@ import numpy as np
 from hic._validation import check_positive
 from hic.control.reference import TaskReference
 from hic.exceptions import InvalidParameter, NoContactWarning, WorkspaceError
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.surfaces import Surface
 
 ENGAGE_FRACTION = 0.5
 """After ``engage_after_s`` inside, the guard engages if the end effector approaches slower
 than this fraction of ``speed_m_s`` (the paper's arm with half its masses, which arrives
 late but arrives, approaches faster: its study keeps its numbers)."""
+REST_FRACTION = 0.1
+"""On an estimated surface the guard also waits for the path's own approach along n̂ to fall
+below this fraction of ``speed_m_s`` (:meth:`ApproachGuard._path_ended`)."""
+ADVANCE_M = 0.001
+"""... and for the path to have moved this far into the prior since it entered [m]."""
 AT_LIMIT = ("warn", "raise")
 """What the guard does when ``max_travel_m`` is used up without contact."""
 
@@ -56,7 +62,10 @@ class GuardedApproach:
     Attributes:
         speed_m_s: Speed at which the reference moves on along n̂ [m/s], > 0;
             about the impact speed it gives.
-        max_travel_m: Most extra travel beyond the path [m], > 0.
+        max_travel_m: Most extra travel beyond the path [m], > 0. On an
+            :class:`~hic.model.estimated_surface.EstimatedSurface` the band's
+            reach beyond the prior is added (a plausible surface may lie
+            that much farther).
         engage_after_s: The guard engages once the reference has been inside
             the surface this long without contact and the end effector
             approaches slower than :data:`ENGAGE_FRACTION` × ``speed_m_s``
@@ -112,6 +121,7 @@ class ApproachGuard:
         self.inside_ticks = 0
         self.warned = False
         self.engaged = False
+        self.entry_depth = 0.0
 
     def apply(
         self,
@@ -152,6 +162,8 @@ class ApproachGuard:
             self.inside_ticks = 0
             self.engaged = False
             return self._moved(reference, point, advancing=False)
+        if self.inside_ticks == 0:
+            self.entry_depth = depth
         self.inside_ticks += 1
         settings = self.settings
         if settings is None:
@@ -171,22 +183,58 @@ class ApproachGuard:
                 self.inside_ticks >= self.engage_ticks
                 and speed is not None
                 and speed < ENGAGE_FRACTION * settings.speed_m_s
+                and self._path_ended(reference, point, depth, settings.speed_m_s)
             )
-        advancing = self.engaged and self.extra_m < settings.max_travel_m
+        max_travel = settings.max_travel_m + self._band_reach(point, depth)
+        advancing = self.engaged and self.extra_m < max_travel
         if advancing:
-            self.extra_m = min(
-                self.extra_m + settings.speed_m_s * self.period, settings.max_travel_m
-            )
+            self.extra_m = min(self.extra_m + settings.speed_m_s * self.period, max_travel)
         elif self.engaged and not self.warned:  # the travel is used up
             self.warned = True
             message = (
-                f"guarded approach: {settings.max_travel_m * 1e3:.1f} mm beyond the path, "
+                f"guarded approach: {max_travel * 1e3:.1f} mm beyond the path, "
                 f"{(depth + self.extra_m) * 1e3:.1f} mm into the surface, and no contact"
             )
             if settings.at_limit == "raise":
                 raise WorkspaceError("approach", message)
             warnings.warn(message + "; holding there", NoContactWarning, stacklevel=stacklevel + 1)
         return self._moved(reference, point, advancing)
+
+    def _path_ended(
+        self, reference: TaskReference, point: np.ndarray, depth: float, speed: float
+    ) -> bool:
+        """True unless the surface is only estimated and the path has not ended inside it.
+
+        Inside an :class:`~hic.model.estimated_surface.EstimatedSurface`'s
+        prior the reference proves nothing: the true surface may lie anywhere
+        in the band, and the run may start inside the prior. The guard then
+        waits until the path has moved in at least :data:`ADVANCE_M` since it
+        entered and its own speed along n̂ has fallen below
+        :data:`REST_FRACTION` × ``speed_m_s``: the path ended short of the
+        surface. A known surface: no wait.
+        """
+        if not isinstance(self.surface, EstimatedSurface):
+            return True
+        if depth - self.entry_depth < ADVANCE_M:
+            return False
+        normal = self.surface.normal(point)[: self.k]
+        try:
+            along = float(np.asarray(reference.velocity, dtype=float)[: self.k] @ normal)
+        except (TypeError, ValueError):
+            return True
+        return along < REST_FRACTION * speed
+
+    def _band_reach(self, point: np.ndarray, depth: float) -> float:
+        """How much farther than the prior a plausible surface may lie at ``point`` [m].
+
+        Zero for a known surface; for an
+        :class:`~hic.model.estimated_surface.EstimatedSurface` the band's
+        reach beyond the prior (its offset, widened by the tilt), which the
+        travel gets on top of ``max_travel_m``.
+        """
+        if not isinstance(self.surface, EstimatedSurface):
+            return 0.0
+        return self.surface.band_distance(point) - depth
 
     def _moved(self, reference: TaskReference, point: np.ndarray, advancing: bool) -> TaskReference:
         """The reference moved by the extra travel along n̂ (and moving on, if advancing)."""
@@ -206,4 +254,11 @@ class ApproachGuard:
         return replace(reference, position=position, velocity=velocity)
 
 
-__all__ = ["AT_LIMIT", "ENGAGE_FRACTION", "ApproachGuard", "GuardedApproach"]
+__all__ = [
+    "ADVANCE_M",
+    "AT_LIMIT",
+    "ENGAGE_FRACTION",
+    "REST_FRACTION",
+    "ApproachGuard",
+    "GuardedApproach",
+]
