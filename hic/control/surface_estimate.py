@@ -76,7 +76,9 @@ class SurfaceEstimateParams:
         offset_uncertainty: d [m].
         forgetting: λ_f per tick.
         alpha: The tracker's normal gain 1 − λ_f².
-        beta: Its rate gain (1 − λ_f)².
+        beta: Its curvature gain ((1 − λ_f) / 2)², a memory twice the normal's.
+        burn_in: Samples before κ adapts, 1 / (1 − λ_f): the normal converges
+            first (a normal still turning to the truth is no curvature).
         min_force: [N].
         max_friction: μ_max: a sample whose force along the slip exceeds
             μ_max times its normal part is refused.
@@ -96,6 +98,7 @@ class SurfaceEstimateParams:
     forgetting: float
     alpha: float
     beta: float
+    burn_in: int
     min_force: float
     max_friction: float
     min_slip_speed: float
@@ -128,6 +131,7 @@ class SurfaceEstimateParams:
             forgetting=forgetting,
             alpha=1.0 - forgetting * forgetting,
             beta=(1.0 - forgetting) ** 2,
+            burn_in=math.ceil(1.0 / (1.0 - forgetting)),
             min_force=surface.min_force_n,
             max_friction=surface.max_friction,
             min_slip_speed=surface.min_slip_speed_m_s,
@@ -173,7 +177,7 @@ CURVATURE_REFERENCE_SPEED = 0.05
 (a slow slide carries little curvature information and much noise)."""
 
 
-CURVATURE_INNOVATION_MAX = math.radians(5.0)
+CURVATURE_INNOVATION_MAX = math.radians(3.0)
 """A larger innovation [rad] is the normal still converging (or an outlier),
 not curvature: κ is not updated on it."""
 
@@ -183,6 +187,18 @@ def initial_estimate(params: SurfaceEstimateParams) -> SurfaceEstimate:
     return SurfaceEstimate(
         params.prior_normal.copy(), params.prior_point.copy(), np.zeros(3), 0.0, 0, False
     )
+
+
+def normal_at(state: SurfaceEstimate, point: np.ndarray) -> np.ndarray:
+    """The local sphere's unit normal at ``point``: n̂_e − κ (I − n̂n̂ᵀ)(x − p_e), normalised.
+
+    The estimate was made at the last tick's contact point p_e; the step
+    needs the normal at this tick's x (on a curved part a tick's travel
+    turns it by κ |ẋ| T).
+    """
+    offset = point - state.point
+    offset = offset - float(offset @ state.normal) * state.normal
+    return _unit(state.normal - state.curvature * offset)
 
 
 def band_distance(params: SurfaceEstimateParams, point: np.ndarray) -> float:
@@ -276,6 +292,7 @@ def update_surface_estimate(
     state: SurfaceEstimate,
     position: np.ndarray,
     velocity: np.ndarray,
+    velocity_desired: np.ndarray,
     force: np.ndarray,
     in_contact: bool,
 ) -> SurfaceEstimate:
@@ -286,6 +303,9 @@ def update_surface_estimate(
         state: The estimate after the last tick.
         position: x, world, shape (3,) [m] (planar tasks: z = 0).
         velocity: ẋ, world, shape (3,) [m/s].
+        velocity_desired: ẋ_d of the path, world, shape (3,) [m/s]: a sample
+            is taken only while the path slides too (an arm at rest jitters,
+            under static friction).
         force: The tared measured force on the environment, world, shape (3,) [N].
         in_contact: σ of this tick.
 
@@ -299,7 +319,8 @@ def update_surface_estimate(
     normal, curvature = state.normal, state.curvature
     measured = False
     speed = math.sqrt(float(velocity @ velocity))
-    if speed >= params.min_slip_speed:
+    path_speed = math.sqrt(float(velocity_desired @ velocity_desired))
+    if speed >= params.min_slip_speed and path_speed >= params.min_slip_speed:
         slip = velocity / speed
         along = float(force @ slip)
         reaction = force - along * slip
@@ -312,7 +333,10 @@ def update_surface_estimate(
             predicted = _unit(normal + period * _rate(curvature, normal, velocity))
             innovation = sample - float(sample @ predicted) * predicted
             target = _unit(predicted + params.alpha * innovation)
-            if float(innovation @ innovation) <= CURVATURE_INNOVATION_MAX**2:
+            if (
+                state.measurements >= params.burn_in
+                and float(innovation @ innovation) <= CURVATURE_INNOVATION_MAX**2
+            ):
                 gain = params.beta / (period * max(speed, CURVATURE_REFERENCE_SPEED))
                 curvature = curvature - gain * float(innovation @ slip)
                 curvature = min(max(curvature, -params.max_curvature), params.max_curvature)
@@ -347,5 +371,6 @@ __all__ = [
     "band_distance",
     "detector_distance",
     "initial_estimate",
+    "normal_at",
     "update_surface_estimate",
 ]

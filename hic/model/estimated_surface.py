@@ -60,8 +60,9 @@ class EstimatedSurface(Surface):
         min_force_n: A force sample is used for the normal when its part
             orthogonal to the slip is at least this [N], > 0.
         min_slip_speed_m_s: The normal is only learned while the end effector
-            slides at least this fast [m/s], > 0: at rest, static friction
-            hides the normal in the force.
+            and the path both slide at least this fast [m/s], > 0: at rest,
+            static friction hides the normal in the force (and an arm that
+            holds still jitters in every direction).
         max_friction: μ_max, the largest friction coefficient to expect, > 0:
             a sample whose force along the motion is more than μ_max times
             its part across it is not sliding friction (an impact, moving
@@ -86,9 +87,9 @@ class EstimatedSurface(Surface):
         offset_uncertainty_m: float = 0.01,
         *,
         anchor: npt.ArrayLike | None = None,
-        forgetting_factor: float = 0.97,
+        forgetting_factor: float = 0.98,
         min_force_n: float = 2.0,
-        min_slip_speed_m_s: float = 0.002,
+        min_slip_speed_m_s: float = 0.01,
         max_friction: float = 1.0,
         max_normal_rate_deg_s: float = 180.0,
         max_curvature_1_m: float = 100.0,

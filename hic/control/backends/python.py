@@ -41,6 +41,7 @@ from hic.control.surface_estimate import (
     SurfaceEstimate,
     detector_distance,
     initial_estimate,
+    normal_at,
     update_surface_estimate,
 )
 from hic.exceptions import NonFiniteResult
@@ -145,7 +146,7 @@ class PythonStep(StepBackend):
         if estimate is None:
             normal_world = surface.normal(dynamics.position)
         else:
-            normal_world = estimate.normal
+            normal_world = normal_at(estimate, dynamics.position)
         rotation, tangent = self.frame.propose(normal_world, checked.velocity[:k])
         acceleration_desired_c = rotation @ checked.acceleration
         # Ṙ = 0 exactly on a flat surface when ẋ_d does not turn (planar: never).
@@ -187,6 +188,7 @@ class PythonStep(StepBackend):
                 estimate,
                 dynamics.position,
                 velocity_point,
+                checked.velocity[:3] if k == 3 else _planar_to_3d(checked.velocity),
                 decision.force_world if k == 3 else _planar_to_3d(decision.force_world),
                 in_contact,
             )
