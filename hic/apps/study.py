@@ -49,7 +49,7 @@ def case_controller(
         nominal = robot if case.mass_scale == 1.0 else robot.with_mass_scale(case.mass_scale)
     return HybridImpedanceController(
         nominal,
-        PAPER_SURFACE,
+        config.controller_surface(),
         case_gains(config, case),
         make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz)),
         control_period=config.control_period,

@@ -7,10 +7,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hic._validation import as_vector, check_count, check_positive
+from hic.apps.surface_error import SURFACE_MODES, RoughSurface, SurfaceError
 from hic.control.contact import ContactDetection
 from hic.control.gains import ImpedanceGains
 from hic.exceptions import InvalidInput
-from hic.model.surfaces import Plane
+from hic.model.surfaces import Plane, Surface
 from hic.sim.environment import DEFAULT_FRICTION_SLOPE, SpringEnvironment
 from hic.sim.factory import PLANTS
 from hic.sim.integrators import check_integrator
@@ -72,6 +73,12 @@ class StudyConfig:
         tangential_force_feedback: What the controller's tangential rows feed
             back: ``"measured"`` (the paper) or ``"normal_only"``
             (:class:`~hic.control.controller.HybridImpedanceController`).
+        surface_error: How wrong the controller's prior of the plane is
+            (:class:`~hic.apps.surface_error.SurfaceError`); None: it knows
+            the paper's plane.
+        surface_mode: With a ``surface_error``, what the controller is told:
+            ``"estimate"`` (an EstimatedSurface on the prior), ``"prior"``
+            (the prior as exact) or ``"true"`` (:mod:`hic.apps.surface_error`).
     """
 
     alpha: float = 0.8
@@ -98,6 +105,8 @@ class StudyConfig:
     friction: float = 0.0
     friction_slope: float = DEFAULT_FRICTION_SLOPE
     tangential_force_feedback: str = "measured"
+    surface_error: SurfaceError | None = None
+    surface_mode: str = "estimate"
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -126,6 +135,16 @@ class StudyConfig:
             check_positive("damping_ratio", self.damping_ratio)
         if self.plant not in PLANTS:
             raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(self.plant))
+        if self.surface_error is not None and not isinstance(self.surface_error, SurfaceError):
+            raise InvalidInput(
+                "surface_error",
+                "a hic.apps.surface_error.SurfaceError or None",
+                type(self.surface_error).__name__,
+            )
+        if self.surface_mode not in SURFACE_MODES:
+            raise InvalidInput(
+                "surface_mode", f"one of {list(SURFACE_MODES)}", repr(self.surface_mode)
+            )
         # Gains and friction are validated by the objects they build.
         self.gains()
         self.environment()
@@ -144,6 +163,13 @@ class StudyConfig:
             start_time=self.move_start_s,
             force_normal=self.force_desired,
         )
+
+    def controller_surface(self) -> Surface:
+        """The controller's surface: the paper's plane, or what ``surface_error`` makes of it."""
+        if self.surface_error is None:
+            return PAPER_SURFACE
+        rough = RoughSurface.of(PAPER_SURFACE, self.trajectory(), self.surface_error, 2)
+        return rough.controller_surface(self.surface_mode)
 
     def environment(self) -> SpringEnvironment:
         """The spring environment behind the paper's plane, with the friction."""

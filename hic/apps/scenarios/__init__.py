@@ -34,7 +34,12 @@ from hic.apps.scenarios.design import scenario_contact_limit
 from hic.apps.scenarios.preparation import PreparedScenario, prepare_scenario
 from hic.apps.scenarios.reach import PATH_SAMPLES as PATH_SAMPLES
 from hic.apps.scenarios.reach import PATH_SURFACE_TOLERANCE_M as PATH_SURFACE_TOLERANCE_M
-from hic.apps.scenarios.running import run_scenario, scenario_cases, scenario_controller
+from hic.apps.scenarios.running import (
+    run_scenario,
+    scenario_cases,
+    scenario_controller,
+    scenario_rough_surface,
+)
 from hic.apps.scenarios.scenario import CONTROL_PERIOD_S as CONTROL_PERIOD_S
 from hic.apps.scenarios.scenario import PathFactory as PathFactory
 from hic.apps.scenarios.scenario import Scenario
@@ -49,4 +54,5 @@ __all__ = [
     "scenario_cases",
     "scenario_contact_limit",
     "scenario_controller",
+    "scenario_rough_surface",
 ]

@@ -6,12 +6,14 @@ from hic.apps.scenarios.design import _scenario_gains
 from hic.apps.scenarios.preparation import PreparedScenario
 from hic.apps.scenarios.scenario import Scenario
 from hic.apps.study_cases import Case, CaseResult
+from hic.apps.surface_error import RoughSurface, SurfaceError
 from hic.control.contact import ContactDetection
 from hic.control.controller import HybridImpedanceController
 from hic.control.gains import ObserverParams
 from hic.control.laws import make_law
 from hic.control.posture import NullSpacePosture
 from hic.logs.metrics import compute_metrics
+from hic.model.surfaces import Surface
 from hic.sim.environment import DEFAULT_FRICTION_SLOPE, SpringEnvironment
 from hic.sim.factory import make_plant
 from hic.sim.loop import TickCallback, simulate
@@ -35,6 +37,7 @@ def scenario_controller(
     contact_detection: ContactDetection | None = None,
     tangential_force_feedback: str = "measured",
     backend: str = "auto",
+    controller_surface: Surface | None = None,
 ) -> HybridImpedanceController:
     """The controller :func:`run_scenario` runs for ``case``: nominal model, gains, law, posture.
 
@@ -56,7 +59,7 @@ def scenario_controller(
         )
     return HybridImpedanceController(
         nominal,
-        scenario.surface,
+        scenario.surface if controller_surface is None else controller_surface,
         gains,
         make_law(case.law, ObserverParams(cutoff_hz=scenario.q_cutoff_hz)),
         control_period=scenario.control_period,
@@ -84,6 +87,7 @@ def run_scenario(
     friction_slope: float = DEFAULT_FRICTION_SLOPE,
     tangential_force_feedback: str = "measured",
     backend: str = "auto",
+    controller_surface: Surface | None = None,
 ) -> CaseResult:
     """Simulate one case of a prepared scenario.
 
@@ -110,6 +114,10 @@ def run_scenario(
             it runs, the default), ``"native"`` or ``"python"`` (the readable
             reference; the same torques to 1e-12), as
             :class:`~hic.control.controller.HybridImpedanceController`.
+        controller_surface: What the controller is told of the surface (a
+            prior, an :class:`~hic.model.estimated_surface.EstimatedSurface`;
+            :func:`scenario_rough_surface`); None: the scenario's, known. The
+            plant keeps the scenario's.
 
     Returns:
         The case, its metrics (steady force error over the sliding window)
@@ -124,6 +132,7 @@ def run_scenario(
         contact_detection=contact_detection,
         tangential_force_feedback=tangential_force_feedback,
         backend=backend,
+        controller_surface=controller_surface,
     )
     simulated = make_plant(
         plant,
@@ -150,4 +159,10 @@ def run_scenario(
     return CaseResult(case=case, metrics=metrics, log=log)
 
 
-__all__ = ["run_scenario", "scenario_cases", "scenario_controller"]
+def scenario_rough_surface(prepared: PreparedScenario, error: SurfaceError) -> RoughSurface:
+    """The prior that ``error`` makes of the scenario's surface, pivoting on its path."""
+    k = prepared.robot.task_axes.translation_dimension
+    return RoughSurface.of(prepared.scenario.surface, prepared.path, error, k)
+
+
+__all__ = ["run_scenario", "scenario_cases", "scenario_controller", "scenario_rough_surface"]
