@@ -53,7 +53,7 @@ def case_controller(
         case_gains(config, case),
         make_law(case.law, ObserverParams(cutoff_hz=config.q_cutoff_hz)),
         control_period=config.control_period,
-        contact_detection=config.contact_detection,
+        contact_detection=config.controller_detection(),
         tangential_force_feedback=config.tangential_force_feedback,
         backend=backend,
     )

@@ -10,7 +10,7 @@ from hic._validation import as_vector, check_count, check_positive
 from hic.apps.surface_error import SURFACE_MODES, RoughSurface, SurfaceError
 from hic.control.contact import ContactDetection
 from hic.control.gains import ImpedanceGains
-from hic.exceptions import InvalidInput
+from hic.exceptions import InvalidInput, InvalidParameter
 from hic.model.surfaces import Plane, Surface
 from hic.sim.environment import DEFAULT_FRICTION_SLOPE, SpringEnvironment
 from hic.sim.factory import PLANTS
@@ -73,12 +73,15 @@ class StudyConfig:
         tangential_force_feedback: What the controller's tangential rows feed
             back: ``"measured"`` (the paper) or ``"normal_only"``
             (:class:`~hic.control.controller.HybridImpedanceController`).
-        surface_error: How wrong the controller's prior of the plane is
-            (:class:`~hic.apps.surface_error.SurfaceError`); None: it knows
-            the paper's plane.
-        surface_mode: With a ``surface_error``, what the controller is told:
-            ``"estimate"`` (an EstimatedSurface on the prior), ``"prior"``
-            (the prior as exact) or ``"true"`` (:mod:`hic.apps.surface_error`).
+        surface_tilt_deg: The tilt of the controller's prior of the plane
+            [deg] (:class:`~hic.apps.surface_error.SurfaceError`).
+        surface_offset_mm: How far into the material the prior lies [mm].
+        surface_mode: What the controller is told of the plane: ``"true"``
+            (default: the paper's plane, whatever the error), ``"prior"``
+            (the prior as exact) or ``"estimate"`` (an EstimatedSurface on
+            the prior; :mod:`hic.apps.surface_error`). Not ``"true"`` and
+            with sensor noise, the controller is told the noise
+            (:meth:`controller_detection`).
     """
 
     alpha: float = 0.8
@@ -105,8 +108,9 @@ class StudyConfig:
     friction: float = 0.0
     friction_slope: float = DEFAULT_FRICTION_SLOPE
     tangential_force_feedback: str = "measured"
-    surface_error: SurfaceError | None = None
-    surface_mode: str = "estimate"
+    surface_tilt_deg: float = 0.0
+    surface_offset_mm: float = 0.0
+    surface_mode: str = "true"
 
     def __post_init__(self) -> None:
         for name in ("control_rate_hz", "q_cutoff_hz", "mass_scale", "move_duration_s"):
@@ -135,12 +139,11 @@ class StudyConfig:
             check_positive("damping_ratio", self.damping_ratio)
         if self.plant not in PLANTS:
             raise InvalidInput("plant", f"one of {list(PLANTS)}", repr(self.plant))
-        if self.surface_error is not None and not isinstance(self.surface_error, SurfaceError):
-            raise InvalidInput(
-                "surface_error",
-                "a hic.apps.surface_error.SurfaceError or None",
-                type(self.surface_error).__name__,
-            )
+        try:
+            self.surface_error  # noqa: B018 (validates the tilt and the offset)
+        except InvalidInput as err:
+            name = {"tilt_deg": "surface_tilt_deg", "offset_m": "surface_offset_mm"}[err.argument]
+            raise InvalidParameter(name, err.expected, err.got) from err
         if self.surface_mode not in SURFACE_MODES:
             raise InvalidInput(
                 "surface_mode", f"one of {list(SURFACE_MODES)}", repr(self.surface_mode)
@@ -164,12 +167,29 @@ class StudyConfig:
             force_normal=self.force_desired,
         )
 
+    @property
+    def surface_error(self) -> SurfaceError:
+        """The prior's error (:class:`~hic.apps.surface_error.SurfaceError`)."""
+        return SurfaceError(self.surface_tilt_deg, self.surface_offset_mm * 1e-3)
+
     def controller_surface(self) -> Surface:
-        """The controller's surface: the paper's plane, or what ``surface_error`` makes of it."""
-        if self.surface_error is None:
+        """The controller's surface: the paper's plane, or what ``surface_mode`` makes of it."""
+        if self.surface_mode == "true":
             return PAPER_SURFACE
         rough = RoughSurface.of(PAPER_SURFACE, self.trajectory(), self.surface_error, 2)
         return rough.controller_surface(self.surface_mode)
+
+    def controller_detection(self) -> ContactDetection | None:
+        """The controller's contact detection: ``contact_detection``, or told the noise.
+
+        A controller that does not know the plane (``surface_mode`` not
+        ``"true"``) is told the sensor's noise σ when there is some: the
+        band of plausible planes may cover where the tare would run.
+        """
+        if self.contact_detection is not None or self.surface_mode == "true":
+            return self.contact_detection
+        noise = self.sensor_faults.force_noise
+        return ContactDetection(noise_std=noise) if noise > 0.0 else None
 
     def environment(self) -> SpringEnvironment:
         """The spring environment behind the paper's plane, with the friction."""

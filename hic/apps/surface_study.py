@@ -103,7 +103,8 @@ def _paper_runs(
                 sensor_faults=faults,
                 contact_detection=detection,
                 plant=plant,
-                surface_error=error,
+                surface_tilt_deg=error.tilt_deg,
+                surface_offset_mm=error.offset_m * 1e3,
                 surface_mode=mode,
             )
             runs.append((case, mode, run_case(config, case, backend=backend)))

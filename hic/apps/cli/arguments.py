@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hic.apps.surface_error import SURFACE_MODES, SurfaceError
 from hic.control.contact import ContactDetection
 from hic.control.controller import TANGENTIAL_FORCE_FEEDBACK
 from hic.control.step import BACKENDS
@@ -78,7 +79,7 @@ def _add_no_resource_limits(parser: argparse.ArgumentParser) -> None:
 
 
 def add_surface_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add ``--friction``, ``--friction-slope`` and ``--tangential-feedback`` to ``parser``."""
+    """Add the flags of the surface: friction, a wrong prior, the tangential feedback."""
     add = parser.add_argument
     add(
         "--friction",
@@ -94,6 +95,22 @@ def add_surface_arguments(parser: argparse.ArgumentParser) -> None:
         default=DEFAULT_FRICTION_SLOPE,
         metavar="C",
         help="slope of hic's regularised Coulomb law [N s/m] (default: %(default)g, stiff)",
+    )
+    add(
+        "--surface-error",
+        default=None,
+        metavar="TILT_DEG,OFFSET_MM",
+        help="give the controller a prior of the surface that is wrong by this much: its "
+        "tangent plane at the path's centre tilted TILT_DEG and moved OFFSET_MM into the "
+        "material (hic.apps.surface_error); the plant keeps the true one",
+    )
+    add(
+        "--surface-mode",
+        choices=SURFACE_MODES,
+        default="estimate",
+        help="with --surface-error, what the controller does with the prior: estimate the "
+        "surface online from force and motion (hic.EstimatedSurface), take the prior as exact, "
+        "or ignore it and know the true surface (default: %(default)s)",
     )
     add(
         "--tangential-feedback",
@@ -138,6 +155,22 @@ def add_sensor_arguments(parser: argparse.ArgumentParser) -> None:
         help="decide contact by the paper's bare sign test σ(λ > 0) instead of hic's "
         "robust detector (tare, hysteresis, distance gate)",
     )
+
+
+def surface_settings(args: argparse.Namespace) -> tuple[SurfaceError | None, str]:
+    """``--surface-error`` parsed (None without it) and the mode it runs in ("true" without it).
+
+    Raises:
+        InvalidInput: Naming ``--surface-error``, if it is not TILT_DEG,OFFSET_MM.
+        InvalidParameter: Naming it, if the tilt is 80 degrees or more.
+    """
+    if args.surface_error is None:
+        return None, "true"
+    try:
+        error = SurfaceError.parse(args.surface_error)
+    except InvalidParameter as err:
+        raise InvalidParameter("--surface-error", err.expected, err.got) from err
+    return error, str(args.surface_mode)
 
 
 def sensor_settings(

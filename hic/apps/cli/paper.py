@@ -18,6 +18,7 @@ from hic.apps.cli.arguments import (
     add_surface_arguments,
     backend_argument,
     sensor_settings,
+    surface_settings,
 )
 from hic.apps.cli.checks import (
     PAPER_FLAGS,
@@ -212,6 +213,7 @@ def _paper_config(
     """The study and its cases from the flags, every value checked (call in ``flag_names``)."""
     check_force("--force-desired", args.force_desired)
     check_positive("--environment-stiffness", args.stiffness)
+    surface_error, surface_mode = surface_settings(args)
     config = StudyConfig(
         alpha=args.alpha,
         damping_position=args.damping_position,
@@ -237,6 +239,9 @@ def _paper_config(
         friction=args.friction,
         friction_slope=args.friction_slope,
         tangential_force_feedback=args.tangential_feedback,
+        surface_tilt_deg=0.0 if surface_error is None else surface_error.tilt_deg,
+        surface_offset_mm=0.0 if surface_error is None else surface_error.offset_m * 1e3,
+        surface_mode=surface_mode,
     )
     nyquist = 0.5 * config.control_rate_hz
     if config.q_cutoff_hz >= nyquist:

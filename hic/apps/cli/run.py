@@ -20,6 +20,7 @@ from hic.apps.cli.arguments import (
     add_surface_arguments,
     backend_argument,
     sensor_settings,
+    surface_settings,
 )
 from hic.apps.cli.checks import (
     RUN_FLAGS,
@@ -143,7 +144,13 @@ def _check_scenario_size(
 def _run_scenario(args: argparse.Namespace) -> int:
     import dataclasses
 
-    from hic.apps.scenarios import get_scenario, prepare_scenario, run_scenario
+    from hic.apps.scenarios import (
+        get_scenario,
+        prepare_scenario,
+        run_scenario,
+        scenario_rough_surface,
+    )
+    from hic.control.contact import ContactDetection
 
     scenario = get_scenario(args.scenario)
     if args.stiffness is not None:
@@ -180,6 +187,15 @@ def _run_scenario(args: argparse.Namespace) -> int:
         print(f"hic: warning: {prepared.contact_limit} (running anyway: --allow-unstable)")
     first_point = prepared.path.sample(prepared.steady_interval_s[0]).position
     faults, detection = sensor_settings(args, scenario.surface.normal(first_point), 3)
+    surface_error, surface_mode = surface_settings(args)
+    controller_surface = None
+    if surface_error is not None:
+        controller_surface = scenario_rough_surface(prepared, surface_error).controller_surface(
+            surface_mode
+        )
+        print(f"the controller's surface: {controller_surface!r}")
+        if detection is None and faults.force_noise > 0.0 and surface_mode != "true":
+            detection = ContactDetection(noise_std=faults.force_noise)
     rotating = not args.no_rotating_frame_terms
     if not rotating:
         print("rotating-frame (Ṙ) terms off")
@@ -204,6 +220,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     friction_slope=args.friction_slope,
                     tangential_force_feedback=args.tangential_feedback,
                     backend=backend_argument(args),
+                    controller_surface=controller_surface,
                 )
             )
             for case in cases
@@ -223,6 +240,13 @@ def _run_scenario(args: argparse.Namespace) -> int:
             "steady_interval_s": [start, end] if start < end else None,
             "sensor": _sensor_summary(faults, detection),
             "damping_ratios": prepared.damping_ratios,
+            "surface_error": None
+            if surface_error is None
+            else {
+                "tilt_deg": surface_error.tilt_deg,
+                "offset_mm": surface_error.offset_m * 1e3,
+                "mode": surface_mode,
+            },
         }
         report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0

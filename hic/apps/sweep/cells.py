@@ -39,11 +39,14 @@ from hic.apps.scenarios import (
     prepare_scenario,
     run_scenario,
     scenario_contact_limit,
+    scenario_rough_surface,
 )
 from hic.apps.study import Case, StudyConfig, case_gains, first_contact_inertia, run_case
+from hic.apps.surface_error import SurfaceError
 from hic.apps.sweep.grid import Value
 from hic.apps.sweep.parameters import get_parameter
 from hic.apps.sweep.planar3 import Planar3Base, run_planar3
+from hic.control.contact import ContactDetection
 from hic.control.stability import (
     ContactLoop,
     ContactStability,
@@ -351,9 +354,28 @@ def _scenario(
         sensor_faults=faults,
         plant=str(parts["run"].get("plant", base.plant)),
         friction=float(parts["run"].get("friction", 0.0)),
+        **_surface_settings(prepared, parts["run"], faults),
     )
     end = prepared.steady_interval_s[1]
     return result.metrics, float(prepared.path.sample(end).force_normal)
+
+
+def _surface_settings(
+    prepared: PreparedScenario, run: dict[str, Value], faults: SensorFaults
+) -> dict[str, Any]:
+    """The controller's surface and detection of a scenario cell's surface parameters."""
+    mode = str(run.get("surface_mode", "true"))
+    if mode == "true":
+        return {}
+    error = SurfaceError(
+        float(run.get("surface_tilt_deg", 0.0)), float(run.get("surface_offset_mm", 0.0)) * 1e-3
+    )
+    settings: dict[str, Any] = {
+        "controller_surface": scenario_rough_surface(prepared, error).controller_surface(mode)
+    }
+    if faults.force_noise > 0.0:
+        settings["contact_detection"] = ContactDetection(noise_std=faults.force_noise)
+    return settings
 
 
 def run_cell(

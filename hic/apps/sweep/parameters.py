@@ -23,6 +23,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from hic.apps.surface_error import SURFACE_MODES
 from hic.exceptions import InvalidParameter
 
 BASE_KINDS = ("paper", "scenario", "planar3")
@@ -195,6 +196,31 @@ PARAMETERS: dict[str, Parameter] = {
             "plant", "str", "", "plant", "config.plant", "run.plant", choices=("hic", "mujoco")
         ),
         Parameter("friction", "float", "", "μ", "config.friction", "run.friction"),
+        Parameter(
+            "surface_tilt_deg",
+            "float",
+            "deg",
+            "prior tilt",
+            "config.surface_tilt_deg",
+            "run.surface_tilt_deg",
+        ),
+        Parameter(
+            "surface_offset_mm",
+            "float",
+            "mm",
+            "prior offset",
+            "config.surface_offset_mm",
+            "run.surface_offset_mm",
+        ),
+        Parameter(
+            "surface_mode",
+            "str",
+            "",
+            "surface",
+            "config.surface_mode",
+            "run.surface_mode",
+            choices=SURFACE_MODES,
+        ),
         Parameter("arm_seed", "int", "", "arm", None, None, planar3="run.arm_seed"),
         Parameter("path", "int", "", "path", None, None, planar3="run.path"),
         Parameter(
