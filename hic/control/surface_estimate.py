@@ -177,7 +177,7 @@ CURVATURE_REFERENCE_SPEED = 0.05
 (a slow slide carries little curvature information and much noise)."""
 
 
-CURVATURE_INNOVATION_MAX = math.radians(3.0)
+CURVATURE_INNOVATION_MAX = math.radians(6.0)
 """A larger innovation [rad] is the normal still converging (or an outlier),
 not curvature: κ is not updated on it."""
 
