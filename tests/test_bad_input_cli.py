@@ -105,6 +105,15 @@ CASES: list[tuple[str, list[str], str, Setup]] = [
         None,
     ),
     ("paper-duration-below-one-period", ["paper", "--duration", "0.001"], "--duration", None),
+    ("surface-error-one-number", ["paper", "--surface-error", "10"], "--surface-error", None),
+    ("surface-error-text", ["paper", "--surface-error", "a,b"], "--surface-error", None),
+    ("surface-error-tilt-90", ["paper", "--surface-error", "90,0"], "--surface-error", None),
+    (
+        "run-surface-error-nan",
+        ["run", "panda_tilted_plane", "--surface-error", "nan,0"],
+        "--surface-error",
+        None,
+    ),
     # Parameter values and combinations.
     ("q-cutoff-above-nyquist", ["paper", "--q-cutoff", "300"], "--q-cutoff", None),
     ("q-cutoff-at-nyquist", ["paper", "--law", "dob", "--q-cutoff", "250"], "--q-cutoff", None),

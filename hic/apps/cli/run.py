@@ -163,6 +163,7 @@ def _run_scenario(args: argparse.Namespace) -> int:
     if args.duration is not None:
         check_positive("--duration", args.duration)
     sensor_settings(args, np.array([0.0, 0.0, 1.0]), 3)  # the flags' values, before any work
+    surface_settings(args)
     cases = _scenario_runs(args, scenario)
     path = scenario.make_path(None)  # no IK: its timing gives the default duration
     default_duration = float(getattr(path, "end_time", 0.0)) + scenario.hold_s

@@ -1,0 +1,83 @@
+"""A surface known only roughly, closed loop: the paper's arm with its prior 10° and 2 cm off.
+
+The same runs with the plane known, its prior taken as exact, and the prior
+estimated online (hic.apps.surface_study), with friction μ = 0.3 and force
+noise σ = 0.5 N, measured against the true plane.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+
+from hic.apps.study_config import PAPER_SURFACE, StudyConfig
+from hic.apps.surface_error import RoughSurface, SurfaceError, project_onto
+from hic.apps.surface_study import run_surface_target
+from hic.model.estimated_surface import EstimatedSurface
+from hic.model.surfaces import Plane, Sphere
+
+
+@pytest.fixture(scope="module")
+def paper_runs():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        runs = run_surface_target("paper", backend="python")
+    return {(run.case.law, run.mode): run for run in runs}
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_the_estimate_holds_the_known_surface_force(paper_runs, law):
+    known, estimate = paper_runs[(law, "true")], paper_runs[(law, "estimate")]
+    assert estimate.metrics.contact_losses == 0
+    assert estimate.metrics.steady_force_error_n <= known.metrics.steady_force_error_n + 0.5
+    assert estimate.surface.normal_error_after_deg < 1.0
+    assert estimate.surface.tangential_error_m <= known.surface.tangential_error_m + 1e-3
+    # No impact faster than with the surface known.
+    assert estimate.surface.impact_speed_m_s <= known.surface.impact_speed_m_s + 1e-3
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_the_prior_taken_as_exact_does_not(paper_runs, law):
+    prior = paper_runs[(law, "prior")]
+    assert prior.surface.normal_error_after_deg == pytest.approx(10.0, abs=0.1)
+    assert prior.metrics.steady_force_error_n > 2.0
+
+
+def test_the_estimate_learns_from_a_wrong_prior_only(paper_runs):
+    """Before contact the controller's normal is the prior's; after the slide the truth."""
+    run = paper_runs[("model_based", "estimate")]
+    errors = run.surface.normal_error_deg
+    assert errors[0] == pytest.approx(10.0, abs=1e-6)
+    assert errors[-1] < 1.0
+
+
+def test_the_prior_is_the_tilted_moved_tangent_plane():
+    config = StudyConfig()
+    rough = RoughSurface.of(PAPER_SURFACE, config.trajectory(), SurfaceError(10.0, 0.02), 2)
+    normal = PAPER_SURFACE.unit_normal
+    angle = np.degrees(np.arccos(rough.prior.unit_normal @ normal))
+    assert angle == pytest.approx(10.0)
+    assert rough.prior.unit_normal[2] == 0.0  # planar: tilted about z
+    assert PAPER_SURFACE.signed_distance(rough.pivot) == pytest.approx(0.0, abs=1e-12)
+    # The prior passes 2 cm into the material at the pivot.
+    foot = rough.pivot + 0.02 * normal
+    assert rough.prior.signed_distance(foot) == pytest.approx(0.0, abs=1e-12)
+    surface = rough.controller_surface("estimate")
+    assert isinstance(surface, EstimatedSurface)
+    assert surface.tilt_uncertainty_deg == pytest.approx(15.0)
+    assert surface.offset_uncertainty_m == pytest.approx(0.025)
+    assert rough.controller_surface("true") is PAPER_SURFACE
+    assert isinstance(rough.controller_surface("prior"), Plane)
+
+
+def test_a_sphere_prior_is_its_tangent_plane_at_the_path_centre():
+    from hic.trajectory import CircleTrajectory
+
+    sphere = Sphere((0.45, 0.0, 0.2), 0.15)
+    circle = CircleTrajectory.on_sphere(sphere.center, sphere.radius, np.radians(40.0), 4.0)
+    rough = RoughSurface.of(sphere, circle, SurfaceError(), 3)
+    np.testing.assert_allclose(rough.pivot, [0.45, 0.0, 0.35], atol=1e-5)  # 401 samples
+    assert rough.spread_deg == pytest.approx(40.0, abs=0.1)
+    np.testing.assert_allclose(project_onto(sphere, [0.45, 0.0, 1.0]), [0.45, 0.0, 0.35])
