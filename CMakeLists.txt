@@ -69,7 +69,8 @@ hic_locate(HIC_PINOCCHIO_LIBRARY libpinocchio cmeel.prefix/lib/libpinocchio_defa
 nanobind_add_module(_core NOMINSIZE
   cpp/module.cpp cpp/model.cpp cpp/step.cpp cpp/step_bindings.cpp cpp/testing_bindings.cpp
   cpp/linalg.cpp cpp/surfaces.cpp cpp/frame.cpp cpp/contact.cpp cpp/laws.cpp cpp/torque.cpp
-  cpp/rotation.cpp cpp/schedule.cpp cpp/step_shell.cpp cpp/plant.cpp cpp/plant_bindings.cpp)
+  cpp/rotation.cpp cpp/schedule.cpp cpp/surface_estimate.cpp cpp/step_shell.cpp cpp/plant.cpp
+  cpp/plant_bindings.cpp)
 target_include_directories(_core SYSTEM PRIVATE
   "${HIC_PINOCCHIO_INCLUDE}" "${HIC_EIGEN_INCLUDE}" "${HIC_BOOST_INCLUDE}")
 # Pinocchio's joint variant needs Boost.MPL's larger lists, and its algorithms

@@ -1,8 +1,9 @@
-// hic._core.Surface, ContactParams, LawParams, PostureParams, Params,
-// DetectorState, State, Output: the typed structs of step_types.hpp and of
-// the concepts' headers for Python. Scalars are attributes, fixed arrays are
-// numpy views of the struct's own storage (writable for Params and State,
-// read-only for Output), alive as long as the struct. A concept's struct is
+// hic._core.Surface, ContactParams, LawParams, PostureParams, ScheduleParams,
+// EstimateParams, Params, DetectorState, EstimateState, State, Output: the
+// typed structs of step_types.hpp and of the concepts' headers for Python.
+// Scalars are attributes, fixed arrays are numpy views of the struct's own
+// storage (writable for Params and State, read-only for Output), alive as
+// long as the struct. A concept's struct is
 // bound from its field list (fields.hpp, HIC_BIND_FIELDS): adding a field
 // to the list adds it here.
 #include <nanobind/nanobind.h>
@@ -134,6 +135,19 @@ void bind_step_types(nb::module_& mod) {
   schedule.def(nb::init<>());
   HIC_BIND_FIELDS(hic::schedule::ScheduleParams, schedule, HIC_SCHEDULE_PARAMS)
   mod.attr("SCHEDULE_TABLE_MAX") = hic::schedule::TABLE_MAX;
+
+  namespace E = hic::surface_estimate;
+  nb::class_<E::EstimateParams> estimate_params(
+      mod, "EstimateParams",
+      "hic.control.surface_estimate.SurfaceEstimateParams (cpp/surface_estimate.hpp).");
+  estimate_params.def(nb::init<>());
+  HIC_BIND_FIELDS(E::EstimateParams, estimate_params, HIC_ESTIMATE_PARAMS)
+
+  nb::class_<E::EstimateState> estimate_state(
+      mod, "EstimateState",
+      "hic.control.surface_estimate.SurfaceEstimate (cpp/surface_estimate.hpp).");
+  estimate_state.def(nb::init<>());
+  HIC_BIND_FIELDS(E::EstimateState, estimate_state, HIC_ESTIMATE_STATE)
 
   nb::class_<S::Params> params(mod, "Params",
                                "Every constant of one compiled step (a StepDescription).");

@@ -14,6 +14,7 @@
 #include "laws.hpp"
 #include "schedule.hpp"
 #include "step.hpp"
+#include "surface_estimate.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
 
@@ -189,5 +190,35 @@ void bind_testing(nb::module_& parent) {
               high[i] = rows.high[i];
             }
             return nb::make_tuple(b, w, low, high, rows.unstable, rows.coupling);
+          });
+  namespace E = hic::surface_estimate;
+  mod.def("initial_surface_estimate", [](const E::EstimateParams& p) {
+    E::EstimateState s;
+    E::initial(p, &s);
+    return s;
+  });
+  mod.def("normal_at", [](const E::EstimateState& s, const Vec& x) {
+    Vec normal(3);
+    E::normal_at(s, x.data(), normal.data());
+    return normal;
+  });
+  mod.def("band_distance", [](const E::EstimateParams& p, const Vec& x) {
+    return E::band_distance(p, x.data());
+  });
+  mod.def(
+      "detector_distance",
+      [](const E::EstimateParams& p, const E::EstimateState& s, const Vec& x,
+         std::optional<double> gate) {
+        return E::detector_distance(p, s, x.data(), gate.has_value(), gate.value_or(0.0));
+      },
+      nb::arg("params"), nb::arg("state"), nb::arg("point"), nb::arg("distance_gate").none());
+  mod.def("update_surface_estimate",
+          [](const E::EstimateParams& p, const E::EstimateState& s, const Vec& position,
+             const Vec& velocity, const Vec& velocity_desired, const Vec& force,
+             bool in_contact) {
+            E::EstimateState next;
+            E::update(p, s, position.data(), velocity.data(), velocity_desired.data(),
+                      force.data(), in_contact, &next);
+            return next;
           });
 }

@@ -349,3 +349,171 @@ def test_gain_schedule_rows(m):
                 assert expected.coupling <= 1.0 + 1e-12
             seen.add(expected.unstable_rows != 0)
     assert seen == {False, True}  # the random cases include stable and unstable rows
+
+
+def _random_estimated_surface(rng: np.random.Generator, anchored: bool):
+    """An EstimatedSurface on a random prior, with settings that make every clamp reachable."""
+    from hic.model.estimated_surface import EstimatedSurface
+
+    normal = _unit(rng, 3)
+    prior = Plane(normal * rng.uniform(0.5, 3.0), rng.uniform(-1.0, 1.0))
+    return EstimatedSurface(
+        prior,
+        tilt_uncertainty_deg=rng.uniform(2.0, 30.0),
+        offset_uncertainty_m=rng.uniform(0.0, 0.02),
+        anchor=rng.normal(size=3) * 0.3 if anchored else None,
+        forgetting_factor=rng.uniform(0.8, 0.995),
+        min_force_n=rng.uniform(0.5, 3.0),
+        min_slip_speed_m_s=rng.uniform(0.002, 0.01),
+        max_friction=rng.uniform(0.2, 1.5),
+        max_normal_rate_deg_s=rng.choice([5.0, 60.0, 720.0]),
+        max_curvature_1_m=rng.choice([0.5, 5.0, 100.0]),
+    )
+
+
+def _random_surface_estimate(rng: np.random.Generator, params):
+    """A random estimate near the prior: inside the band or on its edges, flat or curved."""
+    from hic.control.surface_estimate import SurfaceEstimate
+
+    n0, tilt = params.prior_normal, np.arccos(params.cos_tilt)
+    side = rng.normal(size=3)
+    side = side - (side @ n0) * n0
+    side = side / np.linalg.norm(side)
+    angle = tilt * rng.choice([0.0, 0.5, 0.999, 1.0])  # on the cone's edge too
+    normal = np.cos(angle) * n0 + np.sin(angle) * side
+    point = params.prior_point + rng.normal(size=3) * 0.05
+    point = point + rng.uniform(-2.0, 2.0) * params.offset_uncertainty * n0
+    rate = rng.normal(size=3) * rng.choice([0.0, 0.05, 3.0, 30.0])
+    rate = rate - (rate @ normal) * normal
+    curvature = float(rng.choice([0.0, 1.0, -1.0])) * rng.uniform(0.0, 1.2) * params.max_curvature
+    measurements = int(rng.choice([0, 0, params.burn_in, params.burn_in + 3]))
+    return SurfaceEstimate(normal, point, rate, curvature, measurements, bool(rng.integers(2)))
+
+
+def test_surface_estimate_update_band_and_detector_distance():
+    """The estimator's tick, its normal at x, the band and the detector's distance."""
+    from hic.control.backends.native_structs import native_surface_estimate
+    from hic.control.surface_estimate import (
+        SurfaceEstimateParams,
+        band_distance,
+        detector_distance,
+        initial_estimate,
+        normal_at,
+        update_surface_estimate,
+    )
+
+    rng = np.random.default_rng(50)
+    seen: set[str] = set()
+    for trial in range(600):
+        surface = _random_estimated_surface(rng, anchored=trial % 2 == 0)
+        params = SurfaceEstimateParams.of(surface, float(rng.choice([0.001, 0.002])))
+        native = native_surface_estimate(params)
+        _assert_same_estimate(T.initial_surface_estimate(native), initial_estimate(params))
+        state = _random_surface_estimate(rng, params)
+        native_state = fill(_core.EstimateState(), state)
+        # x near the estimate's plane, in the band or out of it
+        position = state.point + rng.normal(size=3) * rng.choice([0.002, 0.05, 0.3])
+        np.testing.assert_allclose(
+            T.normal_at(native_state, position), normal_at(state, position), rtol=0, atol=ATOL
+        )
+        assert abs(T.band_distance(native, position) - band_distance(params, position)) <= ATOL
+        for gate in (None, 0.005, 0.05):
+            expected = detector_distance(params, state, position, gate)
+            actual = T.detector_distance(native, native_state, position, gate)
+            assert abs(actual - expected) <= ATOL
+            if gate is not None:
+                band = band_distance(params, position)
+                seen.add("clear" if band < -gate else "gate edge" if expected == -gate else "band")
+        # ẋ sliding or not, mostly along the surface or into it (an impact);
+        # the path sliding or not; a reaction above min_force or not.
+        speed = params.min_slip_speed * rng.choice([0.3, 1.5, 20.0])
+        velocity = _unit(rng, 3) * speed
+        into = rng.uniform(0.8, 1.0) if trial % 5 else rng.uniform(-3.0, 0.0)
+        velocity = velocity - (velocity @ state.normal) * state.normal * into
+        velocity_desired = velocity * (0.1 if trial % 11 == 0 else rng.uniform(0.5, 1.5))
+        force = (state.normal + rng.normal(size=3) * rng.choice([0.02, 0.4])) * rng.choice(
+            [0.3, 2.0, 15.0]
+        )
+        in_contact = trial % 7 != 0
+        args = (position, velocity, velocity_desired, force, in_contact)
+        expected_next = update_surface_estimate(params, state, *args)
+        _assert_same_estimate(T.update_surface_estimate(native, native_state, *args), expected_next)
+        seen |= _estimate_cases(params, state, expected_next, *args)
+    assert seen >= {
+        "clear",
+        "gate edge",
+        "band",
+        "out of contact",
+        "at rest",
+        "path at rest",
+        "below min_force",
+        "beyond max_friction",
+        "measured",
+        "curvature updated",
+        "curvature clamped",
+        "curvature held (burn-in)",
+        "curvature held",
+        "cone",
+        "step limit",
+        "rate limit",
+        "offset clamp",
+    }, seen
+
+
+def test_surface_estimate_params_have_one_field_list():
+    """Every constant of SurfaceEstimateParams is a field of the C++ EstimateParams, and back."""
+    import dataclasses
+
+    from hic.control import surface_estimate
+
+    python = {field.name for field in dataclasses.fields(surface_estimate.SurfaceEstimateParams)}
+    constants = {"enabled", "curvature_reference_speed", "curvature_innovation_max"}
+    assert set(_core.EstimateParams.FIELDS) == python | constants
+    assert _core.EstimateState.FIELDS == surface_estimate.SurfaceEstimate._fields
+
+
+def _assert_same_estimate(native, expected) -> None:
+    np.testing.assert_allclose(native.normal, expected.normal, rtol=0, atol=ATOL)
+    np.testing.assert_allclose(native.point, expected.point, rtol=0, atol=ATOL)
+    np.testing.assert_allclose(native.normal_rate, expected.normal_rate, rtol=0, atol=ATOL)
+    assert abs(native.curvature - expected.curvature) <= ATOL * max(1.0, abs(expected.curvature))
+    assert native.measurements == expected.measurements
+    assert native.measured == expected.measured
+
+
+def _estimate_cases(params, state, after, position, velocity, velocity_desired, force, in_contact):
+    """Which branches of update_surface_estimate a tick took (for the coverage check)."""
+    if not in_contact:
+        return {"out of contact"}
+    cases = set()
+    speed = np.linalg.norm(velocity)
+    if after.measured:
+        cases.add("measured")
+    elif speed < params.min_slip_speed:
+        cases.add("at rest")
+    elif np.linalg.norm(velocity_desired) < params.min_slip_speed:
+        cases.add("path at rest")
+    else:
+        slip = velocity / speed
+        across = np.linalg.norm(force - (force @ slip) * slip)
+        cases.add("below min_force" if across < params.min_force else "beyond max_friction")
+    if after.curvature != state.curvature:
+        cases.add("curvature updated")
+        if abs(after.curvature) == params.max_curvature:
+            cases.add("curvature clamped")
+    elif after.measured:
+        cases.add(
+            "curvature held (burn-in)" if state.measurements < params.burn_in else "curvature held"
+        )
+    tilt = np.arccos(np.clip(after.normal @ params.prior_normal, -1.0, 1.0))
+    if abs(tilt - np.arccos(params.cos_tilt)) < 1e-9:
+        cases.add("cone")
+    turn = np.arccos(np.clip(after.normal @ state.normal, -1.0, 1.0))
+    if abs(turn - params.max_step) < 1e-9:
+        cases.add("step limit")
+    if abs(np.linalg.norm(after.normal_rate) - params.max_rate) < 1e-9 * params.max_rate:
+        cases.add("rate limit")
+    residual = after.normal @ (position - state.point)
+    if not np.array_equal(after.point, position - params.forgetting * residual * after.normal):
+        cases.add("offset clamp")
+    return cases

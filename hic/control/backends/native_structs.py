@@ -2,7 +2,8 @@
 
 Each concept's C++ struct (``cpp/contact.hpp`` ContactParams,
 ``cpp/surfaces.hpp`` Surface, ``cpp/laws.hpp`` LawParams,
-``cpp/torque.hpp`` PostureParams) is declared once by a field list whose
+``cpp/torque.hpp`` PostureParams, ``cpp/schedule.hpp`` ScheduleParams,
+``cpp/surface_estimate.hpp`` EstimateParams) is declared once by a field list whose
 names are the Python parameters' names, and is bound with ``FIELDS``, those
 names in order. :func:`fill` copies them generically, so adding an option
 to a concept touches its Python module and its C++ header and source, not
@@ -18,6 +19,11 @@ import numpy as np
 
 from hic.control.gain_schedule import GainSchedule
 from hic.control.step import StepDescription
+from hic.control.surface_estimate import (
+    CURVATURE_INNOVATION_MAX,
+    CURVATURE_REFERENCE_SPEED,
+    SurfaceEstimateParams,
+)
 from hic.exceptions import HicError, InvalidParameter
 from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
@@ -135,9 +141,9 @@ def native_surface(surface: Surface | None) -> Any:
 def native_params(description: StepDescription) -> Any:
     """The ``hic._core.Params`` of a description (every constant of the step).
 
-    The concepts' own structs (contact, surface, law, posture) are filled
-    by name from their Python parameters (:func:`fill`); the rest is the
-    step's shape and gains.
+    The concepts' own structs (contact, surface, law, posture, schedule)
+    are filled by name from their Python parameters (:func:`fill`); the
+    rest is the step's shape and gains.
     """
     from hic import _core
 
@@ -190,4 +196,31 @@ def native_schedule(schedule: GainSchedule | None) -> Any:
     return fill(native, values, schedule, table)
 
 
-__all__ = ["UnfilledNativeField", "fill", "native_params", "native_schedule", "native_surface"]
+def native_surface_estimate(params: SurfaceEstimateParams | None) -> Any:
+    """The ``hic._core.EstimateParams`` of the estimator's constants (disabled for None).
+
+    With the module's constants of the curvature's update, so that C++
+    repeats no number of :mod:`hic.control.surface_estimate`.
+    """
+    from hic import _core
+
+    native = _core.EstimateParams()
+    if params is None:
+        native.enabled = False
+        return native
+    constants = {
+        "enabled": True,
+        "curvature_reference_speed": CURVATURE_REFERENCE_SPEED,
+        "curvature_innovation_max": CURVATURE_INNOVATION_MAX,
+    }
+    return fill(native, constants, params)
+
+
+__all__ = [
+    "UnfilledNativeField",
+    "fill",
+    "native_params",
+    "native_schedule",
+    "native_surface",
+    "native_surface_estimate",
+]
