@@ -40,6 +40,7 @@
 #include "rotation.hpp"
 #include "step.hpp"
 #include "step_shell.hpp"
+#include "surface_estimate.hpp"
 
 namespace nb = nanobind;
 namespace pin = pinocchio;
@@ -77,6 +78,15 @@ class Step : public hic::shell::Kernel {
     jacobian_ = pin::Data::Matrix6x::Zero(6, model_.nv);  // getFrameJacobian writes the support only
     mass_ = Eigen::MatrixXd::Zero(model_.nv, model_.nv);
     identity_ = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>::Identity();
+    reset();
+  }
+
+  // The state of a step that has not run: nothing held, the surface
+  // estimate (if any) at the prior.
+  void reset() {
+    state_ = S::State();
+    if (params_.surface_estimate.enabled)
+      hic::surface_estimate::initial(params_.surface_estimate, &state_.surface_estimate);
   }
 
   int nq() const { return model_.nq; }
@@ -232,6 +242,8 @@ NB_MODULE(_core, mod) {
            nb::arg("acceleration_desired").noconvert(), nb::arg("force_desired"),
            nb::arg("rotation_desired").noconvert(),
            "One step on a force and R_d the caller validated.")
+      .def("reset", &Step::reset,
+           "Forget the state; the surface estimate (if any) starts again at the prior.")
       .def("terms", &Step::terms, nb::arg("q"), nb::arg("v"));
   bind_testing(mod);
   bind_plant(mod);

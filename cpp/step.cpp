@@ -12,6 +12,7 @@
 #include "linalg.hpp"
 #include "rotation.hpp"
 #include "schedule.hpp"
+#include "surface_estimate.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
 
@@ -82,14 +83,25 @@ int task_dynamics(const Params& p, const Inputs& in, const Terms& t, Output& o) 
   return STATUS_OK;
 }
 
-// Ṙ (into out.rotation_rate) and its terms: acc_c += Ṙ ẋ_d, frv = Ṙ ẋ.
-int rotating_frame(const Params& p, const Inputs& in, const double* normal3, double planar_norm,
-                   const double* Rk, Output& o, double* acc_c, double* frv) {
+// ẋ, translation, padded to 3-D (z = 0 for a planar task) [m/s].
+void point_velocity(const Params& p, const Output& o, double* vp) {
+  for (int i = 0; i < 3; ++i) vp[i] = i < p.k ? o.velocity[i] : 0.0;
+}
+
+// Ṙ (into out.rotation_rate) and its terms: acc_c += Ṙ ẋ_d, frv = Ṙ ẋ. The
+// normal's rate is the surface's at x, or the estimate's ω_e.
+int rotating_frame(const Params& p, const State& st, const Inputs& in, const double* normal3,
+                   double planar_norm, const double* Rk, Output& o, double* acc_c,
+                   double* frv) {
   const int m = p.m, k = p.k;
-  double vp[3] = {0.0, 0.0, 0.0};  // ẋ, translation, padded to 3D
-  for (int i = 0; i < k; ++i) vp[i] = o.velocity[i];
   double nrate3[3];
-  if (!surfaces::normal_rate(p.surface, o.position, vp, nrate3)) return STATUS_DEGENERATE;
+  if (p.surface_estimate.enabled) {
+    for (int i = 0; i < 3; ++i) nrate3[i] = st.surface_estimate.normal_rate[i];
+  } else {
+    double vp[3];
+    point_velocity(p, o, vp);
+    if (!surfaces::normal_rate(p.surface, o.position, vp, nrate3)) return STATUS_DEGENERATE;
+  }
   double nrate[K_MAX];
   frame::task_normal_rate(normal3, nrate3, k, planar_norm, nrate);
   double Rdot_k[K_MAX * K_MAX];
@@ -116,10 +128,11 @@ namespace {
 // What the parts of one step hand each other before the commit.
 struct Scratch {
   double tangent[K_MAX];      // the constraint frame's tangent, to hold
-  double distance;            // δ [m]
+  double distance;            // δ [m] (of the known surface)
   double acc_c[M_MAX];        // r̈_d = R ẍ_d (+ Ṙ ẋ_d)
   double frv[M_MAX] = {};     // Ṙ ẋ
   contact::Decision decision;
+  surface_estimate::EstimateState surface_next;  // the estimate after this tick (when enabled)
   double force_world[M_MAX] = {};  // the tared force fed back, world [N]
   double force_c[M_MAX];           // R of it [N]
   double s[M_MAX], sf[M_MAX];      // S, S̃ of Eq. (11)
@@ -132,13 +145,18 @@ struct Scratch {
 };
 
 // The surface and the constraint frame, Eqs. (2)-(5): R (into out.rotation),
-// Ṙ (out.rotation_rate), r̈_d and Ṙ ẋ.
+// Ṙ (out.rotation_rate), r̈_d and Ṙ ẋ. Estimating the surface, n̂ is the last
+// tick's estimate's at x and Ṙ is computed as on a curved surface.
 int constraint_frame(const Params& p, const State& st, const Inputs& in, Output& o,
                      Scratch& w) {
   const int m = p.m, k = p.k;
+  const bool estimating = p.surface_estimate.enabled;
   double normal3[3];
-  if (!surfaces::distance_and_normal(p.surface, o.position, &w.distance, normal3))
+  if (estimating) {
+    surface_estimate::normal_at(st.surface_estimate, o.position, normal3);
+  } else if (!surfaces::distance_and_normal(p.surface, o.position, &w.distance, normal3)) {
     return STATUS_DEGENERATE;
+  }
   double normal[K_MAX], planar_norm;
   if (!frame::task_normal(normal3, k, normal, &planar_norm)) return STATUS_DEGENERATE;
   double Rk[K_MAX * K_MAX];
@@ -148,8 +166,8 @@ int constraint_frame(const Params& p, const State& st, const Inputs& in, Output&
   frame::expand_to_task(Rk, k, m, R);
   matvec(R, in.acceleration_desired, w.acc_c, m, m);
   for (int i = 0; i < m * m; ++i) o.rotation_rate[i] = 0.0;
-  bool still = false;  // Ṙ = 0: a plane, and no turn of ẋ_d
-  if (p.surface.flat()) {
+  bool still = false;  // Ṙ = 0: a plane (not estimated), and no turn of ẋ_d
+  if (p.surface.flat() && !estimating) {
     still = k == 2;
     if (!still) {
       still = true;
@@ -158,19 +176,37 @@ int constraint_frame(const Params& p, const State& st, const Inputs& in, Output&
     }
   }
   if (p.rotating_frame_terms && !still)
-    return rotating_frame(p, in, normal3, planar_norm, Rk, o, w.acc_c, w.frv);
+    return rotating_frame(p, st, in, normal3, planar_norm, Rk, o, w.acc_c, w.frv);
   return STATUS_OK;
 }
 
 // Contact detection, the force in Σ^c, S of Eq. (11), the error of Eq. (13)
-// (into out.error_world) and the bracket of Eq. (12).
+// (into out.error_world) and the bracket of Eq. (12). Estimating the
+// surface, the detector gets the band's (or the estimate's) distance, and
+// the estimate learns from this tick's tared force before any projection.
 void contact_and_bracket(const Params& p, const State& st, const Inputs& in,
                          const double* rotation_error, Output& o, Scratch& w) {
   const int m = p.m, k = p.k, nr = p.normal_row;
   const double* R = o.rotation;
-  contact::propose(p.contact, st.detector, in.force, R + nr * m, w.distance, k, &w.decision);
+  const surface_estimate::EstimateParams& e = p.surface_estimate;
+  const double distance =
+      e.enabled ? surface_estimate::detector_distance(e, st.surface_estimate, o.position,
+                                                      p.contact.has_distance_gate_m,
+                                                      p.contact.distance_gate_m)
+                : w.distance;
+  contact::propose(p.contact, st.detector, in.force, R + nr * m, distance, k, &w.decision);
   const bool in_contact = w.decision.in_contact;
   double* tared = w.decision.tared;
+  if (e.enabled) {  // x, ẋ, ẋ_d and the force padded to 3-D (planar: z = 0)
+    double vp[3], vdp[3], force3[3];
+    point_velocity(p, o, vp);
+    for (int i = 0; i < 3; ++i) {
+      vdp[i] = i < k ? in.velocity_desired[i] : 0.0;
+      force3[i] = i < k ? tared[i] : 0.0;
+    }
+    surface_estimate::update(e, st.surface_estimate, o.position, vp, vdp, force3, in_contact,
+                             &w.surface_next);
+  }
   if (p.normal_only_feedback) {  // feed back λ n̂ only (tangential_force_feedback)
     double along = 0.0;
     for (int i = 0; i < k; ++i) along += tared[i] * R[nr * m + i];
@@ -327,6 +363,18 @@ void commit(const Params& p, State& st, const Inputs& in, const Terms& t, Output
     }
     o.coupling[0] = w.rows.coupling;
   }
+  if (p.surface_estimate.enabled) {
+    const surface_estimate::EstimateState& e = w.surface_next;
+    st.surface_estimate = e;
+    for (int i = 0; i < 3; ++i) {
+      o.surface_normal[i] = e.normal[i];
+      o.surface_point[i] = e.point[i];
+      o.surface_rate[i] = e.normal_rate[i];
+    }
+    o.surface_curvature[0] = e.curvature;
+    o.surface_counts[0] = e.measurements;
+    o.surface_counts[1] = e.measured ? 1.0 : 0.0;
+  }
 }
 
 }  // namespace
@@ -360,7 +408,8 @@ Output::Output(int m, int nv, int nq) {
                       &rotation_rate, &error_world, &velocity, &inertia, &bias_force, &minv_jt,
                       &jacobian, &mass_matrix, &q, &v, &position, &ee_rotation, &jacobian_dot_v,
                       &nonlinear_effects, &estimate, &damping, &row_inertia, &damping_low,
-                      &damping_high, &coupling};
+                      &damping_high, &coupling, &surface_normal, &surface_point,
+                      &surface_rate, &surface_curvature, &surface_counts};
   const Field layout[] = {
       {"tau", 0, {nv}},
       {"tau_unsaturated", 0, {nv}},
@@ -387,6 +436,11 @@ Output::Output(int m, int nv, int nq) {
       {"damping_low", 0, {m}},
       {"damping_high", 0, {m}},
       {"coupling", 0, {1}},
+      {"surface_normal", 0, {3}},
+      {"surface_point", 0, {3}},
+      {"surface_rate", 0, {3}},
+      {"surface_curvature", 0, {1}},
+      {"surface_counts", 0, {2}},
   };
   int offset = 0;
   for (const Field& field : layout) {

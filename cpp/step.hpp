@@ -4,6 +4,7 @@
 //
 //   task dynamics, Eq. (9)                         (here)
 //   surface δ, n̂, ṅ                                surfaces.cpp
+//   or the surface estimated online, n̂_e, ω_e      surface_estimate.cpp
 //   constraint frame R, Ṙ, Eqs. (2)-(5)            frame.cpp
 //   contact detection σ, Eq. (11)                  contact.cpp
 //   selection S, S̃, Eq. (11); Eq. (12); the law    laws.cpp

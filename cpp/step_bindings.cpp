@@ -170,7 +170,8 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("contact", &S::Params::contact)
       .def_rw("control_period", &S::Params::control_period)
       .def_rw("normal_only_feedback", &S::Params::normal_only_feedback)
-      .def_rw("schedule", &S::Params::schedule);
+      .def_rw("schedule", &S::Params::schedule)
+      .def_rw("surface_estimate", &S::Params::surface_estimate);
   array(params, "damping_free", &S::Params::damping_free, "B_d out of contact (m used).");
   array(params, "damping_contact", &S::Params::damping_contact, "B_d in contact (m used).");
   array(params, "stiffness", &S::Params::stiffness, "K_d (m used).");
@@ -189,6 +190,7 @@ void bind_step_types(nb::module_& mod) {
       .def_rw("has_previous", &S::State::has_previous)
       .def_rw("has_applied", &S::State::has_applied)
       .def_rw("safe_mode", &S::State::safe_mode)
+      .def_rw("surface_estimate", &S::State::surface_estimate)
       .def("reset", [](S::State& s) { s = S::State(); }, "Forget everything.");
   array(state, "tangent", &S::State::tangent, "The held tangent (k used).");
   array(state, "previous_velocity", &S::State::previous_velocity, "DOB: ẋ of the last step.");

@@ -13,6 +13,7 @@
 #include "dimensions.hpp"
 #include "laws.hpp"
 #include "schedule.hpp"
+#include "surface_estimate.hpp"
 #include "surfaces.hpp"
 #include "torque.hpp"
 
@@ -57,6 +58,9 @@ struct Params {
   double effort_limit[NV_MAX] = {};
   bool normal_only_feedback = false;
   hic::schedule::ScheduleParams schedule;  // the gains of each tick (gain_schedule)
+  // The surface estimated online (an EstimatedSurface; `surface` is then its
+  // prior plane, unused by the step): disabled for a known surface.
+  hic::surface_estimate::EstimateParams surface_estimate;
 };
 
 // What the step remembers between ticks.
@@ -74,6 +78,10 @@ struct State {
   double z2[M_MAX] = {};
   double force_last[K_MAX] = {};  // the last force the step used
   bool safe_mode = false;         // scheduled gains from now on (the watchdog's "safe")
+  // The estimated surface after the last committed step, when
+  // Params.surface_estimate is enabled (hic._core.Step starts it, and its
+  // reset() restarts it, at the prior: surface_estimate::initial).
+  hic::surface_estimate::EstimateState surface_estimate;
 };
 
 // The results of one step, in one contiguous buffer (so that Python copies a
@@ -97,6 +105,8 @@ class Output {
   double *error_world, *velocity, *inertia, *bias_force, *minv_jt, *jacobian, *mass_matrix;
   double *q, *v, *position, *ee_rotation, *jacobian_dot_v, *nonlinear_effects, *estimate;
   double *damping, *row_inertia, *damping_low, *damping_high, *coupling;  // gain_schedule
+  // surface_estimate (when enabled): n̂_e, p_e, ω_e, κ, (measurements, measured as 0/1)
+  double *surface_normal, *surface_point, *surface_rate, *surface_curvature, *surface_counts;
 
   bool in_contact = false, saturated = false, contact_gated = false, first_contact = false;
   bool inertia_regularized = false;

@@ -268,6 +268,166 @@ class ScheduleParams:
 
 SCHEDULE_TABLE_MAX: int = 64
 
+class EstimateParams:
+    """hic.control.surface_estimate.SurfaceEstimateParams (cpp/surface_estimate.hpp)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def enabled(self) -> bool:
+        """Estimate the surface (an EstimatedSurface)."""
+
+    @enabled.setter
+    def enabled(self, arg: bool, /) -> None: ...
+    @property
+    def prior_normal(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """The prior's unit normal n̂_0, world."""
+
+    @property
+    def prior_point(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """A point of the prior (the anchor's foot) [m]."""
+
+    @property
+    def has_anchor(self) -> bool:
+        """The band widens with the tilt from prior_point."""
+
+    @has_anchor.setter
+    def has_anchor(self, arg: bool, /) -> None: ...
+    @property
+    def cos_tilt(self) -> float:
+        """The cosine of θ, the tilt uncertainty."""
+
+    @cos_tilt.setter
+    def cos_tilt(self, arg: float, /) -> None: ...
+    @property
+    def tan_tilt(self) -> float:
+        """The tangent of θ."""
+
+    @tan_tilt.setter
+    def tan_tilt(self, arg: float, /) -> None: ...
+    @property
+    def offset_uncertainty(self) -> float:
+        """The band's offset d [m]."""
+
+    @offset_uncertainty.setter
+    def offset_uncertainty(self, arg: float, /) -> None: ...
+    @property
+    def forgetting(self) -> float:
+        """The forgetting factor λ_f per tick."""
+
+    @forgetting.setter
+    def forgetting(self, arg: float, /) -> None: ...
+    @property
+    def alpha(self) -> float:
+        """The tracker's normal gain."""
+
+    @alpha.setter
+    def alpha(self, arg: float, /) -> None: ...
+    @property
+    def beta(self) -> float:
+        """The tracker's curvature gain."""
+
+    @beta.setter
+    def beta(self, arg: float, /) -> None: ...
+    @property
+    def burn_in(self) -> int:
+        """Samples before κ adapts."""
+
+    @burn_in.setter
+    def burn_in(self, arg: int, /) -> None: ...
+    @property
+    def min_force(self) -> float:
+        """The least force across the slip for a sample [N]."""
+
+    @min_force.setter
+    def min_force(self, arg: float, /) -> None: ...
+    @property
+    def max_friction(self) -> float:
+        """μ_max: a larger force along the slip is no sample."""
+
+    @max_friction.setter
+    def max_friction(self, arg: float, /) -> None: ...
+    @property
+    def min_slip_speed(self) -> float:
+        """The least |ẋ| and |ẋ_d| for a sample [m/s]."""
+
+    @min_slip_speed.setter
+    def min_slip_speed(self, arg: float, /) -> None: ...
+    @property
+    def max_step(self) -> float:
+        """The largest turn of n̂ in one tick [rad]."""
+
+    @max_step.setter
+    def max_step(self, arg: float, /) -> None: ...
+    @property
+    def max_rate(self) -> float:
+        """The largest |dn̂/dt| [rad/s]."""
+
+    @max_rate.setter
+    def max_rate(self, arg: float, /) -> None: ...
+    @property
+    def max_curvature(self) -> float:
+        """The largest |κ| [1/m]."""
+
+    @max_curvature.setter
+    def max_curvature(self, arg: float, /) -> None: ...
+    @property
+    def control_period(self) -> float:
+        """The control period T [s]."""
+
+    @control_period.setter
+    def control_period(self, arg: float, /) -> None: ...
+    @property
+    def curvature_reference_speed(self) -> float:
+        """Below it κ's gain stops growing [m/s]."""
+
+    @curvature_reference_speed.setter
+    def curvature_reference_speed(self, arg: float, /) -> None: ...
+    @property
+    def curvature_innovation_max(self) -> float:
+        """The largest |e| on which κ adapts [rad]."""
+
+    @curvature_innovation_max.setter
+    def curvature_innovation_max(self, arg: float, /) -> None: ...
+
+    FIELDS: tuple = ...
+
+class EstimateState:
+    """hic.control.surface_estimate.SurfaceEstimate (cpp/surface_estimate.hpp)."""
+
+    def __init__(self) -> None: ...
+    @property
+    def normal(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """n̂_e, unit, world (into the material)."""
+
+    @property
+    def point(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """p_e, a point of the estimated surface [m]."""
+
+    @property
+    def normal_rate(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
+        """ω_e = dn̂_e/dt, world [1/s]."""
+
+    @property
+    def curvature(self) -> float:
+        """The local sphere's curvature κ [1/m]."""
+
+    @curvature.setter
+    def curvature(self, arg: float, /) -> None: ...
+    @property
+    def measurements(self) -> int:
+        """Force-and-slip samples used so far."""
+
+    @measurements.setter
+    def measurements(self, arg: int, /) -> None: ...
+    @property
+    def measured(self) -> bool:
+        """This tick's sample was used."""
+
+    @measured.setter
+    def measured(self, arg: bool, /) -> None: ...
+
+    FIELDS: tuple = ...
+
 class Params:
     """Every constant of one compiled step (a StepDescription)."""
 
@@ -348,6 +508,10 @@ class Params:
     def schedule(self) -> ScheduleParams: ...
     @schedule.setter
     def schedule(self, arg: ScheduleParams, /) -> None: ...
+    @property
+    def surface_estimate(self) -> EstimateParams: ...
+    @surface_estimate.setter
+    def surface_estimate(self, arg: EstimateParams, /) -> None: ...
     @property
     def damping_free(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """B_d out of contact (m used)."""
@@ -447,6 +611,10 @@ class State:
     def safe_mode(self) -> bool: ...
     @safe_mode.setter
     def safe_mode(self, arg: bool, /) -> None: ...
+    @property
+    def surface_estimate(self) -> EstimateState: ...
+    @surface_estimate.setter
+    def surface_estimate(self, arg: EstimateState, /) -> None: ...
     def reset(self) -> None:
         """Forget everything."""
 
@@ -650,6 +818,9 @@ class Step(Kernel):
         ],
     ) -> tuple:
         """One step on a force and R_d the caller validated."""
+
+    def reset(self) -> None:
+        """Forget the state; the surface estimate (if any) starts again at the prior."""
 
     def terms(
         self,

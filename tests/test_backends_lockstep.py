@@ -86,6 +86,7 @@ class _Lockstep(hic.HybridImpedanceController):
                 np.testing.assert_allclose(a, e, rtol=1e-12, atol=ATOL, err_msg=f"gains {tick}")
             assert abs(actual.gains.coupling - expected.gains.coupling) <= 1e-12
             self.unstable_ticks += expected.unstable_rows != 0
+        _assert_same_estimate(actual.surface_estimate, expected.surface_estimate, f"tick {tick}")
         _assert_same_state(self.twin.state, self.state, tick)
         self.ticks += 1
         self.contact_ticks += expected.in_contact
@@ -104,6 +105,25 @@ def _assert_same_state(actual, expected, tick):
         assert (a is None) == (e is None), f"state.{name} at tick {tick}"
         if e is not None:
             np.testing.assert_allclose(a, e, rtol=0, atol=ATOL, err_msg=f"state.{name} {tick}")
+    _assert_same_estimate(actual.surface_estimate, expected.surface_estimate, f"state {tick}")
+
+
+def _assert_same_estimate(actual, expected, where: str) -> None:
+    """Two surface estimates (hic.control.surface_estimate.SurfaceEstimate) agree, or both None."""
+    assert (actual is None) == (expected is None), f"surface_estimate at {where}"
+    if expected is None:
+        return
+    for name in ("normal", "point", "normal_rate"):
+        np.testing.assert_allclose(
+            getattr(actual, name),
+            getattr(expected, name),
+            rtol=0,
+            atol=ATOL,
+            err_msg=f"surface_estimate.{name} at {where}",
+        )
+    assert abs(actual.curvature - expected.curvature) <= ATOL * max(1.0, abs(expected.curvature))
+    assert actual.measurements == expected.measurements, f"measurements at {where}"
+    assert actual.measured == expected.measured, f"measured at {where}"
 
 
 @pytest.fixture
@@ -420,3 +440,158 @@ def test_a_copied_fast_controller_steps_on_its_own_buffers():
     twin.reset()
     assert twin._step.state.tangent is None
     assert fast._step.state.tangent is not None  # the original keeps its state
+
+
+def _tilted_plane(plane: hic.Plane, pivot: np.ndarray, axis: np.ndarray, degrees: float):
+    """``plane`` turned by ``degrees`` about ``axis`` (unit) through ``pivot`` (on it)."""
+    normal, angle = plane.unit_normal, np.radians(degrees)
+    turned = (
+        np.cos(angle) * normal
+        + np.sin(angle) * np.cross(axis, normal)
+        + (1.0 - np.cos(angle)) * (axis @ normal) * axis
+    )
+    return hic.Plane(turned, -float(turned @ pivot))
+
+
+def _estimated(prior: hic.Plane, anchor: np.ndarray, tilt_deg: float):
+    from hic.model.estimated_surface import EstimatedSurface
+
+    return EstimatedSurface(prior, tilt_deg, 0.01, anchor=anchor)
+
+
+FORCE_NOISE_N = 0.3
+"""σ of the simulated force sensor's noise in the estimated-surface runs [N]."""
+
+
+@pytest.mark.parametrize("law", ["model_based", "dob"])
+def test_planar_estimated_surface_in_lockstep(law):
+    """m = 2: the paper's plane as the prior of a surface tilted 10°, friction and noise."""
+    from hic.sim.sensing import FaultySensor, SensorFaults
+
+    robot = hic.load_robot("planar_2link")
+    prior = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    start = robot.frame_position(q0)
+    pivot = start - prior.signed_distance(start) * prior.unit_normal
+    true = _tilted_plane(prior, pivot, np.array([0.0, 0.0, 1.0]), 10.0)
+    controller = _Lockstep(robot, _estimated(prior, pivot, 15.0), law=law)
+    assert controller.twin.backend == "native"
+    plant = hic.Plant(robot, hic.SpringEnvironment(true, 1e4, friction=0.3), q0, substeps=10)
+    trajectory = hic.LineTrajectory(
+        start[:2], start[:2] + np.array([-0.02, 0.1]), 1.0, force_normal=10.0
+    )
+    sensor = FaultySensor(SensorFaults(force_noise=FORCE_NOISE_N, seed=4), 2, 0.002)
+    hic.simulate(controller, plant, trajectory, 1.0, sensor)
+    assert controller.contact_ticks > 300
+    estimate = controller.twin.state.surface_estimate
+    assert estimate.measurements > 100  # it learned, and turned off the prior towards the truth
+    assert estimate.normal @ true.unit_normal > prior.unit_normal @ true.unit_normal
+
+
+class _EstimatingLockstep(_Lockstep):
+    """The lockstep pair told only a prior of the scenario's surface (an EstimatedSurface)."""
+
+    surface: ClassVar[object]
+
+    def __init__(self, robot, surface, *args, **kwargs) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(robot, type(self).surface, *args, **kwargs)
+
+
+def _scenario_prior(prepared) -> tuple[hic.Plane, np.ndarray, float]:
+    """A prior plane for the scenario's surface, its anchor and the tilt it needs [deg]."""
+    surface = prepared.scenario.surface
+    start = prepared.path.sample(getattr(prepared.path, "start_time", 0.0)).position[:3]
+    if isinstance(surface, hic.Plane):  # the plane tilted 10° about its path's start
+        pivot = start - surface.signed_distance(start) * surface.unit_normal
+        axis = np.cross(surface.unit_normal, [1.0, 0.0, 0.0])
+        return _tilted_plane(surface, pivot, axis / np.linalg.norm(axis), 10.0), pivot, 15.0
+    # the cylinder's tangent plane at its top; the arc runs ±30° from it
+    top = np.array([surface.point[0], surface.point[1], surface.point[2] + surface.radius])
+    return hic.Plane((0.0, 0.0, -1.0), float(top[2])), top, 40.0
+
+
+@pytest.mark.parametrize(
+    ("name", "law", "duration_s"),
+    [  # the arc's arm sticks under friction until about 3.1 s
+        ("panda_cylinder_arc", "model_based", 3.4),
+        ("panda_cylinder_arc", "dob", 3.4),
+        ("panda_tilted_plane", "model_based", 2.6),
+        ("ur5_tilted_plane", "dob", 2.6),
+    ],
+)
+def test_scenario_estimated_surface_in_lockstep(name, law, duration_s, monkeypatch):
+    """m = 3 (a cylinder's tangent plane) and m = 6 (a plane tilted 10°) as the prior.
+
+    With friction 0.3 and force noise, in free motion and in contact; the
+    estimate learns (on the cylinder, its curvature too).
+    """
+    from hic.sim.sensing import SensorFaults
+
+    _Lockstep.instances = []
+    prepared = prepare_scenario(SCENARIOS[name])
+    prior, anchor, tilt = _scenario_prior(prepared)
+    monkeypatch.setattr(
+        _EstimatingLockstep, "surface", _estimated(prior, anchor, tilt), raising=False
+    )
+    monkeypatch.setattr(scenarios_module, "HybridImpedanceController", _EstimatingLockstep)
+    case = scenario_cases(prepared.scenario)[0 if law == "model_based" else 1]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        run_scenario(
+            prepared,
+            case,
+            substeps=10,
+            duration_s=duration_s,
+            friction=0.3,
+            sensor_faults=SensorFaults(force_noise=FORCE_NOISE_N, seed=5),
+        )
+    (controller,) = _Lockstep.instances
+    assert controller.twin.backend == "native"
+    assert controller.contact_ticks > 50
+    estimate = controller.twin.state.surface_estimate
+    assert estimate.measurements > 20
+    if name == "panda_cylinder_arc":
+        assert estimate.curvature != 0.0  # the local sphere adapted too
+
+
+def test_known_surface_has_no_surface_estimate():
+    """A plain Plane: no estimate in the native output nor in its state."""
+    robot, fast, q0, reference = _planar_fast_pair()
+    output = fast.compute(q0, np.zeros(robot.nv), np.array([1.0, -20.0]), reference)
+    assert output.surface_estimate is None
+    assert fast.state.surface_estimate is None
+    assert dataclasses.asdict(output)["surface_estimate"] is None
+
+
+def test_estimated_surface_reset_and_copy_in_lockstep():
+    """reset() restarts the estimate at the prior; a copied native controller keeps its own."""
+    import copy
+
+    robot = hic.load_robot("planar_2link")
+    prior = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.39, 0.08], [0.0, 1.5])
+    start = robot.frame_position(q0)
+    pivot = start - prior.signed_distance(start) * prior.unit_normal
+    true = _tilted_plane(prior, pivot, np.array([0.0, 0.0, 1.0]), 10.0)
+    controller = _Lockstep(robot, _estimated(prior, pivot, 15.0), law="dob")
+    plant = hic.Plant(robot, hic.SpringEnvironment(true, 1e4, friction=0.3), q0, substeps=10)
+    trajectory = hic.LineTrajectory(
+        start[:2], start[:2] + np.array([-0.02, 0.1]), 1.0, force_normal=10.0
+    )
+    hic.simulate(controller, plant, trajectory, 0.4)
+    fast = controller.twin
+    assert fast.state.surface_estimate.measurements > 0
+    twin = copy.deepcopy(fast)
+    _assert_same_estimate(twin.state.surface_estimate, fast.state.surface_estimate, "copy")
+    now = plant.state
+    reference = trajectory.sample(now.time)
+    expected = fast.compute(now.q, now.v, now.contact_force[:2], reference)
+    actual = twin.compute(now.q, now.v, now.contact_force[:2], reference)
+    np.testing.assert_array_equal(actual.tau, expected.tau)
+    _assert_same_estimate(actual.surface_estimate, expected.surface_estimate, "copy step")
+    controller.reset()
+    fast.reset()
+    _assert_same_estimate(fast.state.surface_estimate, controller.state.surface_estimate, "reset")
+    assert fast.state.surface_estimate.measurements == 0
+    np.testing.assert_array_equal(fast.state.surface_estimate.normal, prior.unit_normal)
+    assert twin.state.surface_estimate.measurements > 0  # the copy keeps its own

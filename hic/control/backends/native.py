@@ -35,12 +35,15 @@ from hic.control.backends.native_structs import (
     fill,
     native_params,
     native_surface,
+    native_surface_estimate,
 )
 from hic.control.contact import BEHIND_SURFACE_FACTOR, OFF_FACTOR
 from hic.control.force_hold import ForceHold
 from hic.control.selection import Selection, compute_selection
 from hic.control.step import StepBackend, StepDescription, StepState, check_safe_mode
+from hic.control.surface_estimate import SurfaceEstimate
 from hic.model.description_checks import CONTINUOUS_JOINTS, PRISMATIC_JOINTS, REVOLUTE_JOINTS
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.surfaces import Cylinder, Plane, Sphere
 from hic.model.task_space import TaskAxes
 
@@ -122,8 +125,10 @@ def unsupported_reason(description: StepDescription) -> str | None:
         return (
             f"law {type(d.law.prototype).__name__} (only ModelBasedLaw and DisturbanceObserverLaw)"
         )
-    if type(d.surface) not in (Plane, Sphere, Cylinder):
-        return f"surface {type(d.surface).__name__} (only Plane, Sphere, Cylinder)"
+    if type(d.surface) not in (Plane, Sphere, Cylinder, EstimatedSurface):
+        return (
+            f"surface {type(d.surface).__name__} (only Plane, Sphere, Cylinder, EstimatedSurface)"
+        )
     robot = d.robot
     from hic import _core
 
@@ -198,6 +203,7 @@ class NativeStep(StepBackend):
             "_layout": layout,
             "_dob": self.dob,
             "_schedule": d.schedule is not None,
+            "_surface_estimate": d.surface_estimate is not None,
         }
         self._shell = native_shell.make_shell(self)
         # step() is the shell's one C++ call (no Python frame between
@@ -271,8 +277,11 @@ class NativeStep(StepBackend):
 
     # ------------------------------------------------------------------ state
     def reset(self) -> None:
-        """Forget every state: the law's, the held tangent, the detector's, the tare."""
-        self.kernel_state.reset()
+        """Forget every state: the law's, the held tangent, the detector's, the tare.
+
+        An estimated surface starts again at its prior.
+        """
+        self._native.reset()
         self.force_hold.reset()
 
     def tare(self, samples: np.ndarray) -> None:
@@ -314,6 +323,21 @@ class NativeStep(StepBackend):
             disturbance_estimate=st.estimate[: self.m].copy() if self.dob else None,
             force_held_ticks=self.force_hold.held_ticks,
             safe_mode=bool(st.safe_mode),
+            surface_estimate=self.surface_estimate(),
+        )
+
+    def surface_estimate(self) -> SurfaceEstimate | None:
+        """The compiled state's surface estimate, copied, or None with a known surface."""
+        if self.description.surface_estimate is None:
+            return None
+        estimate = self.kernel_state.surface_estimate
+        return SurfaceEstimate(
+            estimate.normal.copy(),
+            estimate.point.copy(),
+            estimate.normal_rate.copy(),
+            float(estimate.curvature),
+            int(estimate.measurements),
+            bool(estimate.measured),
         )
 
     def position_at(self, q: np.ndarray) -> np.ndarray:
@@ -331,5 +355,6 @@ __all__ = [
     "model_description",
     "native_params",
     "native_surface",
+    "native_surface_estimate",
     "unsupported_reason",
 ]

@@ -39,6 +39,7 @@ from hic.control.gain_schedule import ScheduledRows
 from hic.control.output import ControlOutput
 from hic.control.reference import TaskReference, validate_reference
 from hic.control.selection import Selection
+from hic.control.surface_estimate import SurfaceEstimate, normal_at
 from hic.exceptions import InvalidInput, NonFiniteResult, SingularConfiguration
 from hic.model.task_space import TaskDynamics
 
@@ -80,6 +81,9 @@ class NativeStep(Protocol):
 
     def position_at(self, q: np.ndarray) -> np.ndarray:
         """The end effector's position at ``q`` [m]."""
+
+    def surface_estimate(self) -> SurfaceEstimate | None:
+        """The compiled state's surface estimate, or None with a known surface."""
 
 
 class LazyControlOutput(ControlOutput):
@@ -184,6 +188,23 @@ def _gains(snapshot: dict[str, Any]) -> ScheduledRows | None:
 
 _GAIN_VIEWS = ("damping", "row_inertia", "damping_low", "damping_high", "coupling")
 _BUILDERS["gains"] = _gains
+
+
+def _surface_estimate(snapshot: dict[str, Any]) -> SurfaceEstimate | None:
+    if not snapshot["_surface_estimate"]:
+        return None
+    counts = _view("surface_counts")(snapshot)
+    return SurfaceEstimate(
+        _view("surface_normal")(snapshot),
+        _view("surface_point")(snapshot),
+        _view("surface_rate")(snapshot),
+        float(_view("surface_curvature")(snapshot)[0]),
+        int(counts[0]),
+        bool(counts[1]),
+    )
+
+
+_BUILDERS["surface_estimate"] = _surface_estimate
 
 
 def make_shell(backend: NativeStep) -> Any:
@@ -326,7 +347,12 @@ def _raise_failure(
     d = backend.description
     d.robot.validate_state(q, v)
     validate_reference(reference, d.robot.task_axes)
-    normal = d.surface.normal(backend.position_at(np.asarray(q)))
+    position = backend.position_at(np.asarray(q))
+    estimate = backend.surface_estimate()
+    if estimate is not None:  # the frame's normal is the estimate's
+        normal = normal_at(estimate, position)
+    else:
+        normal = d.surface.normal(position)
     frame = ConstraintFrame(d.robot.task_axes, d.min_tangential_speed)
     frame.propose(normal, np.asarray(reference.velocity)[:3])
     raise NonFiniteResult("the compiled control step")

@@ -25,6 +25,7 @@ from hic.control.surface_estimate import (
     SurfaceEstimateParams,
 )
 from hic.exceptions import HicError, InvalidParameter
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.surfaces import Cylinder, Plane, Sphere, Surface
 from hic.model.task_space import TaskAxes
 
@@ -141,9 +142,12 @@ def native_surface(surface: Surface | None) -> Any:
 def native_params(description: StepDescription) -> Any:
     """The ``hic._core.Params`` of a description (every constant of the step).
 
-    The concepts' own structs (contact, surface, law, posture, schedule)
-    are filled by name from their Python parameters (:func:`fill`); the
-    rest is the step's shape and gains.
+    The concepts' own structs (contact, surface, law, posture, schedule,
+    surface estimate) are filled by name from their Python parameters
+    (:func:`fill`); the rest is the step's shape and gains. An
+    :class:`~hic.model.estimated_surface.EstimatedSurface` is its prior
+    plane in ``surface`` (which the step then does not read) and its
+    estimator's constants in ``surface_estimate``.
     """
     from hic import _core
 
@@ -153,7 +157,8 @@ def native_params(description: StepDescription) -> Any:
     p.m, p.k, p.nv, p.nq, p.normal_row = m, d.force_dimension, nv, robot.nq, d.normal_row
     p.pose = robot.task_axes is TaskAxes.POSE
     p.rotating_frame_terms = d.rotating_frame_terms
-    p.surface = native_surface(d.surface)
+    surface = d.surface.prior if isinstance(d.surface, EstimatedSurface) else d.surface
+    p.surface = native_surface(surface)
     p.dob = d.law.kind == "dob"
     p.law = fill(_core.LawParams(), d.law)
     p.control_period = d.control_period
@@ -170,6 +175,7 @@ def native_params(description: StepDescription) -> Any:
         p.posture = fill(_core.PostureParams(), d.posture)
     p.normal_only_feedback = d.normal_only_feedback
     p.schedule = native_schedule(d.schedule)
+    p.surface_estimate = native_surface_estimate(d.surface_estimate)
     return p
 
 
