@@ -70,6 +70,17 @@ void clamp_point(const EstimateParams& p, const double* point, double* out) {
   }
 }
 
+// sphere_rate, scaled down to max_rate if faster (_limited_rate).
+void limited_rate(const EstimateParams& p, double curvature, const double* normal,
+                  const double* velocity, double* rate) {
+  sphere_rate(curvature, normal, velocity, rate);
+  const double rate_norm = std::sqrt(dot(rate, rate, 3));
+  if (rate_norm > p.max_rate) {
+    const double scale = p.max_rate / rate_norm;
+    for (int i = 0; i < 3; ++i) rate[i] = rate[i] * scale;
+  }
+}
+
 }  // namespace
 
 void initial(const EstimateParams& p, EstimateState* s) {
@@ -116,8 +127,9 @@ double detector_distance(const EstimateParams& p, const EstimateState& s, const 
 void update(const EstimateParams& p, const EstimateState& s, const double* position,
             const double* velocity, const double* velocity_desired, const double* force,
             bool in_contact, EstimateState* next) {
-  if (!in_contact) {
+  if (!in_contact) {  // held, its rate at this ẋ (the local sphere's, as normal_at)
     *next = s;
+    limited_rate(p, s.curvature, s.normal, velocity, next->normal_rate);
     next->measured = false;
     return;
   }
@@ -159,12 +171,7 @@ void update(const EstimateParams& p, const EstimateState& s, const double* posit
   limit_turn(normal, target, p.max_step);
   limit_turn(p.prior_normal, target, std::acos(p.cos_tilt));
   double rate[3];
-  sphere_rate(curvature, target, velocity, rate);
-  const double rate_norm = std::sqrt(dot(rate, rate, 3));
-  if (rate_norm > p.max_rate) {
-    const double scale = p.max_rate / rate_norm;
-    for (int i = 0; i < 3; ++i) rate[i] = rate[i] * scale;
-  }
+  limited_rate(p, curvature, target, velocity, rate);
   // The offset: the plane through the discounted mean of the contact points
   // met, its anchor moved to the contact point's foot.
   double relative[3], foot[3];

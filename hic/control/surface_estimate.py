@@ -310,11 +310,12 @@ def update_surface_estimate(
         in_contact: σ of this tick.
 
     Returns:
-        The estimate after this tick (``state`` unchanged out of contact,
-        but for ``measured``).
+        The estimate after this tick (out of contact ``state`` held, its
+        rate the local sphere's at this ẋ, ``measured`` False).
     """
-    if not in_contact:
-        return state._replace(measured=False)
+    if not in_contact:  # held, its rate at this ẋ (the local sphere's, as normal_at)
+        rate = _limited_rate(params, state.curvature, state.normal, velocity)
+        return state._replace(normal_rate=rate, measured=False)
     lam, period = params.forgetting, params.control_period
     normal, curvature = state.normal, state.curvature
     measured = False
@@ -344,10 +345,7 @@ def update_surface_estimate(
         target = normal
     target = _limit_turn(normal, target, params.max_step)
     target = _limit_turn(params.prior_normal, target, math.acos(params.cos_tilt))
-    rate = _rate(curvature, target, velocity)
-    rate_norm = math.sqrt(float(rate @ rate))
-    if rate_norm > params.max_rate:
-        rate = rate * (params.max_rate / rate_norm)
+    rate = _limited_rate(params, curvature, target, velocity)
     # The offset: the plane through the discounted mean of the contact points
     # met, its anchor moved to the contact point's foot.
     residual = float(target @ (position - state.point))
@@ -355,6 +353,17 @@ def update_surface_estimate(
     return SurfaceEstimate(
         target, point, rate, curvature, state.measurements + (1 if measured else 0), measured
     )
+
+
+def _limited_rate(
+    params: SurfaceEstimateParams, curvature: float, normal: np.ndarray, velocity: np.ndarray
+) -> np.ndarray:
+    """:func:`_rate`, scaled down to ``max_rate`` if faster."""
+    rate = _rate(curvature, normal, velocity)
+    rate_norm = math.sqrt(float(rate @ rate))
+    if rate_norm > params.max_rate:
+        rate = rate * (params.max_rate / rate_norm)
+    return rate
 
 
 def _rate(curvature: float, normal: np.ndarray, velocity: np.ndarray) -> np.ndarray:
