@@ -12,7 +12,8 @@ namespace hic::laws {
 // Python names (fields.hpp): hic.control.backends.native fills it by name.
 #define HIC_LAW_PARAMS(FIELD, ARRAY)                                              \
   ARRAY(double, q_numerator, 3, "(b0, b1, b2) of the Q-filter of Eq. (19) (DOB).") \
-  ARRAY(double, q_denominator, 3, "(1, a1, a2) of the same (DOB).")
+  ARRAY(double, q_denominator, 3, "(1, a1, a2) of the same (DOB).")                       \
+  FIELD(bool, hold_at_switch, false, "Hold Q f_dist on a tick where σ changes (DOB).")
 
 struct LawParams {
   HIC_DECLARE_FIELDS(HIC_LAW_PARAMS)

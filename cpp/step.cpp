@@ -252,7 +252,11 @@ int task_force(const Params& p, const State& st, Output& o, Scratch& w) {
     for (int i = 0; i < m; ++i) bias_c[i] = bias_c[i] - wfr[i];
     laws::model_based_force(Wc, w.s, w.acc_c, w.imp, bias_c, w.force_c, m, f);
   } else {
-    if (st.has_previous && st.has_applied) {  // f_dist of Eq. (16), Q of Eq. (19)
+    // On a tick where σ changes, Eq. (16)'s f^c (sampled at the end of a period
+    // in which λ jumped) is the impact, not a disturbance: with hold_at_switch
+    // Q f_dist is held (ObserverParams.hold_at_switch).
+    const bool held = p.law.hold_at_switch && w.decision.in_contact != st.detector.in_contact;
+    if (st.has_previous && st.has_applied && !held) {  // f_dist of Eq. (16), Q of Eq. (19)
       double accel[M_MAX];
       for (int i = 0; i < m; ++i)
         accel[i] = (o.velocity[i] - st.previous_velocity[i]) / p.control_period;

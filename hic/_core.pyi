@@ -186,7 +186,14 @@ class LawParams:
     def q_denominator(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None,))]:
         """(1, a1, a2) of the same (DOB)."""
 
-    FIELDS: tuple = ("q_numerator", "q_denominator")
+    @property
+    def hold_at_switch(self) -> bool:
+        """Hold Q f_dist on a tick where σ changes (DOB)."""
+
+    @hold_at_switch.setter
+    def hold_at_switch(self, arg: bool, /) -> None: ...
+
+    FIELDS: tuple = ...
 
 class PostureParams:
     """hic.control.posture.NullSpacePosture (cpp/torque.hpp)."""

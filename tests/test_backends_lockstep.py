@@ -595,3 +595,36 @@ def test_estimated_surface_reset_and_copy_in_lockstep():
     assert fast.state.surface_estimate.measurements == 0
     np.testing.assert_array_equal(fast.state.surface_estimate.normal, prior.unit_normal)
     assert twin.state.surface_estimate.measurements > 0  # the copy keeps its own
+
+
+def test_scheduled_dob_holds_its_estimate_through_touchdown_in_lockstep():
+    """ScheduledGains turn on the DOB's hold at the switch of σ, the same in both backends.
+
+    The paper's arm lands on a 1e6 N/m wall: on the tick σ changes, Eq. (16)
+    would read the impact as a disturbance; the held Q f_dist is the last
+    tick's (``ObserverParams.hold_at_switch``).
+    """
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    q0 = hic.solve_position_ik(robot, [0.38, -0.03], [0.0, 1.5])
+    gains = hic.ScheduledGains(environment_stiffness=(1e5, 1e6), stiffness=400.0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", hic.exceptions.ContactStabilityWarning)
+        controller = _Lockstep(robot, plane, gains, law="dob")
+    assert controller.law.params.hold_at_switch
+    outputs = []
+    plant = hic.Plant(robot, hic.SpringEnvironment(plane, 1e6), q0, substeps=40)
+    trajectory = hic.LineTrajectory([0.38, -0.03], [0.37, 0.23], 1.0, force_normal=20.0)
+    hic.simulate(
+        controller, plant, trajectory, 1.2, on_tick=lambda tick: outputs.append(tick.output)
+    )
+    switches = [
+        i for i in range(1, len(outputs)) if outputs[i].in_contact != outputs[i - 1].in_contact
+    ]
+    assert switches and controller.contact_ticks > 100
+    for i in switches:
+        np.testing.assert_array_equal(
+            outputs[i].disturbance_estimate, outputs[i - 1].disturbance_estimate
+        )
+    # Fixed gains keep the paper's observer: the estimate moves on the switch tick.
+    assert not hic.HybridImpedanceController(robot, plane, law="dob").law.params.hold_at_switch

@@ -31,8 +31,9 @@ from hic.control.constraint_frame import ConstraintFrame
 from hic.control.contact import ContactDetection, ContactDetector
 from hic.control.gain_monitor import GainMonitor, warn_schedule_table
 from hic.control.gain_schedule import make_gain_schedule
-from hic.control.gains import ImpedanceGains
+from hic.control.gains import ImpedanceGains, ObserverParams
 from hic.control.laws import ControlLaw, make_law
+from hic.control.laws.disturbance_observer import DisturbanceObserverLaw
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
@@ -43,6 +44,7 @@ from hic.control.stability import (
     effective_normal_inertia,
     stiffness_estimate,
 )
+from hic.control.stability.impact import DOB_MIN_IMPACT_TICKS, MIN_IMPACT_TICKS
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.supervisor import StepSupervisor
@@ -245,7 +247,12 @@ class HybridImpedanceController:
         fixed = scheduled.fixed_part() if scheduled is not None else self.gains
         assert isinstance(fixed, ImpedanceGains)
         self.control_period = check_positive("control_period", control_period)
-        self.law = make_law(law) if isinstance(law, str) else law
+        if isinstance(law, str) and law == "dob" and scheduled is not None:
+            # Scheduled gains: the observer holds Q f_dist across a switch of σ
+            # (ObserverParams.hold_at_switch); fixed gains keep the paper's.
+            self.law = make_law(law, ObserverParams(hold_at_switch=True))
+        else:
+            self.law = make_law(law) if isinstance(law, str) else law
         if not isinstance(self.law, ControlLaw):
             raise InvalidInput("law", "'model_based', 'dob' or a ControlLaw", repr(law))
         # self.law holds the law's parameters; the step runs its own copy of a
@@ -447,8 +454,13 @@ class HybridImpedanceController:
             [] if scheduled else [check_step_contact(self.description, stiffness, normal_inertia)]
         )
         if stiffness is not None:
+            params = getattr(self.law, "params", None)
+            unheld_dob = isinstance(self.law, DisturbanceObserverLaw) and not (
+                isinstance(params, ObserverParams) and params.hold_at_switch
+            )
+            ticks = DOB_MIN_IMPACT_TICKS if unheld_dob else MIN_IMPACT_TICKS
             messages.append(
-                describe_impact_limit(max(stiffness), normal_inertia, self.control_period)
+                describe_impact_limit(max(stiffness), normal_inertia, self.control_period, ticks)
             )
         for message in messages:
             if message is not None:

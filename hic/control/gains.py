@@ -186,10 +186,20 @@ class ObserverParams:
         prewarp: Pre-warp the bilinear transform so that the discrete filter's
             −3 dB frequency is exactly ``cutoff_hz``: the pole is then
             ``a = (2/T) tan(π f_c T) / √(√2 − 1)``, else ``2π f_c / √(√2 − 1)``.
+        hold_at_switch: On a tick where σ of Eq. (11) changes, keep the last
+            Q f_dist and do not feed that tick's f_dist to Q. Eq. (16) takes
+            r̈ from a backward difference over the last period but f^c at its
+            end; across a touch-down λ jumps inside the period (an impact of
+            2-3 ticks on k_e = 1e6 N/m), so f_dist of that tick is the
+            impact, tens of newtons, not a disturbance, and Q passes it on
+            as a pull off the surface. False (default): the paper's observer
+            as printed; :class:`~hic.ScheduledGains` turn it on for the
+            built-in ``"dob"`` law.
     """
 
     cutoff_hz: float = 60.0
     prewarp: bool = True
+    hold_at_switch: bool = False
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -197,6 +207,8 @@ class ObserverParams:
         )
         if not isinstance(self.prewarp, bool):
             raise InvalidGains("prewarp", "True or False", repr(self.prewarp))
+        if not isinstance(self.hold_at_switch, bool):
+            raise InvalidGains("hold_at_switch", "True or False", repr(self.hold_at_switch))
 
 
 __all__ = [

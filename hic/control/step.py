@@ -61,12 +61,15 @@ class LawDescription:
             name): its parameters; a backend steps a copy of a built-in law.
         q_numerator: (b0, b1, b2) of the Tustin-discretised Q-filter (DOB).
         q_denominator: (1, a1, a2) of the same (DOB).
+        hold_at_switch: The DOB holds Q f_dist on a tick where σ changes
+            (:attr:`~hic.control.gains.ObserverParams.hold_at_switch`).
     """
 
     kind: str
     prototype: ControlLaw
     q_numerator: tuple[float, float, float] = (0.0, 0.0, 0.0)
     q_denominator: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    hold_at_switch: bool = False
 
     @classmethod
     def of(cls, law: ControlLaw, task_dimension: int, control_period: float) -> LawDescription:
@@ -80,7 +83,7 @@ class LawDescription:
             )
             b0, b1, b2 = (float(x) for x in qfilter.numerator)
             a0, a1, a2 = (float(x) for x in qfilter.denominator)
-            return cls("dob", law, (b0, b1, b2), (a0, a1, a2))
+            return cls("dob", law, (b0, b1, b2), (a0, a1, a2), params.hold_at_switch)
         return cls("custom", law)
 
 

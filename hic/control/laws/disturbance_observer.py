@@ -90,6 +90,8 @@ class DisturbanceObserverLaw(ControlLaw):
         self._applied: np.ndarray | None = None
         self._estimate: np.ndarray | None = None
         self._pending: tuple[np.ndarray, np.ndarray | None, np.ndarray | None] | None = None
+        self._in_contact = False  # σ at the last committed step
+        self._pending_contact = False
 
     def setup(self, task_dimension: int, control_period: float) -> None:
         """Discretise Eq. (19) at the control rate (bilinear transform)."""
@@ -110,6 +112,8 @@ class DisturbanceObserverLaw(ControlLaw):
         self._previous_velocity = None
         self._applied = None
         self._pending = None
+        self._in_contact = False
+        self._pending_contact = False
 
     @property
     def qfilter(self) -> QFilter | None:
@@ -134,7 +138,12 @@ class DisturbanceObserverLaw(ControlLaw):
         velocity = dynamics.velocity
         disturbance = None
         estimate = self._estimate
-        if self._previous_velocity is not None and self._applied is not None:
+        in_contact = bool(inputs.selection.force.any())
+        switched = in_contact != self._in_contact
+        self._pending_contact = in_contact
+        if self.params.hold_at_switch and switched:
+            pass  # σ changed: f_dist of this tick is the impact; Q f_dist is held
+        elif self._previous_velocity is not None and self._applied is not None:
             # r̈ by a backward difference of the measured task velocity.
             acceleration = (velocity - self._previous_velocity) / self._period
             disturbance = compute_disturbance(
@@ -166,4 +175,5 @@ class DisturbanceObserverLaw(ControlLaw):
             self._estimate = estimate
         self._previous_velocity = velocity
         self._applied = task_force_world.copy()
+        self._in_contact = self._pending_contact
         self._pending = None

@@ -9,6 +9,10 @@ from hic.exceptions import InvalidParameter
 
 MIN_IMPACT_TICKS = 2.0
 """Control periods an elastic first impact must last for the controller to catch it."""
+DOB_MIN_IMPACT_TICKS = 3.0
+"""The same for the DOB law without ``ObserverParams.hold_at_switch``: Eq. (16) reads the
+impact as a disturbance on the first two ticks of contact (f^c at the end of a period
+in which λ jumped), and Q turns it into a pull off the surface."""
 
 
 def impact_duration(environment_stiffness: float, normal_inertia: float) -> float:
@@ -36,7 +40,10 @@ def impact_duration(environment_stiffness: float, normal_inertia: float) -> floa
 
 
 def describe_impact_limit(
-    environment_stiffness: float, normal_inertia: float, control_period: float
+    environment_stiffness: float,
+    normal_inertia: float,
+    control_period: float,
+    min_ticks: float = MIN_IMPACT_TICKS,
 ) -> str | None:
     """Why the first impact would rebound faster than the loop can act, or None.
 
@@ -44,23 +51,25 @@ def describe_impact_limit(
         environment_stiffness: k_e [N/m].
         normal_inertia: W_nn of the contact mode [kg] (the smallest met).
         control_period: T [s].
+        min_ticks: The periods the impact must last (:data:`DOB_MIN_IMPACT_TICKS`
+            for a DOB that does not hold its estimate at the switch).
 
     Returns:
         A sentence naming the limit and what would meet it, or None when the
         impact lasts at least :data:`MIN_IMPACT_TICKS` periods.
     """
     duration = impact_duration(environment_stiffness, normal_inertia)
-    if duration >= MIN_IMPACT_TICKS * control_period:
+    if duration >= min_ticks * control_period:
         return None
-    rate = MIN_IMPACT_TICKS / duration
-    softest = environment_stiffness * (duration / (MIN_IMPACT_TICKS * control_period)) ** 2
+    rate = min_ticks / duration
+    softest = environment_stiffness * (duration / (min_ticks * control_period)) ** 2
     return (
         f"a first impact on k_e = {environment_stiffness:.3g} N/m with W_nn = "
         f"{normal_inertia:.3g} kg lasts π√(W_nn/k_e) = {duration * 1e3:.2f} ms, under "
-        f"{MIN_IMPACT_TICKS:g} control periods of {control_period * 1e3:.3g} ms: the arm "
+        f"{min_ticks:g} control periods of {control_period * 1e3:.3g} ms: the arm "
         f"rebounds before the loop can act; a control rate of at least {rate:.0f} Hz or "
         f"k_e <= {softest:.3g} N/m would catch it"
     )
 
 
-__all__ = ["MIN_IMPACT_TICKS", "describe_impact_limit", "impact_duration"]
+__all__ = ["DOB_MIN_IMPACT_TICKS", "MIN_IMPACT_TICKS", "describe_impact_limit", "impact_duration"]
