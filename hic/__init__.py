@@ -34,6 +34,7 @@ from hic.logs.log import SimulationLog
 from hic.logs.metrics import compute_metrics
 from hic.logs.recording import LogRecorder
 from hic.logs.stiffness import estimate_contact_stiffness
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.inverse_kinematics import solve_position_ik
 from hic.model.loading import available_robots, load_robot
 from hic.model.robot import RobotModel
@@ -139,6 +140,7 @@ __all__ = [
     "ContactDetection",
     "ControlOutput",
     "Cylinder",
+    "EstimatedSurface",
     "GuardedApproach",
     "HicError",
     "HybridImpedanceController",

@@ -241,14 +241,13 @@ def _run_scenario(args: argparse.Namespace) -> int:
             "steady_interval_s": [start, end] if start < end else None,
             "sensor": _sensor_summary(faults, detection),
             "damping_ratios": prepared.damping_ratios,
-            "surface_error": None
-            if surface_error is None
-            else {
+        }
+        if surface_error is not None:
+            settings["surface_error"] = {
                 "tilt_deg": surface_error.tilt_deg,
                 "offset_mm": surface_error.offset_m * 1e3,
                 "mode": surface_mode,
-            },
-        }
+            }
         report_results(args, results, prepared.robot.effort_limit.tolist(), settings)
     return 0
 
