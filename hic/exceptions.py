@@ -450,5 +450,9 @@ class UnlimitedEffortWarning(UserWarning):
     """The robot has no finite effort limit: the controller can saturate no torque."""
 
 
+class SurfaceBandWarning(UserWarning):
+    """An estimated surface's band covers where the arm starts: the force tare cannot run there."""
+
+
 class StartStateWarning(UserWarning):
     """A controller's first step sees a configuration outside the model's joint limits."""

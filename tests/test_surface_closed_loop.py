@@ -81,3 +81,25 @@ def test_a_sphere_prior_is_its_tangent_plane_at_the_path_centre():
     np.testing.assert_allclose(rough.pivot, [0.45, 0.0, 0.35], atol=1e-5)  # 401 samples
     assert rough.spread_deg == pytest.approx(40.0, abs=0.1)
     np.testing.assert_allclose(project_onto(sphere, [0.45, 0.0, 1.0]), [0.45, 0.0, 0.35])
+
+
+def test_a_start_inside_the_band_without_a_known_noise_warns():
+    """The tare runs only clear of the band: say so when the arm starts inside it."""
+    import hic
+    from hic.exceptions import SurfaceBandWarning
+
+    robot = hic.load_robot("planar_2link")
+    q0 = hic.solve_position_ik(robot, [0.38, -0.03], [0.0, 1.5])  # 2.5 cm from the plane
+    wide = EstimatedSurface(PAPER_SURFACE.__class__((5.0, 1.0, 0.0), -2.0), 10.0, 0.05)
+    reference = hic.TaskReference(robot.frame_position(q0)[:2], np.zeros(2), np.zeros(2))
+    controller = hic.HybridImpedanceController(robot, wide)
+    with pytest.warns(SurfaceBandWarning, match="noise_std"):
+        controller.compute(q0, np.zeros(2), np.zeros(2), reference)
+    told = hic.HybridImpedanceController(
+        robot, wide, contact_detection=hic.ContactDetection(noise_std=0.5)
+    )
+    narrow = hic.HybridImpedanceController(robot, EstimatedSurface(PAPER_SURFACE, 5.0, 0.01))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", SurfaceBandWarning)
+        told.compute(q0, np.zeros(2), np.zeros(2), reference)
+        narrow.compute(q0, np.zeros(2), np.zeros(2), reference)

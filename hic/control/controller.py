@@ -48,6 +48,7 @@ from hic.control.stability.impact import DOB_MIN_IMPACT_TICKS, MIN_IMPACT_TICKS
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.supervisor import StepSupervisor
+from hic.control.surface_estimate import warn_if_tare_blocked
 from hic.control.watchdog import WatchdogSettings
 from hic.exceptions import (
     BackendStateUnavailable,
@@ -59,6 +60,7 @@ from hic.exceptions import (
     RedundancyWarning,
     UnlimitedEffortWarning,
 )
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.joint_limits import warn_outside_joint_limits
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
@@ -524,6 +526,10 @@ class HybridImpedanceController:
             state = self.robot.validate_state(q, v)
             self._first_compute = False
             warn_outside_joint_limits(self.robot.model, state.q, "the first compute", 2)
+            if isinstance(self.surface, EstimatedSurface):
+                position = self.robot.frame_position(state.q)
+                tared = self._step.state.tared
+                warn_if_tare_blocked(self.surface, self.contact_detection, position, tared, 2)
         step, guard, supervisor = self._step, self._guard, self._supervisor
         in_contact = step.in_contact
         if guard.extra_m or guard.inside_ticks or not in_contact:  # else nothing to guard

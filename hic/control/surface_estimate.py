@@ -54,11 +54,14 @@ offset), and never flips: θ ≤ 80°.
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
+from hic.control.contact import ContactDetection
+from hic.exceptions import SurfaceBandWarning
 from hic.model.estimated_surface import EstimatedSurface
 
 
@@ -251,6 +254,44 @@ def detector_distance(
     return max(estimate, -distance_gate)
 
 
+def warn_if_tare_blocked(
+    surface: EstimatedSurface,
+    detection: ContactDetection,
+    position: np.ndarray,
+    tared: bool,
+    stacklevel: int,
+) -> None:
+    """Warn when the arm starts inside the band and nothing gives the sensor's noise.
+
+    The detector tares, and estimates the noise its thresholds scale with,
+    only clear of the surface (``distance_gate_m``); with an estimated
+    surface that is clear of the whole band. Starting inside it with
+    ``noise_std`` unknown, ``on_threshold`` 0 and no :meth:`tare`, the
+    thresholds stay at 0 N and sensor noise alone switches contact on.
+
+    Args:
+        surface: The controller's surface.
+        detection: Its contact detection.
+        position: x at the first compute, world, shape (3,) [m].
+        tared: Whether the controller was tared before it.
+        stacklevel: For the warning.
+    """
+    gate = detection.distance_gate_m
+    if tared or detection.noise_std is not None or detection.on_threshold > 0.0:
+        return
+    if gate is not None and surface.band_distance(position) < -gate:
+        return
+    depth_mm = surface.band_distance(position) * 1e3
+    warnings.warn(
+        f"the arm starts inside the band of plausible surfaces ({depth_mm:.1f} mm "
+        "into it), where the force tare and the noise estimate cannot run: with no known noise the "
+        "contact thresholds stay at 0 N and sensor noise switches contact on; give "
+        "ContactDetection(noise_std=...) or an on_threshold, or call tare() first",
+        SurfaceBandWarning,
+        stacklevel=stacklevel + 1,
+    )
+
+
 def _unit(vector: np.ndarray) -> np.ndarray:
     return vector / math.sqrt(float(vector @ vector))
 
@@ -382,4 +423,5 @@ __all__ = [
     "initial_estimate",
     "normal_at",
     "update_surface_estimate",
+    "warn_if_tare_blocked",
 ]
