@@ -395,12 +395,11 @@ def test_surface_estimate_update_band_and_detector_distance():
     from hic.control.backends.native_structs import native_surface_estimate
     from hic.control.surface_estimate import (
         SurfaceEstimateParams,
-        band_distance,
-        detector_distance,
         initial_estimate,
         normal_at,
         update_surface_estimate,
     )
+    from hic.control.surface_gate import band_distance, detector_distance
 
     rng = np.random.default_rng(50)
     seen: set[str] = set()

@@ -9,12 +9,11 @@ import pytest
 
 from hic.control.surface_estimate import (
     SurfaceEstimateParams,
-    band_distance,
-    detector_distance,
     initial_estimate,
     normal_at,
     update_surface_estimate,
 )
+from hic.control.surface_gate import band_distance, detector_distance
 from hic.exceptions import InvalidInput, InvalidParameter
 from hic.model.estimated_surface import EstimatedSurface
 from hic.model.surfaces import Plane

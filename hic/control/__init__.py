@@ -19,6 +19,7 @@ from hic.control.saturation import compute_saturated_torque
 from hic.control.scheduled_gains import ScheduledGains
 from hic.control.selection import Selection, compute_selection
 from hic.control.stiffness_estimator import OnlineStiffness
+from hic.control.surface_estimate import SurfaceEstimate
 from hic.control.watchdog import WatchdogSettings
 
 __all__ = [
@@ -40,6 +41,7 @@ __all__ = [
     "QFilter",
     "ScheduledGains",
     "Selection",
+    "SurfaceEstimate",
     "TaskReference",
     "WatchdogSettings",
     "compute_constraint_rotation",

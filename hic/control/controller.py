@@ -48,7 +48,7 @@ from hic.control.stability.impact import DOB_MIN_IMPACT_TICKS, MIN_IMPACT_TICKS
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.supervisor import StepSupervisor
-from hic.control.surface_estimate import warn_if_tare_blocked
+from hic.control.surface_gate import warn_if_tare_blocked
 from hic.control.watchdog import WatchdogSettings
 from hic.exceptions import (
     BackendStateUnavailable,

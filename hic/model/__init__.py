@@ -4,6 +4,7 @@ The lowest layer: it imports nothing of hic but :mod:`hic.exceptions` and
 the input checks.
 """
 
+from hic.model.estimated_surface import EstimatedSurface
 from hic.model.inverse_kinematics import solve_pose_ik, solve_position_ik
 from hic.model.loading import available_robots, load_robot
 from hic.model.pose_ik import normal_inertia_along, solve_pose_path
@@ -14,6 +15,7 @@ from hic.model.wrist_sensor import ToolEstimate, WristSensor, identify_tool
 
 __all__ = [
     "Cylinder",
+    "EstimatedSurface",
     "ImplicitSurface",
     "JointState",
     "Plane",

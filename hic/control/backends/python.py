@@ -39,11 +39,11 @@ from hic.control.selection import Selection, compute_selection
 from hic.control.step import StepBackend, StepDescription, StepState, check_safe_mode
 from hic.control.surface_estimate import (
     SurfaceEstimate,
-    detector_distance,
     initial_estimate,
     normal_at,
     update_surface_estimate,
 )
+from hic.control.surface_gate import detector_distance
 from hic.exceptions import NonFiniteResult
 
 
