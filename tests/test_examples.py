@@ -24,6 +24,7 @@ CASES = {
     "noisy_sensor.py": ["--duration", "0.3", "--substeps", "5"],
     "design_gains.py": ["--duration", "0.1"],
     "your_own_robot.py": ["--out", "{tmp}/own", "--duration", "0.1"],
+    "rough_surface.py": ["--law", "dob"],
 }
 
 
@@ -65,3 +66,27 @@ def test_your_own_robot_presses_the_table_and_writes_its_plot_and_log(tmp_path):
     assert log.in_contact[first:].all()  # contact made (at about 1.34 s) and held
     last = log.time >= log.time[-1] - 0.1
     np.testing.assert_allclose(log.force_normal[last], 20.0, atol=0.5)  # λ_d [N]
+
+
+def test_rough_surface_learns_the_table_the_prior_misses():
+    """examples/rough_surface.py: estimated, the normal within 1°; as exact, 6° off and 20 N."""
+    import re
+
+    def run(*flags: str) -> str:
+        result = subprocess.run(
+            [sys.executable, str(EXAMPLES / "rough_surface.py"), *flags],
+            capture_output=True,
+            text=True,
+            check=False,
+            timeout=300,
+        )
+        assert result.returncode == 0, result.stderr
+        return result.stdout
+
+    pattern = re.compile(
+        r"force error ([0-9.]+) N, contact losses (\d+), normal error at most ([0-9.]+)"
+    )
+    force, losses, normal = pattern.search(run()).groups()
+    assert float(normal) < 1.0 and int(losses) == 0 and float(force) < 3.0
+    force, _, normal = pattern.search(run("--prior-as-exact")).groups()
+    assert float(normal) == 6.0 and float(force) > 10.0
