@@ -157,7 +157,9 @@ void update(const EstimateParams& p, const EstimateState& s, const double* posit
       unit(predicted);
       const double agreement = dot(sample, predicted, 3);
       for (int i = 0; i < 3; ++i) innovation[i] = sample[i] - agreement * predicted[i];
-      for (int i = 0; i < 3; ++i) target[i] = predicted[i] + p.alpha * innovation[i];
+      // The first samples with a growing memory (1/n), then the forgetting factor's.
+      const double gain_n = linalg::py_max(p.alpha, 1.0 / (s.measurements + 1));
+      for (int i = 0; i < 3; ++i) target[i] = predicted[i] + gain_n * innovation[i];
       unit(target);
       const double largest = p.curvature_innovation_max;
       if (s.measurements >= p.burn_in && dot(innovation, innovation, 3) <= largest * largest) {

@@ -1,9 +1,10 @@
 """The constraint frame's surface estimated online from force and motion, one tick at a time.
 
 A controller given an :class:`~hic.model.estimated_surface.EstimatedSurface`
-keeps a *local plane* estimate: a unit normal n̂_e, a point p_e on the
-surface near the contact, and the normal's rate ω_e. The step builds Σ^c of
-Eqs. (2)-(5) from n̂_e (and Ṙ from ω_e) instead of the prior, and gates
+keeps a *local sphere* estimate: a unit normal n̂_e, a point p_e on the
+surface near the contact and a curvature κ along the slip (0: a plane). The
+step builds Σ^c of Eqs. (2)-(5) from the sphere's normal at x
+(:func:`normal_at`) and Ṙ from its rate instead of the prior's, and gates
 contact with the prior's band (:mod:`hic.control.surface_gate`).
 :func:`update_surface_estimate` is the one update per tick; its C++ twin is
 ``hic::surface_estimate::update`` (``cpp/surface_estimate.cpp``).
@@ -29,22 +30,27 @@ persistent excitation of the tangential velocity in 3-D, which one straight
 slide does not give, and the force direction makes it unnecessary).
 
 The tracker. n̂_meas is noisy (σ/λ rad for a sensor noise σ at force λ)
-and, on a curved part, turns as the contact moves. A first-order
-discounted least-squares fit (the fading-memory filter of order one, with
-the forgetting factor λ_f; gains α = 1 − λ_f², β = (1 − λ_f)²) tracks a
-normal turning at a constant rate with no lag, as a circle on a sphere
-makes it::
+and, on a curved part, turns as the contact moves. The local sphere
+predicts it, dn̂/dt = −κ (I − n̂n̂ᵀ) ẋ, and the sample corrects the
+prediction with the gains of a fading-memory fit of order one in the
+forgetting factor λ_f, with κ in the role of the rate along the slip::
 
-    n⁺ = normalize(n̂ + ω T),  e = (I − n⁺n⁺ᵀ) n̂_meas,
-    n̂ ← normalize(n⁺ + α e),  ω ← (I − n̂n̂ᵀ)(ω + β e / T).
+    n⁺ = normalize(n̂ − κ T (I − n̂n̂ᵀ) ẋ),  e = (I − n⁺n⁺ᵀ) n̂_meas,
+    n̂ ← normalize(n⁺ + a e),  κ ← κ − b (e·v̂) / (T max(|ẋ|, v_ref)),
 
-Without a measurement (not sliding, too little force) n̂ holds and ω fades
-by λ_f a tick. The offset comes from the contact points met: for the
-current normal the least-squares plane with forgetting passes through their
-discounted mean, which :func:`update_surface_estimate` keeps as p_e, moved
-along the surface to the contact point each tick (a local plane that
-follows a curved part). In contact x lies λ / k_e behind the surface, the
-bias of the offset (0.2 mm at 20 N on 1e5 N/m).
+a = max(1 − λ_f², 1/n) (the first samples, n of them, averaged with a
+growing memory: the prior is usually worse than one sample) and
+b = (2 (1 − λ_f))². κ waits for the normal to converge: after
+1 / (1 − λ_f) samples, and only on innovations below
+:data:`CURVATURE_INNOVATION_MAX` (a normal still turning to the truth is
+no curvature). A sample is taken only while both the arm and the path slide
+(an arm at rest jitters) and inside Coulomb's cone (``max_friction``: a
+force along the motion larger than that is an impact). Without a sample n̂
+holds. The offset comes from the contact points met: for the current normal
+the least-squares plane with forgetting passes through their discounted
+mean, which :func:`update_surface_estimate` keeps as p_e, moved along the
+surface to the contact point each tick. In contact x lies λ / k_e behind
+the surface, the bias of the offset (0.2 mm at 20 N on 1e5 N/m).
 
 The estimate is rate-limited (``max_normal_rate_deg_s``), held inside the
 band (the normal within θ of the prior's, the point within the band's
@@ -75,8 +81,9 @@ class SurfaceEstimateParams:
         tan_tilt: tan θ.
         offset_uncertainty: d [m].
         forgetting: λ_f per tick.
-        alpha: The tracker's normal gain 1 − λ_f².
-        beta: Its curvature gain ((1 − λ_f) / 2)², a memory twice the normal's.
+        alpha: The tracker's normal gain 1 − λ_f² (after the first 1/α
+            samples, which it averages with a growing memory, 1/n).
+        beta: Its curvature gain (2 (1 − λ_f))².
         burn_in: Samples before κ adapts, 1 / (1 − λ_f): the normal converges
             first (a normal still turning to the truth is no curvature).
         min_force: [N].
@@ -130,7 +137,7 @@ class SurfaceEstimateParams:
             offset_uncertainty=surface.offset_uncertainty_m,
             forgetting=forgetting,
             alpha=1.0 - forgetting * forgetting,
-            beta=(1.0 - forgetting) ** 2,
+            beta=(2.0 * (1.0 - forgetting)) ** 2,
             burn_in=math.ceil(1.0 / (1.0 - forgetting)),
             min_force=surface.min_force_n,
             max_friction=surface.max_friction,
@@ -149,7 +156,10 @@ class SurfaceEstimate(NamedTuple):
         normal: n̂_e, unit, world, shape (3,) (into the material).
         point: p_e, a point of the estimated surface near the contact,
             world, shape (3,) [m].
-        normal_rate: ω_e = dn̂_e/dt, world, shape (3,) [1/s], orthogonal to n̂_e.
+        normal_rate: dn̂_e/dt = −κ (I − n̂n̂ᵀ) ẋ at this tick's ẋ, world,
+            shape (3,) [1/s] (the Ṙ terms of the next tick).
+        curvature: κ, the local sphere's curvature along the slip [1/m]
+            (> 0 convex, as a ball; 0 a plane).
         measurements: Force-and-slip samples used so far (0: the prior,
             nothing observed yet).
         measured: True if this tick's sample was used.
@@ -283,7 +293,9 @@ def update_surface_estimate(
             sample = reaction / magnitude
             predicted = _unit(normal + period * _rate(curvature, normal, velocity))
             innovation = sample - float(sample @ predicted) * predicted
-            target = _unit(predicted + params.alpha * innovation)
+            # The first samples with a growing memory (1/n), then the forgetting factor's.
+            gain_n = max(params.alpha, 1.0 / (state.measurements + 1))
+            target = _unit(predicted + gain_n * innovation)
             if (
                 state.measurements >= params.burn_in
                 and float(innovation @ innovation) <= CURVATURE_INNOVATION_MAX**2

@@ -68,7 +68,7 @@ class EstimatedSurface(Surface):
             its part across it is not sliding friction (an impact, moving
             into the surface) and is not used.
         max_normal_rate_deg_s: The estimate's normal turns at most this fast
-            [deg/s], > 0 (the rate limit).
+            [deg/s], > 0 (the rate limit: 720 lets a 40° error go in 0.06 s).
         max_curvature_1_m: The largest curvature the local model takes
             [1/m], > 0 (100: a radius of 1 cm).
 
@@ -91,7 +91,7 @@ class EstimatedSurface(Surface):
         min_force_n: float = 2.0,
         min_slip_speed_m_s: float = 0.01,
         max_friction: float = 1.0,
-        max_normal_rate_deg_s: float = 180.0,
+        max_normal_rate_deg_s: float = 720.0,
         max_curvature_1_m: float = 100.0,
     ) -> None:
         if not isinstance(prior, Plane):
