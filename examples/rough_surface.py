@@ -10,10 +10,15 @@ path is planned on the prior (3 mm into it), as a user would.
   normal from the force orthogonal to the slip while it slides.
 - ``--prior-as-exact``: the same controller given the prior as a plain
   ``hic.Plane``: it presses 6° off the true normal.
+- ``--known``: given the real table, and the path planned on it: the baseline.
 
 Prints the normal the controller used against the true one, the force
 error and the contact losses, and the plane ``fit_surface_from_log`` finds
-in the log afterwards.
+in the log afterwards. Estimated, the normal is within 0.7° while it slides
+and the force within 1.8 N (model-based; 0.4 N with ``--known``): the rest
+is the path's, planned on the prior, which crosses the real table at about
+1 cm/s, and the force row damps that desired normal speed (B_fd ṙ_d of
+Eq. (12)).
 
     python examples/rough_surface.py
     python examples/rough_surface.py --prior-as-exact --law dob
@@ -47,6 +52,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--law", choices=["model_based", "dob"], default="model_based")
     parser.add_argument("--prior-as-exact", action="store_true", help="give the prior as a Plane")
+    parser.add_argument("--known", action="store_true", help="give the real table (the baseline)")
     parser.add_argument("--tilt", type=float, default=6.0, help="the real table's tilt [deg]")
     parser.add_argument("--drop", type=float, default=0.012, help="how much lower it is [m]")
     args = parser.parse_args()
@@ -55,14 +61,19 @@ def main() -> None:
     prior = hic.Plane.table(float(CORNER[2]))
     table = true_table(args.tilt, args.drop)
     surface: hic.Surface = prior
-    if not args.prior_as_exact:
+    if args.known:
+        surface = table
+    elif not args.prior_as_exact:
         surface = hic.EstimatedSurface(prior, 10.0, 0.02, anchor=CORNER)
-    # The path, planned on the prior: 3 mm into it, after an approach from 3 cm above.
-    start = CORNER + 0.003 * prior.normal(CORNER)
-    line = hic.LineTrajectory(
-        start, start + np.array([0.0, 0.2, 0.0]), 2.5, start_time=2.2, force_normal=20.0
-    )
-    above = CORNER - 0.03 * prior.normal(CORNER)
+    # The path, planned on what the user knows: 3 mm into it, after an approach
+    # from 3 cm above (the real table only with --known).
+    planned = table if args.known else prior
+    corner = CORNER - planned.signed_distance(CORNER) * planned.normal(CORNER)
+    start = corner + 0.003 * planned.normal(corner)
+    along = np.array([0.0, 0.2, 0.0])
+    along = along - float(along @ planned.normal(corner)) * planned.normal(corner)
+    line = hic.LineTrajectory(start, start + along, 2.5, start_time=2.2, force_normal=20.0)
+    above = corner - 0.03 * planned.normal(corner)
     trajectory = hic.approach_then(line, above, 1.5, start_time=0.2)
     q0 = hic.solve_position_ik(robot, above, robot.neutral_configuration())
     gains = hic.ImpedanceGains(damping_force=300.0 if args.law == "model_based" else 250.0)

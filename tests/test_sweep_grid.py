@@ -87,7 +87,17 @@ TARGET_FIELDS = {
     "scenario": _fields(Scenario),
     "case": _fields(Case),
     "faults": _fields(SensorFaults),
-    "run": {"substeps", "duration_s", "plant", "friction"},  # run_scenario keywords
+    # run_scenario keywords, and the surface error that the cell turns into its
+    # controller_surface (hic.apps.scenarios.rough_surface_settings)
+    "run": {
+        "substeps",
+        "duration_s",
+        "plant",
+        "friction",
+        "surface_tilt_deg",
+        "surface_offset_mm",
+        "surface_mode",
+    },
 }
 
 

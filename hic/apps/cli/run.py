@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import argparse
 import warnings
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -147,10 +147,9 @@ def _run_scenario(args: argparse.Namespace) -> int:
     from hic.apps.scenarios import (
         get_scenario,
         prepare_scenario,
+        rough_surface_settings,
         run_scenario,
-        scenario_rough_surface,
     )
-    from hic.control.contact import ContactDetection
 
     scenario = get_scenario(args.scenario)
     if args.stiffness is not None:
@@ -189,14 +188,11 @@ def _run_scenario(args: argparse.Namespace) -> int:
     first_point = prepared.path.sample(prepared.steady_interval_s[0]).position
     faults, detection = sensor_settings(args, scenario.surface.normal(first_point), 3)
     surface_error, surface_mode = surface_settings(args)
-    controller_surface = None
+    rough: dict[str, Any] = {"contact_detection": detection}
     if surface_error is not None:
-        controller_surface = scenario_rough_surface(prepared, surface_error).controller_surface(
-            surface_mode
-        )
-        print(f"the controller's surface: {controller_surface!r}")
-        if detection is None and faults.force_noise > 0.0 and surface_mode != "true":
-            detection = ContactDetection(noise_std=faults.force_noise)
+        rough = rough_surface_settings(prepared, surface_error, surface_mode, faults, detection)
+        print(f"the controller's surface: {rough.get('controller_surface', scenario.surface)!r}")
+        detection = rough.get("contact_detection")
     rotating = not args.no_rotating_frame_terms
     if not rotating:
         print("rotating-frame (Ṙ) terms off")
@@ -215,13 +211,12 @@ def _run_scenario(args: argparse.Namespace) -> int:
                     duration_s=duration,
                     on_tick=views.start(case.name, prepared.trajectory, duration),
                     sensor_faults=faults,
-                    contact_detection=detection,
                     plant=args.plant,
                     friction=args.friction,
                     friction_slope=args.friction_slope,
                     tangential_force_feedback=args.tangential_feedback,
                     backend=backend_argument(args),
-                    controller_surface=controller_surface,
+                    **rough,
                 )
             )
             for case in cases

@@ -35,6 +35,7 @@ from hic.apps.scenarios.preparation import PreparedScenario, prepare_scenario
 from hic.apps.scenarios.reach import PATH_SAMPLES as PATH_SAMPLES
 from hic.apps.scenarios.reach import PATH_SURFACE_TOLERANCE_M as PATH_SURFACE_TOLERANCE_M
 from hic.apps.scenarios.running import (
+    rough_surface_settings,
     run_scenario,
     scenario_cases,
     scenario_controller,
@@ -50,6 +51,7 @@ __all__ = [
     "Scenario",
     "get_scenario",
     "prepare_scenario",
+    "rough_surface_settings",
     "run_scenario",
     "scenario_cases",
     "scenario_contact_limit",

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 from hic.apps.scenarios.design import _scenario_gains
 from hic.apps.scenarios.preparation import PreparedScenario
 from hic.apps.scenarios.scenario import Scenario
@@ -165,4 +167,37 @@ def scenario_rough_surface(prepared: PreparedScenario, error: SurfaceError) -> R
     return RoughSurface.of(prepared.scenario.surface, prepared.path, error, k)
 
 
-__all__ = ["run_scenario", "scenario_cases", "scenario_controller", "scenario_rough_surface"]
+def rough_surface_settings(
+    prepared: PreparedScenario,
+    error: SurfaceError,
+    mode: str,
+    faults: SensorFaults,
+    contact_detection: ContactDetection | None = None,
+) -> dict[str, Any]:
+    """The :func:`run_scenario` keywords of a run whose controller has a wrong prior.
+
+    ``controller_surface``: what ``mode`` makes of the prior of ``error``
+    (:meth:`~hic.apps.surface_error.RoughSurface.controller_surface`);
+    ``contact_detection``: the one given, or, when the controller does not
+    know the surface and the sensor is noisy, one told the noise (the band
+    may cover where the tare would run). Empty for ``mode="true"``.
+    """
+    if mode == "true":
+        return {} if contact_detection is None else {"contact_detection": contact_detection}
+    settings: dict[str, Any] = {
+        "controller_surface": scenario_rough_surface(prepared, error).controller_surface(mode)
+    }
+    if contact_detection is None and faults.force_noise > 0.0:
+        contact_detection = ContactDetection(noise_std=faults.force_noise)
+    if contact_detection is not None:
+        settings["contact_detection"] = contact_detection
+    return settings
+
+
+__all__ = [
+    "rough_surface_settings",
+    "run_scenario",
+    "scenario_cases",
+    "scenario_controller",
+    "scenario_rough_surface",
+]

@@ -27,26 +27,33 @@ import traceback
 import warnings
 from collections import OrderedDict
 from collections.abc import Mapping
-from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
 from hic.apps.scenarios import (
     PreparedScenario,
     Scenario,
-    get_scenario,
     prepare_scenario,
+    rough_surface_settings,
     run_scenario,
     scenario_contact_limit,
-    scenario_rough_surface,
 )
-from hic.apps.study import Case, StudyConfig, case_gains, first_contact_inertia, run_case
+from hic.apps.study import Case, case_gains, first_contact_inertia, run_case
 from hic.apps.surface_error import SurfaceError
+from hic.apps.sweep.bases import (
+    OUTCOMES,
+    PAPER_SUBSTEPS,
+    SCENARIO_SUBSTEPS,
+    Base,
+    OutcomeRule,
+    PaperBase,
+    ScenarioBase,
+    make_base,
+)
 from hic.apps.sweep.grid import Value
 from hic.apps.sweep.parameters import get_parameter
 from hic.apps.sweep.planar3 import Planar3Base, run_planar3
-from hic.control.contact import ContactDetection
 from hic.control.stability import (
     ContactLoop,
     ContactStability,
@@ -57,161 +64,9 @@ from hic.control.stability import (
 )
 from hic.exceptions import ContactStabilityWarning, InvalidParameter, UnstableContact
 from hic.logs.metrics import RunMetrics
-from hic.sim.sensing import SensorFaults
-
-PAPER_SUBSTEPS: int | None = None
-"""Plant substeps per control period of a paper cell: None, the plant's default
-(:func:`hic.sim.plant.default_substeps`: RK4, 4 for the paper's wall, more for a
-stiffer one), as ``hic paper``."""
-
-SCENARIO_SUBSTEPS: int | None = None
-"""Plant substeps per control period of a scenario cell: None, the plant's default
-(as ``hic run``)."""
-
-OUTCOMES = ("settled", "unsettled", "chattering", "contact_lost", "refused", "failed")
-"""The outcome classes of a cell (see :class:`OutcomeRule`)."""
 
 _PREPARED_CACHE_SIZE = 16
 _prepared: OrderedDict[tuple[object, ...], PreparedScenario] = OrderedDict()
-
-
-@dataclass(frozen=True)
-class OutcomeRule:
-    """How a simulated cell is classified.
-
-    ``chattering``: at least ``chatter_losses`` contact losses after first
-    contact; ``contact_lost``: fewer but some, or no contact at all;
-    ``unsettled``: contact held but the RMS force error over the steady
-    window above ``settle_fraction`` λ_d; ``settled`` otherwise. Cells that
-    were not simulated are ``refused`` (predicted unstable, with
-    ``simulate_refused`` off) or ``failed`` (an exception).
-
-    Attributes:
-        chatter_losses: Contact losses that make a run chatter.
-        settle_fraction: Largest steady RMS force error, as a fraction of λ_d.
-    """
-
-    chatter_losses: int = 3
-    settle_fraction: float = 0.1
-
-    def __post_init__(self) -> None:
-        if isinstance(self.chatter_losses, bool) or self.chatter_losses < 1:
-            raise InvalidParameter("chatter_losses", "an integer >= 1", repr(self.chatter_losses))
-        if not 0.0 < self.settle_fraction:
-            raise InvalidParameter("settle_fraction", "a fraction > 0", repr(self.settle_fraction))
-
-    def classify(self, metrics: RunMetrics, force_desired: float) -> str:
-        """The outcome of a simulated run with these metrics (λ_d [N])."""
-        if metrics.first_contact_time_s is None:
-            return "contact_lost"
-        if metrics.contact_losses >= self.chatter_losses:
-            return "chattering"
-        if metrics.contact_losses > 0:
-            return "contact_lost"
-        error = metrics.steady_force_rms_error_n
-        if error is None or error > self.settle_fraction * abs(force_desired):
-            return "unsettled"
-        return "settled"
-
-
-@dataclass(frozen=True)
-class PaperBase:
-    """The paper's 2-link study as a sweep's base: one law, one nominal mass scale.
-
-    Attributes:
-        config: The study's parameters (cheap: :data:`PAPER_SUBSTEPS`).
-        law: ``"model_based"`` or ``"dob"``.
-        mass_scale: Nominal-model mass scale of the case.
-    """
-
-    kind: ClassVar[str] = "paper"
-    config: StudyConfig = field(default_factory=lambda: StudyConfig(substeps=PAPER_SUBSTEPS))
-    law: str = "dob"
-    mass_scale: float = 0.5
-
-    def __post_init__(self) -> None:
-        Case("base", self.law, self.mass_scale)  # validates law and mass scale
-
-    def describe(self) -> dict[str, Any]:
-        """JSON form, to recognise the same base when a sweep resumes."""
-        return {
-            "kind": self.kind,
-            "law": self.law,
-            "mass_scale": self.mass_scale,
-            "config": repr(self.config),
-        }
-
-
-@dataclass(frozen=True)
-class ScenarioBase:
-    """A spatial-arm scenario as a sweep's base.
-
-    Attributes:
-        scenario: The scenario (:data:`hic.apps.scenarios.SCENARIOS` or a user's).
-        law: ``"model_based"`` or ``"dob"``.
-        mass_scale: Nominal-model mass scale; the scenario's ``dob_mass_scale`` if None.
-        substeps: Plant substeps per control period (cheap: :data:`SCENARIO_SUBSTEPS`).
-        duration_s: Simulated time [s]; the scenario's if None.
-        plant: ``"hic"`` or ``"mujoco"``.
-        sensor_faults: The sensor's faults (ideal by default).
-    """
-
-    kind: ClassVar[str] = "scenario"
-    scenario: Scenario
-    law: str = "dob"
-    mass_scale: float | None = None
-    substeps: int | None = SCENARIO_SUBSTEPS
-    duration_s: float | None = None
-    plant: str = "hic"
-    sensor_faults: SensorFaults = field(default_factory=SensorFaults)
-
-    def __post_init__(self) -> None:
-        if not isinstance(self.scenario, Scenario):
-            raise InvalidParameter("scenario", "a hic.apps.scenarios.Scenario", repr(self.scenario))
-        if self.mass_scale is None:
-            object.__setattr__(self, "mass_scale", self.scenario.dob_mass_scale)
-        Case("base", self.law, float(self.mass_scale or 1.0))
-
-    def describe(self) -> dict[str, Any]:
-        """JSON form, to recognise the same base when a sweep resumes."""
-        fields = {
-            f.name: repr(getattr(self.scenario, f.name))
-            for f in dataclasses.fields(self.scenario)
-            if f.name != "make_path"
-        }
-        return {
-            "kind": self.kind,
-            "law": self.law,
-            "mass_scale": self.mass_scale,
-            "substeps": self.substeps,
-            "duration_s": self.duration_s,
-            "plant": self.plant,
-            "sensor_faults": repr(self.sensor_faults),
-            "scenario": fields,
-        }
-
-
-Base = PaperBase | ScenarioBase | Planar3Base
-"""A sweep's base run."""
-
-
-def make_base(base: str | Base | Scenario | StudyConfig) -> Base:
-    """A base from ``"paper"``, ``"planar3"``, a scenario name, a Scenario, a StudyConfig or a base.
-
-    Raises:
-        ScenarioNotFound: For an unknown name (the message lists the scenarios).
-    """
-    if isinstance(base, (PaperBase, ScenarioBase, Planar3Base)):
-        return base
-    if base == Planar3Base.kind:
-        return Planar3Base()
-    if isinstance(base, StudyConfig):
-        return PaperBase(config=base, mass_scale=base.mass_scale)
-    if isinstance(base, Scenario):
-        return ScenarioBase(base)
-    if base == "paper":
-        return PaperBase()
-    return ScenarioBase(get_scenario(base))
 
 
 def _split(base: Base, values: Mapping[str, Value]) -> dict[str, dict[str, Value]]:
@@ -354,28 +209,18 @@ def _scenario(
         sensor_faults=faults,
         plant=str(parts["run"].get("plant", base.plant)),
         friction=float(parts["run"].get("friction", 0.0)),
-        **_surface_settings(prepared, parts["run"], faults),
+        **rough_surface_settings(
+            prepared,
+            SurfaceError(
+                float(parts["run"].get("surface_tilt_deg", 0.0)),
+                float(parts["run"].get("surface_offset_mm", 0.0)) * 1e-3,
+            ),
+            str(parts["run"].get("surface_mode", "true")),
+            faults,
+        ),
     )
     end = prepared.steady_interval_s[1]
     return result.metrics, float(prepared.path.sample(end).force_normal)
-
-
-def _surface_settings(
-    prepared: PreparedScenario, run: dict[str, Value], faults: SensorFaults
-) -> dict[str, Any]:
-    """The controller's surface and detection of a scenario cell's surface parameters."""
-    mode = str(run.get("surface_mode", "true"))
-    if mode == "true":
-        return {}
-    error = SurfaceError(
-        float(run.get("surface_tilt_deg", 0.0)), float(run.get("surface_offset_mm", 0.0)) * 1e-3
-    )
-    settings: dict[str, Any] = {
-        "controller_surface": scenario_rough_surface(prepared, error).controller_surface(mode)
-    }
-    if faults.force_noise > 0.0:
-        settings["contact_detection"] = ContactDetection(noise_std=faults.force_noise)
-    return settings
 
 
 def run_cell(
