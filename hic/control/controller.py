@@ -29,22 +29,23 @@ from hic.control.backends.choice import backend_argument, choose_backend, make_b
 from hic.control.backends.python import PythonStep
 from hic.control.constraint_frame import ConstraintFrame
 from hic.control.contact import ContactDetection, ContactDetector
+from hic.control.controller_checks import (
+    TANGENTIAL_FORCE_FEEDBACK,
+    check_arguments,
+    contact_stability_messages,
+)
 from hic.control.gain_monitor import GainMonitor, warn_schedule_table
 from hic.control.gain_schedule import make_gain_schedule
 from hic.control.gains import ImpedanceGains, ObserverParams
 from hic.control.laws import ControlLaw, make_law
-from hic.control.laws.disturbance_observer import DisturbanceObserverLaw
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
 from hic.control.reference import TaskReference
 from hic.control.scheduled_gains import ScheduledGains
 from hic.control.stability import (
-    check_step_contact,
-    describe_impact_limit,
     effective_normal_inertia,
     stiffness_estimate,
 )
-from hic.control.stability.impact import DOB_MIN_IMPACT_TICKS, MIN_IMPACT_TICKS
 from hic.control.step import LawDescription, StepBackend, StepState, describe_step
 from hic.control.stiffness_estimator import OnlineStiffness
 from hic.control.supervisor import StepSupervisor
@@ -64,11 +65,6 @@ from hic.model.estimated_surface import EstimatedSurface
 from hic.model.joint_limits import warn_outside_joint_limits
 from hic.model.robot import RobotModel
 from hic.model.surfaces import Surface
-
-TANGENTIAL_FORCE_FEEDBACK = ("measured", "normal_only")
-"""What force the tangential rows feed back: the measured one (the paper) or
-its normal component only (see :class:`HybridImpedanceController`)."""
-
 
 _DEFAULT_APPROACH = GuardedApproach()
 """The controller's guarded approach by default (on, with its defaults)."""
@@ -197,48 +193,19 @@ class HybridImpedanceController:
         backend: str = "auto",
         fast: bool | None = None,
     ) -> None:
-        if not isinstance(robot, RobotModel):
-            raise InvalidInput("robot", "a hic.RobotModel", type(robot).__name__)
-        if not isinstance(surface, Surface):
-            raise InvalidInput("surface", "a hic.Surface", type(surface).__name__)
-        if gains is not None and not isinstance(gains, (ImpedanceGains, ScheduledGains)):
-            raise InvalidInput(
-                "gains", "a hic.ImpedanceGains, a hic.ScheduledGains or None", type(gains).__name__
-            )
-        if not isinstance(stability_check, bool):
-            raise InvalidInput("stability_check", "True or False", repr(stability_check))
-        if stiffness_estimator is not None and not isinstance(stiffness_estimator, OnlineStiffness):
-            raise InvalidInput(
-                "stiffness_estimator",
-                "a hic.control.OnlineStiffness or None",
-                type(stiffness_estimator).__name__,
-            )
+        check_arguments(
+            robot=robot,
+            surface=surface,
+            gains=gains,
+            stability_check=stability_check,
+            stiffness_estimator=stiffness_estimator,
+            approach=approach,
+            watchdog=watchdog,
+            posture=posture,
+            rotating_frame_terms=rotating_frame_terms,
+            tangential_force_feedback=tangential_force_feedback,
+        )
         self.stiffness_estimator = stiffness_estimator
-        if approach is not None and not isinstance(approach, GuardedApproach):
-            raise InvalidInput("approach", "a hic.GuardedApproach or None", type(approach).__name__)
-        if watchdog is not None and not isinstance(watchdog, WatchdogSettings):
-            raise InvalidInput(
-                "watchdog", "a hic.WatchdogSettings or None", type(watchdog).__name__
-            )
-        if posture is not None:
-            if not isinstance(posture, NullSpacePosture):
-                raise InvalidInput(
-                    "posture", "a hic.NullSpacePosture or None", type(posture).__name__
-                )
-            if (posture.nq, posture.nv) != (robot.nq, robot.nv):
-                raise InvalidInput(
-                    "posture",
-                    f"a posture of this robot (nq = {robot.nq}, nv = {robot.nv})",
-                    f"one with nq = {posture.nq}, nv = {posture.nv}",
-                )
-        if not isinstance(rotating_frame_terms, bool):
-            raise InvalidInput("rotating_frame_terms", "True or False", repr(rotating_frame_terms))
-        if tangential_force_feedback not in TANGENTIAL_FORCE_FEEDBACK:
-            raise InvalidInput(
-                "tangential_force_feedback",
-                f"one of {list(TANGENTIAL_FORCE_FEEDBACK)}",
-                repr(tangential_force_feedback),
-            )
         self.tangential_force_feedback = tangential_force_feedback
         self.posture = posture
         self.rotating_frame_terms = rotating_frame_terms
@@ -442,35 +409,21 @@ class HybridImpedanceController:
     def _check_contact_stability(self, normal_inertia: float, when: str, stacklevel: int) -> None:
         """Warn if the contact mode is predicted unstable for W_nn = ``normal_inertia``.
 
-        Fixed gains: the sampled contact loop over the k_e estimate
-        (:func:`~hic.control.stability.check_step_contact`). Any gains: a first
-        impact on the stiffest k_e too short for the loop to act
-        (:func:`~hic.control.stability.describe_impact_limit`).
+        (:func:`~hic.control.controller_checks.contact_stability_messages`.)
         """
-        scheduled = isinstance(self.gains, ScheduledGains)
-        stiffness = self.environment_stiffness
-        if scheduled:
-            assert isinstance(self.gains, ScheduledGains)
-            stiffness = stiffness or self.gains.environment_stiffness  # type: ignore[assignment]
-        messages = (
-            [] if scheduled else [check_step_contact(self.description, stiffness, normal_inertia)]
-        )
-        if stiffness is not None:
-            params = getattr(self.law, "params", None)
-            unheld_dob = isinstance(self.law, DisturbanceObserverLaw) and not (
-                isinstance(params, ObserverParams) and params.hold_at_switch
+        for message in contact_stability_messages(
+            self.gains,
+            self.law,
+            self.environment_stiffness,
+            self.description,
+            normal_inertia,
+            self.control_period,
+        ):
+            warnings.warn(
+                f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
+                ContactStabilityWarning,
+                stacklevel=stacklevel,
             )
-            ticks = DOB_MIN_IMPACT_TICKS if unheld_dob else MIN_IMPACT_TICKS
-            messages.append(
-                describe_impact_limit(max(stiffness), normal_inertia, self.control_period, ticks)
-            )
-        for message in messages:
-            if message is not None:
-                warnings.warn(
-                    f"{when} (W_nn = {normal_inertia:.3g} kg): {message}",
-                    ContactStabilityWarning,
-                    stacklevel=stacklevel,
-                )
 
     def compute(
         self,
