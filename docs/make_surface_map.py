@@ -26,7 +26,7 @@ import csv
 from pathlib import Path
 
 from hic.apps.sweep import sweep
-from hic.apps.sweep.cells import PaperBase
+from hic.apps.sweep.bases import PaperBase
 
 DOCS = Path(__file__).resolve().parent
 GRID = [

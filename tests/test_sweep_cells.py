@@ -5,7 +5,8 @@ from __future__ import annotations
 import pytest
 
 from hic.apps.study import StudyConfig, check_case_contact, single_case
-from hic.apps.sweep.cells import OutcomeRule, PaperBase, ScenarioBase, make_base, run_cell
+from hic.apps.sweep.bases import OutcomeRule, PaperBase, ScenarioBase, make_base
+from hic.apps.sweep.cells import run_cell
 from hic.apps.sweep.results import COLUMNS
 from hic.exceptions import InvalidInput, InvalidParameter
 from hic.logs.metrics import RunMetrics

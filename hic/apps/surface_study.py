@@ -86,58 +86,57 @@ class SurfaceRun:
         }
 
 
-def _paper_runs(
-    error: SurfaceError,
-    modes: tuple[str, ...],
-    friction: float,
-    faults: SensorFaults,
-    detection: ContactDetection | None,
-    plant: str,
-    backend: str,
-) -> tuple[list[tuple[Case, str, CaseResult]], Surface, float]:
-    runs = []
+@dataclass(frozen=True)
+class _Runs:
+    """What every run of one target shares."""
+
+    error: SurfaceError
+    modes: tuple[str, ...]
+    friction: float
+    faults: SensorFaults
+    detection: ContactDetection | None
+    plant: str
+    backend: str
+
+
+RunList = list[tuple[Case, str, CaseResult]]
+
+
+def _paper_runs(runs: _Runs) -> tuple[RunList, Surface, float]:
+    results = []
     for case in paper_cases()[:2]:
-        for mode in modes:
+        for mode in runs.modes:
             config = StudyConfig(
-                friction=friction,
-                sensor_faults=faults,
-                contact_detection=detection,
-                plant=plant,
-                surface_tilt_deg=error.tilt_deg,
-                surface_offset_mm=error.offset_m * 1e3,
+                friction=runs.friction,
+                sensor_faults=runs.faults,
+                contact_detection=runs.detection,
+                plant=runs.plant,
+                surface_tilt_deg=runs.error.tilt_deg,
+                surface_offset_mm=runs.error.offset_m * 1e3,
                 surface_mode=mode,
             )
-            runs.append((case, mode, run_case(config, case, backend=backend)))
-    return runs, PAPER_SURFACE, StudyConfig().duration_s
+            results.append((case, mode, run_case(config, case, backend=runs.backend)))
+    return results, PAPER_SURFACE, StudyConfig().duration_s
 
 
-def _scenario_runs(
-    name: str,
-    error: SurfaceError,
-    modes: tuple[str, ...],
-    friction: float,
-    faults: SensorFaults,
-    detection: ContactDetection | None,
-    plant: str,
-    backend: str,
-) -> tuple[list[tuple[Case, str, CaseResult]], Surface, float]:
+def _scenario_runs(name: str, runs: _Runs) -> tuple[RunList, Surface, float]:
     prepared = prepare_scenario(get_scenario(name))
-    rough = scenario_rough_surface(prepared, error)
-    runs = []
+    rough = scenario_rough_surface(prepared, runs.error)
+    results = []
     for case in scenario_cases(prepared.scenario):
-        for mode in modes:
+        for mode in runs.modes:
             result = run_scenario(
                 prepared,
                 case,
-                plant=plant,
-                friction=friction,
-                sensor_faults=faults,
-                contact_detection=detection,
-                backend=backend,
+                plant=runs.plant,
+                friction=runs.friction,
+                sensor_faults=runs.faults,
+                contact_detection=runs.detection,
+                backend=runs.backend,
                 controller_surface=rough.controller_surface(mode),
             )
-            runs.append((case, mode, result))
-    return runs, prepared.scenario.surface, prepared.duration_s
+            results.append((case, mode, result))
+    return results, prepared.scenario.surface, prepared.duration_s
 
 
 def run_surface_target(
@@ -177,11 +176,11 @@ def run_surface_target(
         error = STUDY_TARGETS.get(target, SurfaceError())
     faults = SensorFaults(force_noise=force_noise, seed=seed)
     detection = ContactDetection(noise_std=force_noise) if force_noise > 0.0 else None
-    arguments = (error, tuple(modes), friction, faults, detection, plant, backend)
+    shared = _Runs(error, tuple(modes), friction, faults, detection, plant, backend)
     if target == PAPER:
-        runs, surface, end = _paper_runs(*arguments)
+        runs, surface, end = _paper_runs(shared)
     else:
-        runs, surface, end = _scenario_runs(target, *arguments)
+        runs, surface, end = _scenario_runs(target, shared)
     measured = {
         (case.name, mode): surface_metrics(result.log, surface) for case, mode, result in runs
     }

@@ -96,7 +96,7 @@ def run_sweep_command(args: argparse.Namespace) -> int:
         import pyarrow  # noqa: F401
     except ImportError as err:
         raise MissingDependency(err.name or "dask[distributed]", "sweep") from err
-    from hic.apps.sweep.cells import PaperBase, ScenarioBase, make_base
+    from hic.apps.sweep.bases import PaperBase, ScenarioBase, make_base
     from hic.apps.sweep.grid import Grid, load_grid_toml, make_grid
     from hic.apps.sweep.planar3 import Planar3Base
     from hic.apps.sweep.runner import SERIAL, sweep

@@ -12,7 +12,7 @@ import sys
 import types
 from typing import Any
 
-from hic.apps.sweep.cells import (
+from hic.apps.sweep.bases import (
     OUTCOMES,
     PAPER_SUBSTEPS,
     SCENARIO_SUBSTEPS,
@@ -20,8 +20,8 @@ from hic.apps.sweep.cells import (
     PaperBase,
     ScenarioBase,
     make_base,
-    run_cell,
 )
+from hic.apps.sweep.cells import run_cell
 from hic.apps.sweep.figures import agreement, plot_agreement, plot_heat_map, plot_heat_maps
 from hic.apps.sweep.grid import Axis, Grid, load_grid_toml, make_grid, parse_axis
 from hic.apps.sweep.parameters import PARAMETERS, Parameter

@@ -1,19 +1,17 @@
 """One cell of a sweep: a base run with some parameters replaced, predicted and simulated.
 
-A *base* is the run every cell starts from: :class:`PaperBase` (the paper's
-2-link study, one law and mass scale), :class:`ScenarioBase` (a spatial-arm
-scenario of :mod:`hic.apps.scenarios`, by name or a user's object) or
-:class:`~hic.apps.sweep.planar3.Planar3Base` (random 3-link planar arms,
-fixed against scheduled gains: ``"planar3"``). Cells
-simulate with the plant's default integration (RK4, 4 steps per control
-period, more for a stiff wall: :data:`PAPER_SUBSTEPS`,
-:data:`SCENARIO_SUBSTEPS`) over the base's own duration; ``substeps`` is
-itself a sweepable parameter.
+A *base* is the run every cell starts from (:mod:`hic.apps.sweep.bases`:
+the paper's 2-link study, a spatial-arm scenario, or random 3-link planar
+arms). Cells simulate with the plant's default integration (RK4, 4 steps per
+control period, more for a stiff wall:
+:data:`~hic.apps.sweep.bases.PAPER_SUBSTEPS`,
+:data:`~hic.apps.sweep.bases.SCENARIO_SUBSTEPS`) over the base's own
+duration; ``substeps`` is itself a sweepable parameter.
 
 :func:`run_cell` first asks :mod:`hic.control.stability` (the check ``hic paper``
 and ``hic run`` refuse on: the impact limit, then the discrete-time
 spectral radius of the contact mode), then simulates, and classifies the
-run (:class:`OutcomeRule`). It never raises: a cell that fails becomes a
+run (:class:`~hic.apps.sweep.bases.OutcomeRule`). It never raises: a cell that fails becomes a
 row with the error's text.
 """
 
@@ -42,14 +40,10 @@ from hic.apps.scenarios import (
 from hic.apps.study import Case, case_gains, first_contact_inertia, run_case
 from hic.apps.surface_error import SurfaceError
 from hic.apps.sweep.bases import (
-    OUTCOMES,
-    PAPER_SUBSTEPS,
-    SCENARIO_SUBSTEPS,
     Base,
     OutcomeRule,
     PaperBase,
     ScenarioBase,
-    make_base,
 )
 from hic.apps.sweep.grid import Value
 from hic.apps.sweep.parameters import get_parameter
@@ -276,14 +270,4 @@ def run_cell(
     return row
 
 
-__all__ = [
-    "OUTCOMES",
-    "PAPER_SUBSTEPS",
-    "SCENARIO_SUBSTEPS",
-    "Base",
-    "OutcomeRule",
-    "PaperBase",
-    "ScenarioBase",
-    "make_base",
-    "run_cell",
-]
+__all__ = ["run_cell"]

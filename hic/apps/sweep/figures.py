@@ -1,7 +1,7 @@
 """Pictures of a sweep: heat maps per pair of parameters, and prediction against simulation.
 
 Each heat map shows, for two swept parameters, the outcome of every cell
-(:data:`hic.apps.sweep.cells.OUTCOMES`) or a chosen metric, the other swept
+(:data:`hic.apps.sweep.bases.OUTCOMES`) or a chosen metric, the other swept
 parameters held at one value each (their first, unless given), with the
 boundary of :mod:`hic.control.stability`'s prediction drawn over it: the edges
 between cells predicted stable and cells it refuses. Cells it refuses carry
@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hic.apps.sweep.cells import OUTCOMES
+from hic.apps.sweep.bases import OUTCOMES
 from hic.apps.sweep.grid import Grid, Value
 from hic.apps.sweep.parameters import PARAMETERS
 from hic.exceptions import InvalidParameter, MissingDependency

@@ -61,7 +61,7 @@ COLUMNS: dict[str, str] = {
     "error": "string",
 }
 """The columns after the parameters, with their Arrow types: the outcome
-(:data:`hic.apps.sweep.cells.OUTCOMES`), the prediction of :mod:`hic.control.stability`
+(:data:`hic.apps.sweep.bases.OUTCOMES`), the prediction of :mod:`hic.control.stability`
 (refusal text, spectral radius and margin 1 − ρ of the contact mode, W_nn [kg]
 and the B_fd used [N s/m]), every :class:`~hic.logs.metrics.RunMetrics` field
 (``peak_torque_nm``: the largest over the joints [N m]), the cell's wall

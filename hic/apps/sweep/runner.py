@@ -25,7 +25,8 @@ from typing import Any
 
 from hic.apps.scenarios import Scenario
 from hic.apps.study import StudyConfig
-from hic.apps.sweep.cells import Base, OutcomeRule, make_base, run_cell
+from hic.apps.sweep.bases import Base, OutcomeRule, make_base
+from hic.apps.sweep.cells import run_cell
 from hic.apps.sweep.grid import Axis, Grid, Value, cell_key, make_grid
 from hic.apps.sweep.results import ResultStore
 from hic.exceptions import InvalidParameter, MissingDependency
@@ -152,7 +153,7 @@ def sweep(
 
     Args:
         base: ``"paper"``, ``"planar3"``, a scenario's name, a Scenario, a StudyConfig, or a
-            :class:`~hic.apps.sweep.cells.PaperBase` / :class:`~hic.apps.sweep.cells.ScenarioBase`
+            :class:`~hic.apps.sweep.bases.PaperBase` / :class:`~hic.apps.sweep.bases.ScenarioBase`
             / :class:`~hic.apps.sweep.planar3.Planar3Base`.
         grid: A :class:`~hic.apps.sweep.grid.Grid`, axes (``"NAME=SPEC"`` strings or
             :class:`~hic.apps.sweep.grid.Axis`), or ``{name: values}``.
@@ -160,7 +161,7 @@ def sweep(
         scheduler: None: a LocalCluster on this machine; ``"tcp://HOST:PORT"``:
             an existing Dask scheduler; ``"serial"``: this process, no Dask.
         workers: Worker processes of the LocalCluster (default: the cores).
-        rule: How runs are classified (:class:`~hic.apps.sweep.cells.OutcomeRule`).
+        rule: How runs are classified (:class:`~hic.apps.sweep.bases.OutcomeRule`).
         simulate_refused: Simulate the cells :mod:`hic.control.stability` refuses too.
         progress: Show a progress bar (default: when stderr is a terminal).
 
