@@ -25,7 +25,9 @@ the median µs per call with its interquartile range and the ratio to
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
+import os
 import warnings
 from pathlib import Path
 
@@ -109,7 +111,12 @@ def main() -> None:
             groups[case.name] = group
         print(f"timing {args.rounds} rounds x {args.calls} calls, interleaved (CPU time)")
         samples = interleave_groups(groups, args.rounds, args.seed, "cpu")
-    report: dict[str, object] = {"machine": MachineInfo.current().to_dict(), "cases": {}}
+    machine = MachineInfo.current()
+    report: dict[str, object] = {
+        "machine": dataclasses.asdict(machine),
+        "load_average": os.getloadavg(),
+        "cases": {},
+    }
     for case in cases:
         print(f"\n## {case.name}: {len(recordings[case.name].window)} calls in contact\n")
         print(HEADER)
