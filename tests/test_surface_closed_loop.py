@@ -103,3 +103,30 @@ def test_a_start_inside_the_band_without_a_known_noise_warns():
         warnings.simplefilter("error", SurfaceBandWarning)
         told.compute(q0, np.zeros(2), np.zeros(2), reference)
         narrow.compute(q0, np.zeros(2), np.zeros(2), reference)
+
+
+@pytest.mark.parametrize("backend", ["python", "native"])
+def test_the_gate_admits_the_band_and_refuses_a_spike_far_from_it(backend):
+    """A force spike far from every plausible plane is gated; inside the band it is contact."""
+    import hic
+
+    robot = hic.load_robot("planar_2link")
+    surface = EstimatedSurface(PAPER_SURFACE, 5.0, 0.02)  # the band: 2 cm around the plane
+    normal = PAPER_SURFACE.unit_normal[:2]
+    spike = 30.0 * normal  # pressing along n̂
+    outcomes = {}
+    for depth in (-0.06, -0.015):  # 6 cm in front of the plane, and 1.5 cm
+        foot = np.array([0.38, 0.1])
+        foot = foot - PAPER_SURFACE.signed_distance(np.append(foot, 0.0)) * normal
+        point = foot + depth * normal
+        q = hic.solve_position_ik(robot, point, [0.0, 1.5])
+        controller = hic.HybridImpedanceController(
+            robot, surface, contact_detection=hic.ContactDetection(noise_std=0.5), backend=backend
+        )
+        reference = hic.TaskReference(point, np.zeros(2), np.zeros(2))
+        for _ in range(50):  # at rest, no force: the tare (where it may run)
+            controller.compute(q, np.zeros(2), np.zeros(2), reference)
+        output = controller.compute(q, np.zeros(2), spike, reference)
+        outcomes[depth] = (output.in_contact, output.contact_gated)
+    assert outcomes[-0.06] == (False, True)  # farther than the gate from the whole band
+    assert outcomes[-0.015] == (True, False)  # a plausible plane lies there
