@@ -628,3 +628,27 @@ def test_scheduled_dob_holds_its_estimate_through_touchdown_in_lockstep():
         )
     # Fixed gains keep the paper's observer: the estimate moves on the switch tick.
     assert not hic.HybridImpedanceController(robot, plane, law="dob").law.params.hold_at_switch
+
+
+def test_the_observer_hold_is_decided_for_a_law_object_too_and_can_be_forced():
+    from hic.control.laws import DisturbanceObserverLaw
+
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    gains = hic.ScheduledGains(environment_stiffness=(1e4, 1e5), stiffness=400.0)
+
+    def hold(law, gains=None):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", hic.exceptions.ContactStabilityWarning)
+            controller = hic.HybridImpedanceController(robot, plane, gains, law=law)
+        return controller.law.params.hold_at_switch, controller.description.law.hold_at_switch
+
+    assert hold(DisturbanceObserverLaw(), gains) == (True, True)
+    assert hold(DisturbanceObserverLaw()) == (False, False)
+    off = DisturbanceObserverLaw(hic.ObserverParams(hold_at_switch=False))
+    assert hold(off, gains) == (False, False)
+    on = DisturbanceObserverLaw(hic.ObserverParams(hold_at_switch=True))
+    assert hold(on) == (True, True)
+    with pytest.raises(hic.exceptions.InvalidGains) as info:
+        hic.ObserverParams(hold_at_switch=1)
+    assert info.value.argument == "hold_at_switch"

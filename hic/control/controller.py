@@ -33,10 +33,11 @@ from hic.control.controller_checks import (
     TANGENTIAL_FORCE_FEEDBACK,
     check_arguments,
     contact_stability_messages,
+    resolve_observer_hold,
 )
 from hic.control.gain_monitor import GainMonitor, warn_schedule_table
 from hic.control.gain_schedule import make_gain_schedule
-from hic.control.gains import ImpedanceGains, ObserverParams
+from hic.control.gains import ImpedanceGains
 from hic.control.laws import ControlLaw, make_law
 from hic.control.output import ControlOutput
 from hic.control.posture import NullSpacePosture
@@ -216,14 +217,10 @@ class HybridImpedanceController:
         fixed = scheduled.fixed_part() if scheduled is not None else self.gains
         assert isinstance(fixed, ImpedanceGains)
         self.control_period = check_positive("control_period", control_period)
-        if isinstance(law, str) and law == "dob" and scheduled is not None:
-            # Scheduled gains: the observer holds Q f_dist across a switch of σ
-            # (ObserverParams.hold_at_switch); fixed gains keep the paper's.
-            self.law = make_law(law, ObserverParams(hold_at_switch=True))
-        else:
-            self.law = make_law(law) if isinstance(law, str) else law
+        self.law = make_law(law) if isinstance(law, str) else law
         if not isinstance(self.law, ControlLaw):
             raise InvalidInput("law", "'model_based', 'dob' or a ControlLaw", repr(law))
+        self.law = resolve_observer_hold(self.law, scheduled is not None)
         # self.law holds the law's parameters; the step runs its own copy of a
         # built-in law (read its state from self.state), a custom law as given.
         m = robot.task_dimension

@@ -9,6 +9,7 @@ and at first contact.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 from hic.control.approach import GuardedApproach
@@ -82,6 +83,19 @@ def check_arguments(
             f"one of {list(TANGENTIAL_FORCE_FEEDBACK)}",
             repr(tangential_force_feedback),
         )
+
+
+def resolve_observer_hold(law: ControlLaw, scheduled: bool) -> ControlLaw:
+    """The law with the DOB's ``hold_at_switch`` decided: as given, else on with scheduled gains.
+
+    A built-in :class:`~hic.control.laws.DisturbanceObserverLaw` whose
+    :attr:`~hic.control.gains.ObserverParams.hold_at_switch` is None is
+    replaced by one with it set (``scheduled``); any other law is returned
+    as it is.
+    """
+    if type(law) is not DisturbanceObserverLaw or law.params.hold_at_switch is not None:
+        return law
+    return DisturbanceObserverLaw(dataclasses.replace(law.params, hold_at_switch=scheduled))
 
 
 def contact_stability_messages(

@@ -192,14 +192,15 @@ class ObserverParams:
             end; across a touch-down λ jumps inside the period (an impact of
             2-3 ticks on k_e = 1e6 N/m), so f_dist of that tick is the
             impact, tens of newtons, not a disturbance, and Q passes it on
-            as a pull off the surface. False (default): the paper's observer
-            as printed; :class:`~hic.ScheduledGains` turn it on for the
-            built-in ``"dob"`` law.
+            as a pull off the surface. None (default): the controller
+            decides, on with :class:`~hic.ScheduledGains`, off with fixed
+            gains (the paper's observer as printed); True or False: always.
+            A law stepped outside a controller takes None as False.
     """
 
     cutoff_hz: float = 60.0
     prewarp: bool = True
-    hold_at_switch: bool = False
+    hold_at_switch: bool | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(
@@ -207,8 +208,8 @@ class ObserverParams:
         )
         if not isinstance(self.prewarp, bool):
             raise InvalidGains("prewarp", "True or False", repr(self.prewarp))
-        if not isinstance(self.hold_at_switch, bool):
-            raise InvalidGains("hold_at_switch", "True or False", repr(self.hold_at_switch))
+        if self.hold_at_switch is not None and not isinstance(self.hold_at_switch, bool):
+            raise InvalidGains("hold_at_switch", "True, False or None", repr(self.hold_at_switch))
 
 
 __all__ = [

@@ -83,7 +83,7 @@ class LawDescription:
             )
             b0, b1, b2 = (float(x) for x in qfilter.numerator)
             a0, a1, a2 = (float(x) for x in qfilter.denominator)
-            return cls("dob", law, (b0, b1, b2), (a0, a1, a2), params.hold_at_switch)
+            return cls("dob", law, (b0, b1, b2), (a0, a1, a2), bool(params.hold_at_switch))
         return cls("custom", law)
 
 
