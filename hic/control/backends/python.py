@@ -142,7 +142,6 @@ class PythonStep(StepBackend):
         # Constraint frame at x, Eqs. (2)-(5), and its rate Ṙ: the surface's
         # or, estimating it, the last tick's estimate's (surface_estimate).
         estimate, estimating = self.estimate, d.surface_estimate
-        velocity_point = dynamics.velocity[:3] if k == 3 else _planar_to_3d(dynamics.velocity)
         if estimate is None:
             normal_world = surface.normal(dynamics.position)
         else:
@@ -157,7 +156,7 @@ class PythonStep(StepBackend):
                 rotation,
                 normal_world,
                 (
-                    surface.normal_rate(dynamics.position, velocity_point)
+                    surface.normal_rate(dynamics.position, _point_velocity(dynamics.velocity, k))
                     if estimate is None
                     else estimate.normal_rate
                 ),
@@ -187,9 +186,9 @@ class PythonStep(StepBackend):
                 estimating,
                 estimate,
                 dynamics.position,
-                velocity_point,
-                checked.velocity[:3] if k == 3 else _planar_to_3d(checked.velocity),
-                decision.force_world if k == 3 else _planar_to_3d(decision.force_world),
+                _point_velocity(dynamics.velocity, k),
+                _point_velocity(checked.velocity, k),
+                _point_velocity(decision.force_world, k),
                 in_contact,
             )
         if d.normal_only_feedback:
@@ -309,9 +308,9 @@ def _read_only(selection: Selection) -> Selection:
     return selection
 
 
-def _planar_to_3d(velocity: np.ndarray) -> np.ndarray:
-    """A planar task velocity (ẋ, ẏ) as a 3-D point velocity (ẋ, ẏ, 0) [m/s]."""
-    return np.array([velocity[0], velocity[1], 0.0])
+def _point_velocity(vector: np.ndarray, k: int) -> np.ndarray:
+    """The translation of a task vector (ẋ, a force) as a 3-D vector (planar: z = 0)."""
+    return vector[:3] if k == 3 else np.array([vector[0], vector[1], 0.0])
 
 
 __all__ = ["PythonStep"]
