@@ -67,7 +67,8 @@ hic_locate(HIC_PINOCCHIO_LIBRARY libpinocchio cmeel.prefix/lib/libpinocchio_defa
 # and plant.cpp are the only units that call Pinocchio's algorithms (the
 # slow ones: about 90 s and 45 s of CPU).
 nanobind_add_module(_core NOMINSIZE
-  cpp/module.cpp cpp/model.cpp cpp/step.cpp cpp/step_bindings.cpp cpp/testing_bindings.cpp
+  cpp/module.cpp cpp/model.cpp cpp/step.cpp cpp/step_output.cpp cpp/step_bindings.cpp
+  cpp/testing_bindings.cpp
   cpp/linalg.cpp cpp/surfaces.cpp cpp/frame.cpp cpp/contact.cpp cpp/laws.cpp cpp/torque.cpp
   cpp/rotation.cpp cpp/schedule.cpp cpp/surface_estimate.cpp cpp/step_shell.cpp cpp/plant.cpp
   cpp/plant_bindings.cpp)
