@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 import hic
-from hic.apps.bench.case import BenchCase
+from hic.apps.bench.case import BenchCase, rebuild_controller
 from hic.apps.bench.cases import build_cases, select_cases
 from hic.apps.bench.recording import RecordedInputs, record_inputs
 from hic.apps.bench.report import MachineInfo
@@ -92,20 +92,7 @@ def _controller(case: BenchCase, backend: str, candidate: str) -> hic.HybridImpe
         options["watchdog"] = hic.WatchdogSettings()
     else:
         raise ValueError(f"unknown candidate {candidate!r}; choose from {list(CANDIDATES)}")
-    return hic.HybridImpedanceController(
-        base.robot,
-        base.surface,
-        gains,
-        base.law,
-        control_period=base.control_period,
-        effort_limit=base.effort_limit,
-        posture=base.posture,
-        rotating_frame_terms=base.rotating_frame_terms,
-        contact_detection=base.contact_detection,
-        tangential_force_feedback=base.tangential_force_feedback,
-        backend=backend,
-        **options,  # type: ignore[arg-type]
-    )
+    return rebuild_controller(base, gains=gains, backend=backend, **options)
 
 
 @dataclass

@@ -34,7 +34,7 @@ from pathlib import Path
 import numpy as np
 
 import hic
-from hic.apps.bench.case import BenchCase
+from hic.apps.bench.case import BenchCase, rebuild_controller
 from hic.apps.bench.cases import build_cases, select_cases
 from hic.apps.bench.recording import RecordedInputs, record_inputs
 from hic.apps.bench.report import MachineInfo
@@ -62,19 +62,7 @@ def _estimated(
     path = LineTrajectory(points[0], points[-1], 1.0)
     rough = RoughSurface.of(base.surface, path, SurfaceError(), k)
     surface = hic.EstimatedSurface(rough.prior, 10.0 + rough.spread_deg, 0.01, anchor=rough.pivot)
-    return hic.HybridImpedanceController(
-        base.robot,
-        surface,
-        base.gains,
-        base.law,
-        control_period=base.control_period,
-        effort_limit=base.effort_limit,
-        posture=base.posture,
-        rotating_frame_terms=base.rotating_frame_terms,
-        contact_detection=base.contact_detection,
-        tangential_force_feedback=base.tangential_force_feedback,
-        backend=backend,
-    )
+    return rebuild_controller(base, surface=surface, backend=backend)
 
 
 def _drive(controller: hic.HybridImpedanceController, recorded: RecordedInputs) -> None:

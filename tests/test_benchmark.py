@@ -203,3 +203,29 @@ def test_spread_is_the_median_and_quartiles():
     assert (spread.p25, spread.median, spread.p75) == (2.0, 3.0, 4.0)
     assert spread.format() == "3.0 [2.0–4.0]"
     assert np.isfinite(spread.median)
+
+
+def test_rebuild_controller_copies_the_arguments_and_replaces_the_changes():
+    from hic.apps.bench.case import rebuild_controller
+
+    robot = hic.load_robot("planar_2link")
+    plane = hic.Plane((5.0, 1.0, 0.0), -2.0)
+    base = hic.HybridImpedanceController(
+        robot,
+        plane,
+        hic.ImpedanceGains(damping_force=120.0),
+        "dob",
+        control_period=0.001,
+        effort_limit=30.0,
+        tangential_force_feedback="normal_only",
+        backend="python",
+    )
+    same = rebuild_controller(base)
+    assert same is not base and same.backend == "python"
+    for name in ("gains", "control_period", "tangential_force_feedback", "surface"):
+        assert getattr(same, name) == getattr(base, name)
+    np.testing.assert_array_equal(same.effort_limit, base.effort_limit)
+    other = hic.EstimatedSurface(plane, 5.0, 0.01)
+    changed = rebuild_controller(base, surface=other, backend="native")
+    assert changed.surface is other and changed.backend == "native"
+    assert changed.gains == base.gains

@@ -54,4 +54,31 @@ class BenchCase:
         return self.law == "model_based" and self.mass_scale == 1.0
 
 
-__all__ = ["BenchCase", "RunLoop"]
+def rebuild_controller(
+    controller: HybridImpedanceController, **changes: object
+) -> HybridImpedanceController:
+    """A fresh controller with ``controller``'s arguments, ``changes`` replacing some.
+
+    The arguments copied: robot, surface, gains, law, control period, effort
+    limit, posture, rotating-frame terms, contact detection, tangential force
+    feedback and backend; ``changes`` are any keywords of
+    :class:`~hic.control.controller.HybridImpedanceController`. For the
+    benchmarks that time a variant of a case's own controller.
+    """
+    arguments: dict[str, object] = {
+        "robot": controller.robot,
+        "surface": controller.surface,
+        "gains": controller.gains,
+        "law": controller.law,
+        "control_period": controller.control_period,
+        "effort_limit": controller.effort_limit,
+        "posture": controller.posture,
+        "rotating_frame_terms": controller.rotating_frame_terms,
+        "contact_detection": controller.contact_detection,
+        "tangential_force_feedback": controller.tangential_force_feedback,
+        "backend": controller.backend,
+    }
+    return HybridImpedanceController(**(arguments | changes))  # type: ignore[arg-type]
+
+
+__all__ = ["BenchCase", "RunLoop", "rebuild_controller"]
